@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.25)
+project(swatchd VERSION 0.1.0 LANGUAGES CXX)
+
+# Every option carries the project prefix.
+option(SWATCHD_BUILD_TESTS "Build the test suite (ctest)" ON)
+option(SWATCHD_BUILD_BENCH "Build the benchmark programs (not part of ctest)" ON)
+option(SWATCHD_WERROR "Treat warnings as errors" OFF)
+option(SWATCHD_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+# Warnings live in one INTERFACE target that every project target links.
+add_library(swatchd_warnings INTERFACE)
+target_compile_options(swatchd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+if(SWATCHD_WERROR)
+  target_compile_options(swatchd_warnings INTERFACE -Werror)
+endif()
+if(SWATCHD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED)
+find_package(glslang CONFIG REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(glm REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# ---- api/: the public contract (no HTTP, no Vulkan) -------------------------------------------
+file(GLOB SWATCHD_API_SOURCES CONFIGURE_DEPENDS api/*.cpp)
+add_library(swatchd_api STATIC ${SWATCHD_API_SOURCES})
+target_include_directories(swatchd_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(swatchd_api PUBLIC nlohmann_json::nlohmann_json PRIVATE swatchd_warnings)
+
+# ---- compute/: Vulkan renderer; shaders embedded at build time -----------------------------------
+file(GLOB SWATCHD_SHADER_FILES CONFIGURE_DEPENDS compute/shaders/*.comp compute/shaders/*.glsl)
+set(SWATCHD_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
+add_custom_command(
+  OUTPUT ${SWATCHD_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SWATCHD_EMBEDDED_SHADERS} "-DFILES=${SWATCHD_SHADER_FILES}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${SWATCHD_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding compute/shaders into the binary")
+file(GLOB SWATCHD_COMPUTE_SOURCES CONFIGURE_DEPENDS compute/*.cpp)
+add_library(swatchd_compute STATIC ${SWATCHD_COMPUTE_SOURCES} ${SWATCHD_EMBEDDED_SHADERS})
+target_include_directories(swatchd_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(swatchd_compute PRIVATE VULKAN_HPP_NO_CONSTRUCTORS VULKAN_HPP_NO_SPACESHIP_OPERATOR)
+target_link_libraries(swatchd_compute
+  PUBLIC swatchd_api
+  PRIVATE Vulkan::Vulkan glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
+          glm::glm Threads::Threads swatchd_warnings)
+
+# ---- server/: HTTP service, CLI, encoding -----------------------------------------------------
+file(GLOB SWATCHD_SERVER_SOURCES CONFIGURE_DEPENDS server/*.cpp)
+list(REMOVE_ITEM SWATCHD_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/server/main.cpp)
+add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES})
+target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(swatchd_server
+  PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
+  PRIVATE swatchd_warnings)
+
+add_executable(swatchd server/main.cpp)
+target_link_libraries(swatchd PRIVATE swatchd_server swatchd_warnings)
+install(TARGETS swatchd RUNTIME DESTINATION bin)
+
+if(SWATCHD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SWATCHD_BUILD_BENCH)
+  add_subdirectory(tests/bench)
+endif()

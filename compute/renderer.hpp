@@ -1,0 +1,83 @@
+// The whole contract of compute/: a validated batch of swatch jobs in, linear float images (and
+// their tone-mapped 8-bit form) or an error out. Vulkan, shaders, pipelines and environments are
+// private to compute/; server/ and the CLI only see this header.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "api/error.hpp"
+#include "api/material.hpp"
+#include "api/options.hpp"
+
+namespace swatchd::compute {
+
+// An equirectangular, linear RGB radiance map (+Y up; u = 0.5 looks down -Z, see README).
+struct EnvironmentImage {
+  int width = 0, height = 0;
+  std::vector<float> rgb;   // width * height * 3
+  std::string key;          // identifies the content for the prefilter cache (e.g. a hash)
+};
+
+struct SwatchJob {
+  api::Material material;
+  double ior = api::kDefaultIor;  // resolved; 0 = the infinite-IOR mode
+};
+
+struct RenderSettings {
+  int size = 256;
+  api::Model model = api::Model::Physical;
+  api::Background background;
+  api::Tonemap tonemap = api::Tonemap::PbrNeutral;
+  bool want_display = true;   // also produce the tone-mapped 8-bit sRGB image
+  std::string environment = "studio";  // a built-in name, or the key of `custom_environment`
+  std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
+};
+
+struct RenderBatch {
+  std::vector<SwatchJob> jobs;
+  RenderSettings settings;
+};
+
+struct LinearImage {
+  int width = 0, height = 0;
+  std::vector<float> rgba;  // scene-referred, premultiplied alpha
+};
+
+struct DisplayImage {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgba;  // tone-mapped, sRGB-encoded, straight alpha
+};
+
+struct RenderResult {
+  std::vector<LinearImage> linear;    // one per job, in job order
+  std::vector<DisplayImage> display;  // one per job when want_display, else empty
+  double render_ms = 0, tonemap_ms = 0, prepare_ms = 0;
+  int dispatches = 0;
+};
+
+struct DeviceInfo {
+  std::string device_name, driver_name, driver_info, api_version;
+  std::uint32_t max_workgroup_count_z = 0;
+  std::uint64_t max_storage_buffer_range = 0;
+  bool shader_float64 = false;
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  // Thread-safe; batches are rendered one at a time on the device.
+  virtual api::Expected<RenderResult> render(const RenderBatch& batch) = 0;
+  virtual DeviceInfo device_info() const = 0;
+  virtual std::vector<std::string> builtin_environments() const = 0;
+};
+
+struct RendererConfig {
+  std::string device_substring;  // SWATCHD_VK_DEVICE: choose the device whose name contains it
+};
+
+api::Expected<std::unique_ptr<Renderer>> create_vulkan_renderer(const RendererConfig& config);
+
+}  // namespace swatchd::compute

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The one place that installs what swatchd needs on Debian 12 (bookworm).
+# Used by the README commands, by .ci/run and (later) by the container image.
+# Idempotent: packages already present are left alone; apt-get update runs only when something is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libvulkan-dev mesa-vulkan-drivers vulkan-tools    # Vulkan loader + headers (Vulkan-Hpp), lavapipe, vulkaninfo
+  glslang-dev spirv-tools                          # runtime GLSL -> SPIR-V (glslang library), SPIRV-Tools it links against
+  libtinygltf-dev libstb-dev                       # glTF parsing (header-only use, our own callbacks)
+  libopenimageio-dev                               # PNG / EXR / HDR encode and decode
+  libglm-dev nlohmann-json3-dev
+  libcpp-httplib-dev                               # HTTP server (guarded: see server/http_guard.*)
+  libgtest-dev libbenchmark-dev
+  curl ca-certificates                             # used by README examples and smoke tests
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

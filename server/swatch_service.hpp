@@ -1,0 +1,80 @@
+// One request, transport-free: upload + options -> encoded swatch response. Both front doors
+// (the HTTP server and `swatchd render`) call this; neither touches Vulkan.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "api/error.hpp"
+#include "api/gltf_upload.hpp"
+#include "api/limits.hpp"
+#include "api/options.hpp"
+#include "api/plan.hpp"
+#include "compute/renderer.hpp"
+
+namespace swatchd::server {
+
+struct ServiceConfig {
+  api::Limits limits;
+  std::string environment_dir;  // --env-dir: named .hdr/.exr maps users may select by file stem
+};
+
+struct SwatchRequest {
+  api::Upload upload;
+  api::Params params;                          // query string / CLI flags
+  std::optional<std::string> environment_bytes;  // multipart part "environment" (.hdr / .exr)
+};
+
+struct Timings {
+  double parse_ms = 0, render_ms = 0, tonemap_ms = 0, encode_ms = 0;
+};
+
+// Everything rendered for a request, before the response is assembled.
+struct RenderedSwatches {
+  api::SwatchOptions options;
+  api::Asset asset;
+  api::SwatchPlan plan;
+  compute::RenderResult images;
+  Timings timings;
+};
+
+struct SwatchResponse {
+  std::string body;
+  std::string content_type;
+  // Headers built only from values the service computed (numbers, stable codes): never a copy of
+  // request text, so no header splitting is possible.
+  std::vector<std::pair<std::string, std::string>> headers;
+  api::Warnings warnings;
+  Timings timings;
+};
+
+class SwatchService {
+ public:
+  SwatchService(compute::Renderer& renderer, ServiceConfig config);
+
+  api::Expected<RenderedSwatches> render(const SwatchRequest& request);
+  api::Expected<SwatchResponse> handle(const SwatchRequest& request);
+
+  // Encodes one swatch (index into plan.swatches) or the whole sheet in the request's format.
+  api::Expected<std::string> encode_swatch(const RenderedSwatches& r, std::size_t index) const;
+  api::Expected<std::string> encode_sheet(const RenderedSwatches& r) const;
+
+  nlohmann::json info() const;  // GET /v1/info
+  const ServiceConfig& config() const { return config_; }
+
+ private:
+  api::Expected<std::shared_ptr<const compute::EnvironmentImage>> resolve_environment(
+      const api::SwatchOptions& options, const SwatchRequest& request);
+
+  compute::Renderer& renderer_;
+  ServiceConfig config_;
+};
+
+// Server-Timing header value (W3C): "parse;dur=1.2, render;dur=3.4, ...".
+std::string server_timing(const Timings& t);
+
+}  // namespace swatchd::server
