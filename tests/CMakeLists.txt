@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the read-only third-party assets live; tests that need them skip with a message when absent.
+get_filename_component(SWATCHD_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+
+# Fixtures the tests generate themselves (glTF / GLB / multipart builders, image helpers).
+file(GLOB SWATCHD_TEST_SUPPORT CONFIGURE_DEPENDS support/*.cpp)
+add_library(swatchd_test_support STATIC ${SWATCHD_TEST_SUPPORT})
+target_include_directories(swatchd_test_support PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(swatchd_test_support PUBLIC swatchd_api nlohmann_json::nlohmann_json GTest::gtest
+                      PRIVATE swatchd_warnings)
+
+# One executable per folder under test, mirroring api/, compute/, server/.
+function(swatchd_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${folder}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${folder} ${sources})
+  target_link_libraries(test_${folder} PRIVATE ${ARGN} swatchd_test_support GTest::gtest_main swatchd_warnings)
+  gtest_discover_tests(test_${folder}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "SWATCHD_SHARED_DIR=${SWATCHD_SHARED_DIR};MESA_SHADER_CACHE_DISABLE=true"
+               TIMEOUT 600)
+endfunction()
+
+swatchd_test_folder(api swatchd_api)
+swatchd_test_folder(compute swatchd_compute)
+swatchd_test_folder(server swatchd_server)
