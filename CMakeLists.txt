@@ -43,12 +43,13 @@ target_link_libraries(swatchd_api PUBLIC nlohmann_json::nlohmann_json PRIVATE sw
 # ---- compute/: Vulkan renderer; shaders embedded at build time -----------------------------------
 file(GLOB SWATCHD_SHADER_FILES CONFIGURE_DEPENDS compute/shaders/*.comp compute/shaders/*.glsl)
 set(SWATCHD_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
+string(REPLACE ";" "|" SWATCHD_SHADER_LIST "${SWATCHD_SHADER_FILES}")
 add_custom_command(
   OUTPUT ${SWATCHD_EMBEDDED_SHADERS}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${SWATCHD_EMBEDDED_SHADERS} "-DFILES=${SWATCHD_SHADER_FILES}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SWATCHD_EMBEDDED_SHADERS} "-DFILES=${SWATCHD_SHADER_LIST}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
   DEPENDS ${SWATCHD_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
-  COMMENT "Embedding compute/shaders into the binary")
+  COMMENT "Embedding compute/shaders into the binary" VERBATIM)
 file(GLOB SWATCHD_COMPUTE_SOURCES CONFIGURE_DEPENDS compute/*.cpp)
 add_library(swatchd_compute STATIC ${SWATCHD_COMPUTE_SOURCES} ${SWATCHD_EMBEDDED_SHADERS})
 target_include_directories(swatchd_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

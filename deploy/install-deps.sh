@@ -7,7 +7,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-tools    # Vulkan loader + headers (Vulkan-Hpp), lavapipe, vulkaninfo
-  glslang-dev spirv-tools                          # runtime GLSL -> SPIR-V (glslang library), SPIRV-Tools it links against
+  glslang-dev glslang-tools spirv-tools            # runtime GLSL -> SPIR-V (glslang library; its CMake config also needs glslang-tools)
   libtinygltf-dev libstb-dev                       # glTF parsing (header-only use, our own callbacks)
   libopenimageio-dev                               # PNG / EXR / HDR encode and decode
   libglm-dev nlohmann-json3-dev

@@ -1,0 +1,303 @@
+#include "api/options.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "api/material.hpp"
+
+namespace swatchd::api {
+namespace {
+
+constexpr std::size_t kMaxParamLength = 65536;
+
+ApiError malformed(const std::string& field, const std::string& detail) {
+  return make_error(ErrorCode::MalformedOption, field + ": " + detail, field);
+}
+ApiError invalid(const std::string& field, const std::string& detail) {
+  return make_error(ErrorCode::InvalidOption, field + ": " + detail, field);
+}
+
+// Quotes a user value for an error message, shortened so a 1 MB value never echoes back whole.
+std::string quote(const std::string& v) {
+  std::string s = v.size() > 40 ? v.substr(0, 40) + "..." : v;
+  std::string out = "'";
+  for (char c : s) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  return out + "'";
+}
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// A JSON-style decimal number: no "nan", "inf", hex or leading '+'. Out-of-range literals
+// (1e400) are reported as overflow, not silently turned into infinity.
+Expected<double> parse_number(const std::string& field, const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty()) return malformed(field, "empty value; expected a number");
+  for (char c : t) {
+    if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == 'e' ||
+          c == 'E' || c == '+')) {
+      if (t == "NaN" || t == "nan" || t == "Infinity" || t == "inf" || t == "-Infinity")
+        return invalid(field, quote(t) + " is not finite; every value must be a finite number");
+      return malformed(field, quote(t) + " is not a number");
+    }
+  }
+  double v = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (r.ec == std::errc::result_out_of_range) {
+    // Distinguish overflow (1e400 -> infinity) from underflow (1e-400 -> 0).
+    const auto epos = t.find_first_of("eE");
+    const bool overflow = epos != std::string::npos && t.find('-', epos) == std::string::npos;
+    if (overflow)
+      return invalid(field, quote(t) + " overflows a double to infinity; values must be finite");
+    return invalid(field, quote(t) + " underflows a double; write 0 or a representable value");
+  }
+  if (r.ec != std::errc() || r.ptr != t.data() + t.size())
+    return malformed(field, quote(t) + " is not a number");
+  if (!std::isfinite(v)) return invalid(field, quote(t) + " is not finite");
+  return v;
+}
+
+Expected<int> parse_int(const std::string& field, const std::string& text) {
+  const std::string t = trim(text);
+  int v = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
+    return malformed(field, quote(t) + " is not an integer");
+  return v;
+}
+
+Expected<std::vector<IorChoice>> parse_iors(const std::string& text, const Limits& limits) {
+  const std::string field = "ior";
+  if (trim(text).empty())
+    return invalid(field, "the list is empty; give numbers (0 or >= 1) or 'material'");
+  const auto items = split_commas(text);
+  if (static_cast<int>(items.size()) > limits.max_ior_values)
+    return make_error(ErrorCode::LimitExceeded,
+                      "ior: " + std::to_string(items.size()) + " values given; at most " +
+                          std::to_string(limits.max_ior_values) + " per request",
+                      field);
+  std::vector<IorChoice> out;
+  for (const auto& raw : items) {
+    const std::string item = trim(raw);
+    if (item == "material") {
+      out.push_back(IorChoice{true, 0});
+      continue;
+    }
+    auto v = parse_number(field, item);
+    if (!v) return v.error();
+    const double ior = *v;
+    if (ior == 0 && std::signbit(ior))
+      return invalid(field, "-0 is not allowed: KHR_materials_ior allows 0 (the infinite-IOR "
+                            "mode) or values >= 1; write 0");
+    if (!is_valid_ior(ior))
+      return invalid(field, quote(item) +
+                                " is not a valid index of refraction: KHR_materials_ior allows 0 "
+                                "(the infinite-IOR mode) or finite values >= 1");
+    out.push_back(IorChoice{false, ior});
+  }
+  return out;
+}
+
+Expected<std::vector<MaterialSelector>> parse_materials(const std::string& text,
+                                                        const Limits& limits) {
+  const std::string field = "material";
+  if (trim(text).empty()) return invalid(field, "the list is empty; give indices or names");
+  const auto items = split_commas(text);
+  if (static_cast<int>(items.size()) > limits.max_materials)
+    return make_error(ErrorCode::LimitExceeded,
+                      "material: at most " + std::to_string(limits.max_materials) + " entries",
+                      field);
+  std::vector<MaterialSelector> out;
+  for (const auto& raw : items) {
+    const std::string item = trim(raw);
+    if (item.empty()) return invalid(field, "an entry is empty");
+    bool digits = true;
+    for (char c : item) digits = digits && std::isdigit(static_cast<unsigned char>(c));
+    MaterialSelector sel;
+    if (digits) {
+      auto v = parse_int(field, item);
+      if (!v) return invalid(field, quote(item) + " is too large to be a material index");
+      sel.index = *v;
+    } else {
+      sel.name = item;
+    }
+    out.push_back(sel);
+  }
+  return out;
+}
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+Expected<Background> parse_background(const std::string& text) {
+  Background b;
+  if (text == "checker") b.kind = Background::Kind::Checker;
+  else if (text == "environment") b.kind = Background::Kind::Environment;
+  else if (text == "transparent") b.kind = Background::Kind::Transparent;
+  else if (text.size() == 7 && text[0] == '#') {
+    b.kind = Background::Kind::Color;
+    for (int i = 0; i < 3; ++i) {
+      const int hi = hex_digit(text[1 + 2 * i]), lo = hex_digit(text[2 + 2 * i]);
+      if (hi < 0 || lo < 0)
+        return invalid("background", quote(text) + " is not a #rrggbb colour (hex digits)");
+      b.srgb[i] = static_cast<float>(hi * 16 + lo) / 255.0f;
+    }
+  } else {
+    return invalid("background", quote(text) +
+                                     " is not one of checker, environment, transparent or "
+                                     "#rrggbb (in a URL, write # as %23)");
+  }
+  return b;
+}
+
+template <class E>
+Expected<E> parse_enum(const std::string& field, const std::string& text,
+                       std::initializer_list<std::pair<const char*, E>> choices) {
+  std::string names;
+  for (const auto& [name, value] : choices) {
+    if (text == name) return value;
+    names += names.empty() ? name : std::string(", ") + name;
+  }
+  return invalid(field, quote(text) + " is not one of " + names);
+}
+
+bool valid_environment_name(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
+
+}  // namespace
+
+Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits) {
+  static const std::set<std::string> known = {"ior",     "material", "size",   "environment",
+                                              "background", "tonemap", "format", "layout",
+                                              "model",   "strict"};
+  SwatchOptions o;
+  std::set<std::string> seen;
+  for (const auto& [name, value] : params) {
+    if (!known.count(name)) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      return invalid(name.size() > 40 ? name.substr(0, 40) : name,
+                     "unknown parameter " + quote(name) + "; known parameters: " + list);
+    }
+    if (!seen.insert(name).second)
+      return malformed(name, "given more than once; give it once (lists are comma-separated)");
+    if (value.size() > kMaxParamLength)
+      return make_error(ErrorCode::LimitExceeded,
+                        name + ": value longer than " + std::to_string(kMaxParamLength) + " bytes",
+                        name);
+
+    if (name == "ior") {
+      auto v = parse_iors(value, limits);
+      if (!v) return v.error();
+      o.iors = std::move(*v);
+    } else if (name == "material") {
+      auto v = parse_materials(value, limits);
+      if (!v) return v.error();
+      o.materials = std::move(*v);
+    } else if (name == "size") {
+      auto v = parse_int(name, value);
+      if (!v) return v.error();
+      if (*v < 16 || *v > 2048)
+        return invalid(name, quote(value) + " is out of range: size is in pixels, 16 to 2048");
+      o.size = *v;
+    } else if (name == "environment") {
+      if (!valid_environment_name(value))
+        return invalid(name, quote(value) +
+                                 " is not an environment name (1-64 letters, digits, '_' or '-')");
+      o.environment = value;
+    } else if (name == "background") {
+      auto v = parse_background(value);
+      if (!v) return v.error();
+      o.background = *v;
+    } else if (name == "tonemap") {
+      auto v = parse_enum<Tonemap>(name, value, {{"pbr-neutral", Tonemap::PbrNeutral},
+                                                 {"aces", Tonemap::Aces},
+                                                 {"none", Tonemap::None}});
+      if (!v) return v.error();
+      o.tonemap = *v;
+    } else if (name == "format") {
+      auto v = parse_enum<Format>(name, value, {{"png", Format::Png}, {"exr", Format::Exr}});
+      if (!v) return v.error();
+      o.format = *v;
+    } else if (name == "layout") {
+      auto v = parse_enum<Layout>(name, value, {{"sheet", Layout::Sheet}, {"json", Layout::Json}});
+      if (!v) return v.error();
+      o.layout = *v;
+    } else if (name == "model") {
+      auto v = parse_enum<Model>(name, value,
+                                 {{"physical", Model::Physical}, {"gltf", Model::Gltf}});
+      if (!v) return v.error();
+      o.model = *v;
+    } else if (name == "strict") {
+      auto v = parse_enum<bool>(name, value, {{"true", true}, {"false", false}});
+      if (!v) return v.error();
+      o.strict = *v;
+    }
+  }
+  const std::uint64_t swatches_per_material = o.iors.size();
+  const std::uint64_t pixels = swatches_per_material * std::uint64_t(o.size) * o.size;
+  if (pixels > limits.max_output_pixels)
+    return make_error(ErrorCode::LimitExceeded,
+                      "size x size x IOR count = " + std::to_string(pixels) +
+                          " pixels per material, over the limit of " +
+                          std::to_string(limits.max_output_pixels),
+                      "size");
+  return o;
+}
+
+const char* to_string(Tonemap t) {
+  switch (t) {
+    case Tonemap::PbrNeutral: return "pbr-neutral";
+    case Tonemap::Aces: return "aces";
+    case Tonemap::None: return "none";
+  }
+  return "?";
+}
+const char* to_string(Format f) { return f == Format::Png ? "png" : "exr"; }
+const char* to_string(Layout l) { return l == Layout::Sheet ? "sheet" : "json"; }
+const char* to_string(Model m) { return m == Model::Physical ? "physical" : "gltf"; }
+std::string to_string(const Background& b) {
+  switch (b.kind) {
+    case Background::Kind::Checker: return "checker";
+    case Background::Kind::Environment: return "environment";
+    case Background::Kind::Transparent: return "transparent";
+    case Background::Kind::Color: {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "#%02x%02x%02x", int(std::lround(b.srgb[0] * 255)),
+                    int(std::lround(b.srgb[1] * 255)), int(std::lround(b.srgb[2] * 255)));
+      return buf;
+    }
+  }
+  return "?";
+}
+
+}  // namespace swatchd::api

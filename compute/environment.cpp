@@ -1,0 +1,235 @@
+#include "compute/environment.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/glm.hpp>
+
+#include "compute/gpu_types.hpp"
+
+namespace swatchd::compute {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Same mapping as compute/shaders/equirect.glsl.
+glm::vec3 texel_direction(double u, double v) {
+  const double phi = (u - 0.5) * 2.0 * kPi, theta = v * kPi;
+  const double s = std::sin(theta);
+  return glm::vec3(float(s * std::sin(phi)), float(std::cos(theta)), float(-s * std::cos(phi)));
+}
+
+float smoothstep(float a, float b, float x) {
+  const float t = std::clamp((x - a) / (b - a), 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+// A round soft box of angular radius `radius` (radians) around `axis`, soft over its outer 30%.
+glm::vec3 soft_box(glm::vec3 d, glm::vec3 axis, float radius, glm::vec3 radiance) {
+  const float angle = std::acos(std::clamp(glm::dot(d, glm::normalize(axis)), -1.0f, 1.0f));
+  return radiance * (1.0f - smoothstep(0.7f * radius, radius, angle));
+}
+
+glm::vec3 studio(glm::vec3 d) {
+  const glm::vec3 ceiling(0.34f, 0.34f, 0.36f), wall(0.20f, 0.20f, 0.20f),
+      floor_bounce(0.16f, 0.14f, 0.12f);
+  glm::vec3 c = d.y >= 0 ? glm::mix(wall, ceiling, smoothstep(0.0f, 1.0f, d.y))
+                         : glm::mix(wall, floor_bounce, smoothstep(0.0f, 0.25f, -d.y));
+  c += soft_box(d, {-0.6f, 0.7f, 0.6f}, 0.28f, {9.0f, 8.6f, 8.0f});   // key, upper left, front
+  c += soft_box(d, {0.85f, 0.2f, 0.5f}, 0.40f, {1.3f, 1.4f, 1.5f});   // fill, right
+  c += soft_box(d, {0.25f, 0.55f, -0.8f}, 0.16f, {5.0f, 5.0f, 5.0f}); // rim, behind
+  return c;
+}
+
+// shared/research/peers.md: the environment every peer rendered, for side-by-side runs.
+glm::vec3 sky(glm::vec3 d) {
+  const glm::vec3 ground(0.22f, 0.19f, 0.16f), horizon(0.60f), zenith(0.15f, 0.27f, 0.55f);
+  const glm::vec3 key = glm::normalize(glm::vec3(-1, 1, 1));
+  const glm::vec3 c = glm::mix(glm::mix(ground, horizon, smoothstep(-0.25f, 0.0f, d.y)), zenith,
+                               std::max(d.y, 0.0f));
+  return c + glm::vec3(10.0f * std::exp(50.0f * (glm::dot(d, key) - 1.0f)));
+}
+
+template <class F>
+std::shared_ptr<EnvironmentImage> bake(const std::string& name, int width, F radiance) {
+  auto img = std::make_shared<EnvironmentImage>();
+  img->width = width;
+  img->height = width / 2;
+  img->key = "builtin:" + name;
+  img->rgb.resize(std::size_t(img->width) * img->height * 3);
+  const int ss = 2;  // 2x2 samples per texel, so soft-box edges are not aliased in the source
+  for (int y = 0; y < img->height; ++y)
+    for (int x = 0; x < img->width; ++x) {
+      glm::vec3 sum(0);
+      for (int j = 0; j < ss; ++j)
+        for (int i = 0; i < ss; ++i)
+          sum += radiance(texel_direction((x + (i + 0.5) / ss) / img->width,
+                                          (y + (j + 0.5) / ss) / img->height));
+      sum /= float(ss * ss);
+      float* p = &img->rgb[(std::size_t(y) * img->width + x) * 3];
+      p[0] = sum.x, p[1] = sum.y, p[2] = sum.z;
+    }
+  return img;
+}
+
+// Solid angle of texel row y of an equirect map of height h, per texel of a w-wide row.
+double row_solid_angle(int y, int w, int h) {
+  return (2.0 * kPi / w) * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
+}
+
+}  // namespace
+
+const std::vector<std::string>& builtin_environment_names() {
+  static const std::vector<std::string> names = {"studio", "white", "sky"};
+  return names;
+}
+
+std::shared_ptr<const EnvironmentImage> make_builtin_environment(const std::string& name) {
+  if (name == "studio") return bake(name, 1024, studio);
+  if (name == "sky") return bake(name, 1024, sky);
+  if (name == "white") return bake(name, 16, [](glm::vec3) { return glm::vec3(1.0f); });
+  return nullptr;
+}
+
+std::string PrefilterSettings::key() const {
+  return "w" + std::to_string(max_base_width) + ",l" + std::to_string(specular_levels) + ",s" +
+         std::to_string(samples);
+}
+
+MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width) {
+  MipChain chain;
+  // Level 0: the image, halved (solid-angle weighted) until it fits max_base_width.
+  int w = image.width, h = image.height;
+  std::vector<float> cur(std::size_t(w) * h * 4);
+  for (std::size_t i = 0; i < std::size_t(w) * h; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const float v = image.rgb[i * 3 + c];
+      // Non-finite or negative radiance in a user map becomes 0: it would poison every level.
+      cur[i * 4 + c] = (v > 0 && std::isfinite(v)) ? v : 0.0f;
+    }
+    cur[i * 4 + 3] = 1.0f;
+  }
+  auto halve = [&](const std::vector<float>& src, int sw, int sh, int& dw, int& dh) {
+    dw = std::max(1, sw / 2);
+    dh = std::max(1, sh / 2);
+    std::vector<float> dst(std::size_t(dw) * dh * 4, 0.0f);
+    const int fx = sw / dw, fy = sh / dh;
+    for (int y = 0; y < dh; ++y)
+      for (int x = 0; x < dw; ++x) {
+        double acc[3] = {0, 0, 0}, wsum = 0;
+        for (int j = 0; j < fy; ++j) {
+          const int sy = y * fy + j;
+          const double wrow = row_solid_angle(sy, sw, sh);
+          for (int i = 0; i < fx; ++i) {
+            const float* p = &src[(std::size_t(sy) * sw + x * fx + i) * 4];
+            for (int c = 0; c < 3; ++c) acc[c] += p[c] * wrow;
+            wsum += wrow;
+          }
+        }
+        float* q = &dst[(std::size_t(y) * dw + x) * 4];
+        for (int c = 0; c < 3; ++c) q[c] = float(acc[c] / wsum);
+        q[3] = 1.0f;
+      }
+    return dst;
+  };
+  while (w > max_base_width && w >= 2) {
+    int nw, nh;
+    cur = halve(cur, w, h, nw, nh);
+    w = nw, h = nh;
+  }
+  for (;;) {
+    chain.levels.push_back({int(chain.texels.size() / 4), w, h, 0});
+    chain.texels.insert(chain.texels.end(), cur.begin(), cur.end());
+    if (w <= 8 || h <= 4 || chain.levels.size() == 16) break;
+    int nw, nh;
+    cur = halve(cur, w, h, nw, nh);
+    w = nw, h = nh;
+  }
+  return chain;
+}
+
+api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
+                                                            const EnvironmentImage& image,
+                                                            const PrefilterSettings& settings) {
+  if (image.width < 2 || image.height < 1 ||
+      image.rgb.size() != std::size_t(image.width) * image.height * 3)
+    return api::make_error(api::ErrorCode::InvalidOption, "environment: the image is empty",
+                           "environment");
+  const int levels = std::clamp(settings.specular_levels, 2, 8);
+  const MipChain chain = build_mip_chain(image, settings.max_base_width);
+
+  // Output layout: level 0 = source level 0; level i >= 1 shrinks with its blur; irradiance 64x32.
+  GpuEnvLayout layout{};
+  int next = 0;
+  std::vector<std::array<int, 4>> targets;
+  for (int i = 0; i < levels; ++i) {
+    int w = i == 0 ? chain.levels[0][1] : std::max(32, std::min(chain.levels[0][1], 512 >> i));
+    int h = i == 0 ? chain.levels[0][2] : std::max(1, w / 2);
+    layout.spec[i] = {next, w, h, 0};
+    next += w * h;
+  }
+  // The irradiance source: the first mip no wider than 64 texels.
+  int irr_source = 0;
+  while (irr_source + 1 < int(chain.levels.size()) && chain.levels[irr_source][1] > 64)
+    ++irr_source;
+  const int iw = std::min(64, chain.levels[0][1]), ih = std::max(1, iw / 2);
+  layout.irradiance = {next, iw, ih, 0};
+  next += iw * ih;
+  layout.counts = {levels, 0, 0, 0};
+
+  auto source = device.create_buffer(chain.texels.size() * sizeof(float));
+  if (!source) return source.error();
+  std::memcpy((*source)->data(), chain.texels.data(), chain.texels.size() * sizeof(float));
+  struct SourceLayout {
+    std::array<std::array<int, 4>, 16> levels;
+    std::array<int, 4> count;
+  } src_layout{};
+  for (std::size_t i = 0; i < chain.levels.size(); ++i) src_layout.levels[i] = chain.levels[i];
+  src_layout.count = {int(chain.levels.size()), 0, 0, 0};
+  auto source_layout = device.create_buffer(sizeof src_layout);
+  if (!source_layout) return source_layout.error();
+  std::memcpy((*source_layout)->data(), &src_layout, sizeof src_layout);
+
+  PrefilteredEnvironment out;
+  auto texels = device.create_buffer(std::size_t(next) * 16);
+  if (!texels) return texels.error();
+  out.texels = std::move(*texels);
+  auto layout_buffer = device.create_buffer(sizeof layout);
+  if (!layout_buffer) return layout_buffer.error();
+  out.layout = std::move(*layout_buffer);
+  std::memcpy(out.layout->data(), &layout, sizeof layout);
+  // Level 0 (roughness 0, a perfect mirror) is the source itself.
+  std::memcpy(out.texels->data(), chain.texels.data(),
+              std::size_t(chain.levels[0][1]) * chain.levels[0][2] * 16);
+
+  struct Push {
+    std::array<int, 4> target;
+    float roughness;
+    std::uint32_t samples;
+    int irradiance_source;
+    int pad;
+  };
+  auto kernel = device.kernel("prefilter.comp", {}, 3, sizeof(Push));
+  if (!kernel) return kernel.error();
+  std::vector<Dispatch> dispatches;
+  auto add = [&](std::array<int, 4> target, float roughness) {
+    Push push{target, roughness, std::uint32_t(std::clamp(settings.samples, 1, 4096)), irr_source,
+              0};
+    dispatches.push_back({*kernel,
+                          {source->get(), out.texels.get(), source_layout->get()},
+                          push_bytes(push),
+                          std::uint32_t((target[1] + 7) / 8),
+                          std::uint32_t((target[2] + 7) / 8),
+                          1});
+  };
+  for (int i = 1; i < levels; ++i) {
+    auto t = layout.spec[i];
+    add({t[0], t[1], t[2], 0}, float(i) / float(levels - 1));
+  }
+  add({layout.irradiance[0], iw, ih, 1}, 1.0f);
+  auto status = device.run(dispatches);
+  if (!status) return status.error();
+  return out;
+}
+
+}  // namespace swatchd::compute

@@ -1,0 +1,45 @@
+// Environments: the built-in procedural ones, and prefiltering any equirectangular map into
+// what the split-sum shading reads (specular levels by roughness, plus irradiance).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "api/error.hpp"
+#include "compute/renderer.hpp"
+#include "compute/vulkan_device.hpp"
+
+namespace swatchd::compute {
+
+// "studio" (default: soft key, fill, rim, floor bounce), "white" (uniform radiance 1: the
+// furnace), "sky" (the shared scene of shared/research/peers.md, for side-by-side runs).
+const std::vector<std::string>& builtin_environment_names();
+// The built-in map of that name, or nullptr.
+std::shared_ptr<const EnvironmentImage> make_builtin_environment(const std::string& name);
+
+struct PrefilterSettings {
+  int max_base_width = 1024;  // level 0 (roughness 0) is the source, downsampled to this
+  int specular_levels = 6;    // roughness i / (levels - 1)
+  int samples = 256;          // GGX samples per texel per level
+  std::string key() const;
+};
+
+// A 2x2 solid-angle-weighted mip chain of vec4 texels; levels[i] = (first texel, w, h, 0).
+struct MipChain {
+  std::vector<float> texels;
+  std::vector<std::array<int, 4>> levels;
+};
+MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width);
+
+struct PrefilteredEnvironment {
+  std::unique_ptr<Buffer> texels;  // every level, vec4 each
+  std::unique_ptr<Buffer> layout;  // GpuEnvLayout
+};
+
+api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
+                                                            const EnvironmentImage& image,
+                                                            const PrefilterSettings& settings);
+
+}  // namespace swatchd::compute

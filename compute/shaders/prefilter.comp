@@ -1,0 +1,87 @@
+#version 460
+// Builds one level of a prefiltered environment from the source mip chain.
+//  mode 0, specular: GGX-weighted radiance around direction N with V = N = R (the split-sum
+//          assumption), importance sampled, source level chosen per sample by the sample's solid
+//          angle (filtered importance sampling, Krivanek & Colbert 2008).
+//  mode 1, irradiance: cosine-weighted mean radiance (E / pi) by brute force over a small source
+//          level, weighted by each texel's exact solid angle. No spherical harmonics: a tiny bright
+//          sun cannot ring into negative values.
+#include "sampling.glsl"
+#include "brdf.glsl"
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+layout(std430, binding = 0) readonly buffer Source { vec4 env_texels[]; };
+layout(std430, binding = 1) writeonly buffer Target { vec4 target_texels[]; };
+layout(std430, binding = 2) readonly buffer SourceLayout {
+  ivec4 source_levels[16];  // (first texel, width, height, 0); level 0 is full resolution
+  ivec4 source_count;       // x = number of levels
+};
+layout(push_constant) uniform Push {
+  ivec4 target;      // (first texel, width, height, mode)
+  float roughness;
+  uint samples;      // <= 4096
+  int irradiance_source;  // source level used by mode 1
+  int pad;
+} pc;
+
+#include "equirect.glsl"
+
+vec3 source_lod(vec3 dir, float lod) {
+  float l = clamp(lod, 0.0, float(source_count.x - 1));
+  int i0 = int(floor(l));
+  int i1 = min(i0 + 1, source_count.x - 1);
+  vec3 a = env_bilinear(source_levels[i0], dir);
+  return i1 == i0 ? a : mix(a, env_bilinear(source_levels[i1], dir), l - float(i0));
+}
+
+vec3 prefilter_specular(vec3 n) {
+  float alpha = pc.roughness * pc.roughness;
+  vec3 t, b;
+  orthonormal_basis(n, t, b);
+  ivec4 s0 = source_levels[0];
+  float texel_solid_angle = 4.0 * PI / float(s0.y * s0.z);
+  vec3 sum = vec3(0.0);
+  float weight = 0.0;
+  for (uint i = 0u; i < pc.samples; ++i) {
+    vec3 ht = sample_ggx_vndf(vec3(0.0, 0.0, 1.0), alpha, hammersley(i, pc.samples));
+    vec3 h = t * ht.x + b * ht.y + n * ht.z;
+    vec3 l = 2.0 * dot(n, h) * h - n;
+    float n_dot_l = dot(n, l);
+    if (n_dot_l <= 0.0) continue;
+    float pdf = ggx_d(ht.z, alpha) * 0.25;  // D(h) n.h / (4 v.h) with v = n
+    float sample_solid_angle = 1.0 / (float(pc.samples) * pdf + 1e-20);
+    float lod = 0.5 * log2(sample_solid_angle / texel_solid_angle) + 1.0;
+    sum += source_lod(l, lod) * n_dot_l;
+    weight += n_dot_l;
+  }
+  return weight > 0.0 ? sum / weight : source_lod(n, 0.0);
+}
+
+vec3 prefilter_irradiance(vec3 n) {
+  ivec4 src = source_levels[pc.irradiance_source];
+  vec3 sum = vec3(0.0);
+  float weight = 0.0;
+  for (int y = 0; y < src.z; ++y) {
+    float theta0 = PI * float(y) / float(src.z);
+    float theta1 = PI * float(y + 1) / float(src.z);
+    float solid_angle = (TWO_PI / float(src.y)) * (cos(theta0) - cos(theta1));
+    for (int x = 0; x < src.y; ++x) {
+      vec3 dir = equirect_to_direction(vec2((float(x) + 0.5) / float(src.y),
+                                            (float(y) + 0.5) / float(src.z)));
+      float w = max(dot(n, dir), 0.0) * solid_angle;
+      sum += env_texel(src, x, y) * w;
+      weight += w;
+    }
+  }
+  // Normalising by the summed weight (not by pi) makes a uniform environment exact.
+  return weight > 0.0 ? sum / weight : vec3(0.0);
+}
+
+void main() {
+  ivec2 id = ivec2(gl_GlobalInvocationID.xy);
+  if (id.x >= pc.target.y || id.y >= pc.target.z) return;
+  vec3 n = equirect_to_direction(vec2((float(id.x) + 0.5) / float(pc.target.y),
+                                      (float(id.y) + 0.5) / float(pc.target.z)));
+  vec3 c = pc.target.w == 0 ? prefilter_specular(n) : prefilter_irradiance(n);
+  target_texels[pc.target.x + id.y * pc.target.y + id.x] = vec4(c, 1.0);
+}

@@ -1,0 +1,49 @@
+// The fixed swatch scene: a unit sphere at the origin, a perspective camera on +Z at distance 4
+// looking at the origin, +Y up, vertical field of view 30 degrees, square image. Pixel (0, 0) is
+// the top-left corner. The checker backdrop is the plane z = -3 behind the sphere.
+#ifndef SWATCHD_SCENE_GLSL
+#define SWATCHD_SCENE_GLSL
+#include "common.glsl"
+
+const vec3 CAMERA_POS = vec3(0.0, 0.0, 4.0);
+const float TAN_HALF_FOV = 0.26794919243112270;     // tan(15 degrees)
+const float TAN_SILHOUETTE = 0.25819888974716113;   // tan(asin(1/4)): the sphere's angular radius
+const float CHECKER_Z = -3.0;
+const float CHECKER_SQUARE = 0.5;                   // world units per square
+const vec3 CHECKER_DARK = vec3(0.18);
+const vec3 CHECKER_LIGHT = vec3(0.42);
+
+// Ray through a point of the image plane given in pixels (continuous, 0..size).
+vec3 camera_ray(vec2 pixel, float size) {
+  vec2 ndc = vec2(2.0 * pixel.x / size - 1.0, 1.0 - 2.0 * pixel.y / size);
+  return normalize(vec3(ndc * TAN_HALF_FOV, -1.0));
+}
+
+// Nearest intersection with the unit sphere; false on a miss (or a graze: disc <= 0).
+bool hit_unit_sphere(vec3 o, vec3 d, out vec3 p) {
+  float b = dot(o, d);
+  float c = dot(o, o) - 1.0;
+  float disc = b * b - c;
+  if (disc <= 0.0) return false;
+  float t = -b - sqrt(disc);
+  p = o + t * d;
+  return t > 0.0;
+}
+
+// Box-filtered checkerboard (analytic integral of the square wave over the footprint w).
+float filtered_checker(vec2 p, vec2 w) {
+  vec2 i = 2.0 * (abs(fract((p - 0.5 * w) * 0.5) - 0.5) - abs(fract((p + 0.5 * w) * 0.5) - 0.5)) / w;
+  return 0.5 - 0.5 * i.x * i.y;
+}
+
+// The checker backdrop's radiance along a ray; rays that never reach the plane see the dark tone.
+// `spread` is the ray footprint per unit distance, for anti-aliasing.
+vec3 checker_backdrop(vec3 o, vec3 d, float spread) {
+  if (d.z >= -1e-6) return CHECKER_DARK;
+  float t = (CHECKER_Z - o.z) / d.z;
+  vec2 q = (o + t * d).xy / CHECKER_SQUARE;
+  float w = max(spread * t / CHECKER_SQUARE, 1e-4);
+  return mix(CHECKER_DARK, CHECKER_LIGHT, filtered_checker(q, vec2(w)));
+}
+
+#endif

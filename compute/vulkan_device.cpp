@@ -1,0 +1,266 @@
+#include "compute/vulkan_device.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace swatchd::compute {
+namespace {
+
+api::ApiError vulkan_error(const std::string& what, const std::exception& e) {
+  return api::make_error(api::ErrorCode::RenderFailed, what + ": " + e.what());
+}
+
+std::string version_string(std::uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+}  // namespace
+
+api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring) {
+  std::unique_ptr<Device> d(new Device());
+  try {
+    vk::ApplicationInfo app{.pApplicationName = "swatchd",
+                            .applicationVersion = 1,
+                            .pEngineName = "swatchd",
+                            .engineVersion = 1,
+                            .apiVersion = VK_API_VERSION_1_2};
+    // Headless: no surface or window-system extension is requested.
+    vk::InstanceCreateInfo instance_info{.pApplicationInfo = &app};
+    d->instance_ = vk::raii::Instance(d->context_, instance_info);
+
+    vk::raii::PhysicalDevices devices(d->instance_);
+    std::string seen;
+    for (auto& pd : devices) {
+      const auto props = pd.getProperties();
+      const std::string name = props.deviceName.data();
+      seen += (seen.empty() ? "" : ", ") + name;
+      if (!device_substring.empty() && name.find(device_substring) == std::string::npos) continue;
+      const auto families = pd.getQueueFamilyProperties();
+      for (std::uint32_t i = 0; i < families.size(); ++i) {
+        if (families[i].queueFlags & vk::QueueFlagBits::eCompute) {
+          d->physical_ = std::move(pd);
+          d->queue_family_ = i;
+          break;
+        }
+      }
+      if (*d->physical_) break;
+    }
+    if (!*d->physical_) {
+      std::string why = device_substring.empty()
+                            ? "no Vulkan device with a compute queue"
+                            : "no Vulkan device whose name contains '" + device_substring +
+                                  "' (SWATCHD_VK_DEVICE) has a compute queue";
+      return api::make_error(api::ErrorCode::NotReady,
+                             why + "; devices seen: [" + seen +
+                                 "]. Install mesa-vulkan-drivers (lavapipe) with "
+                                 "deploy/install-deps.sh");
+    }
+
+    const auto features = d->physical_.getFeatures();
+    vk::PhysicalDeviceFeatures enabled{};
+    enabled.shaderFloat64 = features.shaderFloat64;
+    const float priority = 1.0f;
+    vk::DeviceQueueCreateInfo queue_info{
+        .queueFamilyIndex = d->queue_family_, .queueCount = 1, .pQueuePriorities = &priority};
+    vk::DeviceCreateInfo device_info{
+        .queueCreateInfoCount = 1, .pQueueCreateInfos = &queue_info, .pEnabledFeatures = &enabled};
+    d->device_ = vk::raii::Device(d->physical_, device_info);
+    d->queue_ = vk::raii::Queue(d->device_, d->queue_family_, 0);
+    d->command_pool_ = vk::raii::CommandPool(
+        d->device_, vk::CommandPoolCreateInfo{
+                        .flags = vk::CommandPoolCreateFlagBits::eResetCommandBuffer,
+                        .queueFamilyIndex = d->queue_family_});
+
+    const auto memory = d->physical_.getMemoryProperties();
+    const auto wanted =
+        vk::MemoryPropertyFlagBits::eHostVisible | vk::MemoryPropertyFlagBits::eHostCoherent;
+    bool found = false;
+    for (std::uint32_t i = 0; i < memory.memoryTypeCount; ++i) {
+      if ((memory.memoryTypes[i].propertyFlags & wanted) == wanted) {
+        d->host_memory_type_ = i;
+        found = true;
+        break;
+      }
+    }
+    if (!found)
+      return api::make_error(api::ErrorCode::NotReady,
+                             "the Vulkan device has no host-visible coherent memory");
+
+    const auto props = d->physical_.getProperties();
+    auto chain = d->physical_.getProperties2<vk::PhysicalDeviceProperties2,
+                                             vk::PhysicalDeviceDriverProperties>();
+    const auto& drv = chain.get<vk::PhysicalDeviceDriverProperties>();
+    d->info_.device_name = props.deviceName.data();
+    d->info_.driver_name = drv.driverName.data();
+    d->info_.driver_info = drv.driverInfo.data();
+    d->info_.api_version = version_string(props.apiVersion);
+    d->info_.max_workgroup_count_z = props.limits.maxComputeWorkGroupCount[2];
+    d->info_.max_storage_buffer_range = props.limits.maxStorageBufferRange;
+    d->info_.shader_float64 = features.shaderFloat64 == VK_TRUE;
+  } catch (const std::exception& e) {
+    return api::make_error(api::ErrorCode::NotReady,
+                           std::string("Vulkan initialisation failed: ") + e.what() +
+                               ". Install mesa-vulkan-drivers (lavapipe) with "
+                               "deploy/install-deps.sh");
+  }
+  return d;
+}
+
+api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) {
+  bytes = std::max<std::size_t>(bytes, 16);
+  try {
+    vk::raii::Buffer buffer(device_, vk::BufferCreateInfo{
+                                         .size = bytes,
+                                         .usage = vk::BufferUsageFlagBits::eStorageBuffer,
+                                         .sharingMode = vk::SharingMode::eExclusive});
+    const auto req = buffer.getMemoryRequirements();
+    if (!(req.memoryTypeBits & (1u << host_memory_type_)))
+      return api::make_error(api::ErrorCode::RenderFailed,
+                             "storage buffers cannot live in host-visible memory on this device");
+    vk::raii::DeviceMemory memory(
+        device_, vk::MemoryAllocateInfo{.allocationSize = req.size,
+                                        .memoryTypeIndex = host_memory_type_});
+    buffer.bindMemory(*memory, 0);
+    void* mapped = memory.mapMemory(0, bytes);
+    return std::unique_ptr<Buffer>(new Buffer(std::move(buffer), std::move(memory), mapped, bytes));
+  } catch (const std::exception& e) {
+    return vulkan_error("allocating a " + std::to_string(bytes) + "-byte buffer", e);
+  }
+}
+
+api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Defines& defines,
+                                            std::uint32_t buffer_count,
+                                            std::uint32_t push_size) {
+  const std::string key = variant_key(shader, defines);
+  std::lock_guard<std::mutex> lock(kernels_mutex_);
+  if (auto it = kernels_.find(key); it != kernels_.end()) return it->second.get();
+
+  auto spirv = compile_compute_shader(shader, defines);
+  if (!spirv) return spirv.error();
+  auto k = std::make_unique<Kernel>();
+  k->key = key;
+  k->buffer_count = buffer_count;
+  k->push_bytes = push_size;
+  try {
+    std::vector<vk::DescriptorSetLayoutBinding> bindings;
+    for (std::uint32_t i = 0; i < buffer_count; ++i)
+      bindings.push_back({.binding = i,
+                          .descriptorType = vk::DescriptorType::eStorageBuffer,
+                          .descriptorCount = 1,
+                          .stageFlags = vk::ShaderStageFlagBits::eCompute});
+    k->set_layout = vk::raii::DescriptorSetLayout(
+        device_, vk::DescriptorSetLayoutCreateInfo{
+                     .bindingCount = static_cast<std::uint32_t>(bindings.size()),
+                     .pBindings = bindings.data()});
+    vk::PushConstantRange range{
+        .stageFlags = vk::ShaderStageFlagBits::eCompute, .offset = 0, .size = push_size};
+    vk::DescriptorSetLayout set_layout = *k->set_layout;
+    k->layout = vk::raii::PipelineLayout(
+        device_, vk::PipelineLayoutCreateInfo{.setLayoutCount = 1,
+                                              .pSetLayouts = &set_layout,
+                                              .pushConstantRangeCount = push_size ? 1u : 0u,
+                                              .pPushConstantRanges = &range});
+    vk::raii::ShaderModule module(
+        device_, vk::ShaderModuleCreateInfo{.codeSize = spirv->size() * sizeof(std::uint32_t),
+                                            .pCode = spirv->data()});
+    vk::ComputePipelineCreateInfo info{
+        .stage = {.stage = vk::ShaderStageFlagBits::eCompute, .module = *module, .pName = "main"},
+        .layout = *k->layout};
+    k->pipeline = vk::raii::Pipeline(device_, nullptr, info);
+  } catch (const std::exception& e) {
+    return vulkan_error("creating the pipeline " + key, e);
+  }
+  const Kernel* out = k.get();
+  kernels_.emplace(key, std::move(k));
+  return out;
+}
+
+std::size_t Device::compiled_kernels() const {
+  std::lock_guard<std::mutex> lock(kernels_mutex_);
+  return kernels_.size();
+}
+
+api::Status Device::run(const std::vector<Dispatch>& dispatches) {
+  if (dispatches.empty()) return api::ok_status();
+  std::lock_guard<std::mutex> lock(queue_mutex_);
+  try {
+    std::uint32_t buffer_total = 0;
+    for (const auto& d : dispatches) buffer_total += d.kernel->buffer_count;
+    vk::DescriptorPoolSize pool_size{.type = vk::DescriptorType::eStorageBuffer,
+                                     .descriptorCount = std::max(buffer_total, 1u)};
+    vk::raii::DescriptorPool pool(
+        device_, vk::DescriptorPoolCreateInfo{
+                     .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
+                     .maxSets = static_cast<std::uint32_t>(dispatches.size()),
+                     .poolSizeCount = 1,
+                     .pPoolSizes = &pool_size});
+
+    std::vector<vk::raii::DescriptorSet> sets;
+    for (const auto& d : dispatches) {
+      vk::DescriptorSetLayout layout = *d.kernel->set_layout;
+      vk::raii::DescriptorSets allocated(
+          device_, vk::DescriptorSetAllocateInfo{
+                       .descriptorPool = *pool, .descriptorSetCount = 1, .pSetLayouts = &layout});
+      sets.push_back(std::move(allocated[0]));
+      std::vector<vk::DescriptorBufferInfo> infos;
+      for (const Buffer* b : d.buffers)
+        infos.push_back({.buffer = b->handle(), .offset = 0, .range = VK_WHOLE_SIZE});
+      std::vector<vk::WriteDescriptorSet> writes;
+      for (std::uint32_t i = 0; i < infos.size(); ++i)
+        writes.push_back({.dstSet = *sets.back(),
+                          .dstBinding = i,
+                          .descriptorCount = 1,
+                          .descriptorType = vk::DescriptorType::eStorageBuffer,
+                          .pBufferInfo = &infos[i]});
+      device_.updateDescriptorSets(writes, nullptr);
+    }
+
+    vk::raii::CommandBuffers cbs(
+        device_, vk::CommandBufferAllocateInfo{.commandPool = *command_pool_,
+                                               .level = vk::CommandBufferLevel::ePrimary,
+                                               .commandBufferCount = 1});
+    vk::raii::CommandBuffer& cb = cbs[0];
+    cb.begin(vk::CommandBufferBeginInfo{.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+    for (std::size_t i = 0; i < dispatches.size(); ++i) {
+      const Dispatch& d = dispatches[i];
+      if (i > 0) {
+        // The previous kernel's writes (a level, the linear image) are this kernel's reads.
+        vk::MemoryBarrier barrier{.srcAccessMask = vk::AccessFlagBits::eShaderWrite,
+                                  .dstAccessMask = vk::AccessFlagBits::eShaderRead |
+                                                   vk::AccessFlagBits::eShaderWrite};
+        cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader,
+                           vk::PipelineStageFlagBits::eComputeShader, {}, barrier, nullptr,
+                           nullptr);
+      }
+      cb.bindPipeline(vk::PipelineBindPoint::eCompute, *d.kernel->pipeline);
+      cb.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *d.kernel->layout, 0, *sets[i],
+                            nullptr);
+      if (!d.push.empty())
+        cb.pushConstants<std::uint8_t>(*d.kernel->layout, vk::ShaderStageFlagBits::eCompute, 0,
+                                       d.push);
+      cb.dispatch(d.groups_x, d.groups_y, d.groups_z);
+    }
+    // Make the shader writes visible to the host reading the mapped buffers after the fence.
+    vk::MemoryBarrier to_host{.srcAccessMask = vk::AccessFlagBits::eShaderWrite,
+                              .dstAccessMask = vk::AccessFlagBits::eHostRead};
+    cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader,
+                       vk::PipelineStageFlagBits::eHost, {}, to_host, nullptr, nullptr);
+    cb.end();
+
+    vk::raii::Fence fence(device_, vk::FenceCreateInfo{});
+    vk::CommandBuffer raw = *cb;
+    queue_.submit(vk::SubmitInfo{.commandBufferCount = 1, .pCommandBuffers = &raw}, *fence);
+    // Dispatches are bounded by validated inputs (size, samples, swatch count), so this wait
+    // ends; lavapipe cannot cancel a dispatch anyway (reliability.md T13).
+    const auto result = device_.waitForFences(*fence, VK_TRUE, UINT64_MAX);
+    if (result != vk::Result::eSuccess)
+      return api::make_error(api::ErrorCode::RenderFailed,
+                             "waiting for the render fence failed: " + vk::to_string(result));
+  } catch (const std::exception& e) {
+    return vulkan_error("running " + std::to_string(dispatches.size()) + " dispatches", e);
+  }
+  return api::ok_status();
+}
+
+}  // namespace swatchd::compute

@@ -1,0 +1,104 @@
+// The Vulkan layer of compute/: one headless device and queue, host-visible buffers, compute
+// kernels (pipeline + layout), and a recorder that turns a list of dispatches into one
+// submission. Every Vulkan object is owned by a Vulkan-Hpp RAII handle.
+#pragma once
+
+#define VULKAN_HPP_NO_CONSTRUCTORS
+#define VULKAN_HPP_NO_SPACESHIP_OPERATOR
+#include <vulkan/vulkan_raii.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "api/error.hpp"
+#include "compute/renderer.hpp"
+#include "compute/shader_compiler.hpp"
+
+namespace swatchd::compute {
+
+// A storage buffer bound to host-visible, coherent memory, mapped for its whole life.
+// (lavapipe's memory is system RAM; a discrete GPU would want staging copies instead.)
+class Buffer {
+ public:
+  vk::Buffer handle() const { return *buffer_; }
+  std::size_t size() const { return size_; }
+  void* data() const { return mapped_; }
+  template <class T>
+  T* as() const { return static_cast<T*>(mapped_); }
+
+ private:
+  friend class Device;
+  Buffer(vk::raii::Buffer b, vk::raii::DeviceMemory m, void* p, std::size_t s)
+      : buffer_(std::move(b)), memory_(std::move(m)), mapped_(p), size_(s) {}
+  vk::raii::Buffer buffer_;
+  vk::raii::DeviceMemory memory_;
+  void* mapped_;
+  std::size_t size_;
+};
+
+// A compute pipeline with a layout of `buffer_count` storage buffers (bindings 0..n-1) and a
+// push-constant block.
+struct Kernel {
+  std::string key;
+  std::uint32_t buffer_count = 0;
+  std::uint32_t push_bytes = 0;
+  vk::raii::DescriptorSetLayout set_layout{nullptr};
+  vk::raii::PipelineLayout layout{nullptr};
+  vk::raii::Pipeline pipeline{nullptr};
+};
+
+struct Dispatch {
+  const Kernel* kernel = nullptr;
+  std::vector<const Buffer*> buffers;  // one per binding
+  std::vector<std::uint8_t> push;      // push-constant bytes
+  std::uint32_t groups_x = 1, groups_y = 1, groups_z = 1;
+};
+
+template <class T>
+std::vector<std::uint8_t> push_bytes(const T& value) {
+  std::vector<std::uint8_t> out(sizeof(T));
+  std::memcpy(out.data(), &value, sizeof(T));
+  return out;
+}
+
+class Device {
+ public:
+  static api::Expected<std::unique_ptr<Device>> create(const std::string& device_substring);
+
+  api::Expected<std::unique_ptr<Buffer>> create_buffer(std::size_t bytes);
+
+  // Compiles (once per variant key) and returns the kernel. Thread-safe.
+  api::Expected<const Kernel*> kernel(const std::string& shader, const Defines& defines,
+                                      std::uint32_t buffer_count, std::uint32_t push_bytes);
+
+  // Records the dispatches in order, with a compute->compute memory barrier between
+  // consecutive ones, submits them as one command buffer and waits for the fence.
+  api::Status run(const std::vector<Dispatch>& dispatches);
+
+  const DeviceInfo& info() const { return info_; }
+  std::size_t compiled_kernels() const;
+
+ private:
+  Device() = default;
+
+  vk::raii::Context context_;
+  vk::raii::Instance instance_{nullptr};
+  vk::raii::PhysicalDevice physical_{nullptr};
+  vk::raii::Device device_{nullptr};
+  vk::raii::Queue queue_{nullptr};
+  vk::raii::CommandPool command_pool_{nullptr};
+  std::uint32_t queue_family_ = 0;
+  std::uint32_t host_memory_type_ = 0;
+  DeviceInfo info_;
+
+  mutable std::mutex kernels_mutex_;
+  std::map<std::string, std::unique_ptr<Kernel>> kernels_;
+  std::mutex queue_mutex_;
+};
+
+}  // namespace swatchd::compute

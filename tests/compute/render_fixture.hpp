@@ -1,0 +1,71 @@
+// A renderer shared by the compute tests (creating a Vulkan device per test would dominate the
+// run time), plus the scene geometry recomputed independently of the shaders.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "compute/renderer.hpp"
+
+namespace swatchd::test {
+
+inline compute::Renderer& shared_renderer() {
+  static std::unique_ptr<compute::Renderer> renderer = [] {
+    auto r = compute::create_vulkan_renderer({});
+    if (!r) {
+      ADD_FAILURE() << "no Vulkan renderer (deploy/install-deps.sh installs lavapipe): "
+                    << r.error().detail;
+      std::abort();
+    }
+    return std::move(*r);
+  }();
+  return *renderer;
+}
+
+inline api::Material plain_material(float base, float metallic, float roughness) {
+  api::Material m;
+  m.index = 0;
+  m.base_color = {base, base, base, 1};
+  m.metallic = metallic;
+  m.roughness = roughness;
+  return m;
+}
+
+// The swatch scene per the README: camera at (0,0,4), vertical fov 30 degrees, unit sphere.
+// Returns N.V at the centre of pixel (x, y), or a negative value if the pixel centre misses.
+inline double pixel_mu(int x, int y, int size) {
+  const double t = std::tan(15.0 * M_PI / 180.0);
+  double dx = (2.0 * (x + 0.5) / size - 1.0) * t, dy = (1.0 - 2.0 * (y + 0.5) / size) * t,
+         dz = -1.0;
+  const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+  dx /= len, dy /= len, dz /= len;
+  const double oz = 4.0;
+  const double b = oz * dz, c = oz * oz - 1.0, disc = b * b - c;
+  if (disc <= 0) return -1;
+  const double tt = -b - std::sqrt(disc);
+  const double px = tt * dx, py = tt * dy, pz = oz + tt * dz;
+  return -(px * dx + py * dy + pz * dz);
+}
+
+struct Rgba {
+  float r, g, b, a;
+};
+inline Rgba pixel(const compute::LinearImage& img, int x, int y) {
+  const float* p = &img.rgba[(std::size_t(y) * img.width + x) * 4];
+  return {p[0], p[1], p[2], p[3]};
+}
+
+inline compute::RenderResult render_or_die(const std::vector<compute::SwatchJob>& jobs,
+                                           compute::RenderSettings settings) {
+  compute::RenderBatch batch{jobs, settings};
+  auto r = shared_renderer().render(batch);
+  if (!r) {
+    ADD_FAILURE() << r.error().detail;
+    return {};
+  }
+  return std::move(*r);
+}
+
+}  // namespace swatchd::test
