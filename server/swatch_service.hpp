@@ -2,6 +2,9 @@
 // (the HTTP server and `swatchd render`) call this; neither touches Vulkan.
 #pragma once
 
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -70,8 +73,12 @@ class SwatchService {
   api::Expected<std::shared_ptr<const compute::EnvironmentImage>> resolve_environment(
       const api::SwatchOptions& options, const SwatchRequest& request);
 
+  std::vector<std::string> environment_files() const;  // stems of .hdr/.exr in environment_dir
+
   compute::Renderer& renderer_;
   ServiceConfig config_;
+  std::mutex env_mutex_;
+  std::map<std::string, std::shared_ptr<const compute::EnvironmentImage>> env_files_;
 };
 
 // Server-Timing header value (W3C): "parse;dur=1.2, render;dur=3.4, ...".

@@ -1,0 +1,169 @@
+#include "server/image_io.hpp"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+
+namespace swatchd::server {
+namespace {
+
+using OIIO::Filesystem::IOMemReader;
+using OIIO::Filesystem::IOVecOutput;
+
+std::uint32_t crc32(const unsigned char* data, std::size_t n) {
+  static const auto table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) c = table[(c ^ data[i]) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+bool has_chunk(const std::string& png, const char* type) {
+  std::size_t pos = 8;
+  while (pos + 8 <= png.size()) {
+    const auto* p = reinterpret_cast<const unsigned char*>(png.data() + pos);
+    const std::uint32_t len = (p[0] << 24) | (p[1] << 16) | (p[2] << 8) | p[3];
+    if (std::memcmp(p + 4, type, 4) == 0) return true;
+    pos += 12 + std::size_t(len);
+  }
+  return false;
+}
+
+// Inserts an sRGB chunk (rendering intent 0, perceptual) right after IHDR if the encoder did not
+// write one: the bytes are sRGB-encoded by the tone-mapping kernel, and the chunk says so.
+std::string with_srgb_chunk(std::string png) {
+  if (png.size() < 33 || has_chunk(png, "sRGB")) return png;
+  unsigned char chunk[13] = {0, 0, 0, 1, 's', 'R', 'G', 'B', 0};
+  const std::uint32_t crc = crc32(chunk + 4, 5);
+  chunk[9] = crc >> 24, chunk[10] = crc >> 16, chunk[11] = crc >> 8, chunk[12] = crc;
+  png.insert(33, reinterpret_cast<const char*>(chunk), sizeof chunk);  // 8 signature + 25 IHDR
+  return png;
+}
+
+api::Expected<std::string> encode(const char* fake_name, const OIIO::ImageSpec& spec,
+                                  OIIO::TypeDesc data_type, const void* data) {
+  std::vector<unsigned char> bytes;
+  IOVecOutput proxy(bytes);
+  auto out = OIIO::ImageOutput::create(fake_name, &proxy);
+  if (!out) return api::make_error(api::ErrorCode::Internal, "no OIIO writer for " + std::string(fake_name));
+  if (!out->open(fake_name, spec) || !out->write_image(data_type, data) || !out->close())
+    return api::make_error(api::ErrorCode::Internal, "encoding failed: " + out->geterror());
+  return std::string(bytes.begin(), bytes.end());
+}
+
+}  // namespace
+
+api::Expected<std::string> encode_png(const std::uint8_t* rgba, int width, int height) {
+  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // our alpha is straight: OIIO must not divide by it
+  spec.attribute("png:compressionLevel", 3);  // fast, still well compressed for swatches
+  auto png = encode("swatch.png", spec, OIIO::TypeDesc::UINT8, rgba);
+  if (!png) return png.error();
+  return with_srgb_chunk(std::move(*png));
+}
+
+api::Expected<std::string> encode_exr(const float* rgba, int width, int height) {
+  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::HALF);
+  spec.attribute("oiio:ColorSpace", "Linear");
+  spec.attribute("compression", "zip");
+  return encode("swatch.exr", spec, OIIO::TypeDesc::FLOAT, rgba);
+}
+
+api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
+    const std::string& bytes, const api::Limits& limits, const std::string& key) {
+  const std::string field = "environment";
+  if (bytes.size() > limits.max_environment_bytes)
+    return api::make_error(api::ErrorCode::PayloadTooLarge,
+                           "environment: " + std::to_string(bytes.size()) +
+                               " bytes, over the limit of " +
+                               std::to_string(limits.max_environment_bytes),
+                           field);
+  const char* name = nullptr;
+  if (bytes.rfind("#?RADIANCE", 0) == 0 || bytes.rfind("#?RGBE", 0) == 0) name = "environment.hdr";
+  else if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
+    name = "environment.exr";
+  if (!name)
+    return api::make_error(api::ErrorCode::InvalidOption,
+                           "environment: not a Radiance .hdr (#?RADIANCE) or OpenEXR file; only "
+                           "those two formats are accepted, detected by their magic bytes",
+                           field);
+  IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::ImageSpec config;
+  config.attribute("limits:channels", 16);
+  config.attribute("limits:imagesize_MB", int(limits.max_environment_side) *
+                                              int(limits.max_environment_side / 2) * 16 /
+                                              (1 << 20) + 1);
+  auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
+  if (!in) return api::make_error(api::ErrorCode::Internal, "no OIIO reader for environments");
+  OIIO::ImageSpec spec;
+  if (!in->open(name, spec, config))
+    return api::make_error(api::ErrorCode::InvalidOption,
+                           "environment: the file could not be decoded (" +
+                               in->geterror().substr(0, 120) + ")",
+                           field);
+  if (spec.width < 2 || spec.height < 1 || spec.width > limits.max_environment_side ||
+      spec.height > limits.max_environment_side || spec.nchannels < 3 || spec.depth > 1)
+    return api::make_error(api::ErrorCode::LimitExceeded,
+                           "environment: " + std::to_string(spec.width) + "x" +
+                               std::to_string(spec.height) + " with " +
+                               std::to_string(spec.nchannels) +
+                               " channels; need an RGB equirectangular map of at most " +
+                               std::to_string(limits.max_environment_side) + " per side",
+                           field);
+  std::vector<float> all(std::size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
+    return api::make_error(api::ErrorCode::InvalidOption,
+                           "environment: reading the pixels failed (" +
+                               in->geterror().substr(0, 120) + ")",
+                           field);
+  auto img = std::make_shared<compute::EnvironmentImage>();
+  img->width = spec.width;
+  img->height = spec.height;
+  img->key = key;
+  img->rgb.resize(std::size_t(spec.width) * spec.height * 3);
+  for (std::size_t i = 0; i < std::size_t(spec.width) * spec.height; ++i)
+    for (int c = 0; c < 3; ++c) img->rgb[i * 3 + c] = all[i * spec.nchannels + c];
+  return img;
+}
+
+api::Expected<DecodedImage> decode_image(const std::string& bytes) {
+  const char* name = nullptr;
+  if (bytes.rfind("\x89PNG", 0) == 0) name = "image.png";
+  else if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
+    name = "image.exr";
+  if (!name) return api::make_error(api::ErrorCode::InvalidOption, "not a PNG or EXR");
+  IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // return PNG alpha as stored (straight)
+  auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
+  OIIO::ImageSpec spec;
+  if (!in || !in->open(name, spec, config))
+    return api::make_error(api::ErrorCode::InvalidOption, "image could not be opened");
+  DecodedImage out;
+  out.width = spec.width, out.height = spec.height, out.channels = spec.nchannels;
+  out.pixels.resize(std::size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data()))
+    return api::make_error(api::ErrorCode::InvalidOption, "image could not be read");
+  return out;
+}
+
+std::string content_hash(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace swatchd::server

@@ -1,0 +1,36 @@
+// Image encoding (PNG, EXR) and environment decoding (.hdr, .exr), in memory, with OIIO.
+// Formats are chosen by us from magic bytes, never auto-detected by OIIO (reliability.md T7).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "api/error.hpp"
+#include "api/limits.hpp"
+#include "compute/renderer.hpp"
+
+namespace swatchd::server {
+
+// 8-bit RGBA (straight alpha, sRGB-encoded) -> PNG bytes with an sRGB chunk.
+api::Expected<std::string> encode_png(const std::uint8_t* rgba, int width, int height);
+// Linear float RGBA (premultiplied) -> OpenEXR bytes (half float, ZIP compression).
+api::Expected<std::string> encode_exr(const float* rgba, int width, int height);
+
+// A Radiance .hdr or OpenEXR environment, by magic bytes, within the limits. `key` names the
+// content for the prefilter cache.
+api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
+    const std::string& bytes, const api::Limits& limits, const std::string& key);
+
+// Decoded float image (for tests and tools): PNG/EXR from memory, any channel count -> RGBA.
+struct DecodedImage {
+  int width = 0, height = 0, channels = 0;
+  std::vector<float> pixels;  // width * height * channels, as stored (PNG: 0..1 sRGB values)
+};
+api::Expected<DecodedImage> decode_image(const std::string& bytes);
+
+// FNV-1a 64-bit, hex: a content key for caches.
+std::string content_hash(const std::string& bytes);
+
+}  // namespace swatchd::server

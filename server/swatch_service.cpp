@@ -1,0 +1,350 @@
+#include "server/swatch_service.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "server/image_io.hpp"
+
+namespace swatchd::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string base64(const std::string& in) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 |
+                       (unsigned char)in[i + 2];
+    out += table[v >> 18], out += table[(v >> 12) & 63], out += table[(v >> 6) & 63],
+        out += table[v & 63];
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = (unsigned char)in[i] << 16;
+    out += table[v >> 18], out += table[(v >> 12) & 63], out += "==";
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8;
+    out += table[v >> 18], out += table[(v >> 12) & 63], out += table[(v >> 6) & 63], out += '=';
+  }
+  return out;
+}
+
+float srgb_decode(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+nlohmann::json warnings_json(const api::Warnings& warnings) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& w : warnings) {
+    nlohmann::json j = {{"code", w.code}, {"detail", w.detail}};
+    if (!w.pointer.empty()) j["pointer"] = w.pointer;
+    out.push_back(j);
+  }
+  return out;
+}
+
+// Every warning of the request: the asset's, then each swatch's, without repeats.
+api::Warnings all_warnings(const RenderedSwatches& r) {
+  api::Warnings out = r.asset.warnings;
+  std::set<std::string> seen;
+  for (const auto& w : out) seen.insert(w.code + w.pointer);
+  for (const auto& s : r.plan.swatches)
+    for (const auto& w : s.warnings)
+      if (seen.insert(w.code + w.pointer).second) out.push_back(w);
+  return out;
+}
+
+// The linear image as the user sees it in EXR: a colour matte composited in linear light.
+std::vector<float> linear_for_output(const compute::LinearImage& img, const api::Background& bg) {
+  std::vector<float> px = img.rgba;
+  if (bg.kind != api::Background::Kind::Color) return px;
+  const float c[3] = {srgb_decode(bg.srgb[0]), srgb_decode(bg.srgb[1]), srgb_decode(bg.srgb[2])};
+  for (std::size_t i = 0; i < px.size(); i += 4) {
+    const float a = std::clamp(px[i + 3], 0.0f, 1.0f);
+    for (int k = 0; k < 3; ++k) px[i + k] += (1.0f - a) * c[k];
+    px[i + 3] = 1.0f;
+  }
+  return px;
+}
+
+}  // namespace
+
+std::string server_timing(const Timings& t) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "parse;dur=%.2f, render;dur=%.2f, tonemap;dur=%.2f, encode;dur=%.2f",
+                t.parse_ms, t.render_ms, t.tonemap_ms, t.encode_ms);
+  return buf;
+}
+
+SwatchService::SwatchService(compute::Renderer& renderer, ServiceConfig config)
+    : renderer_(renderer), config_(std::move(config)) {}
+
+api::Expected<std::shared_ptr<const compute::EnvironmentImage>> SwatchService::resolve_environment(
+    const api::SwatchOptions& options, const SwatchRequest& request) {
+  const bool named_upload = options.environment == "upload";
+  if (request.environment_bytes) {
+    auto img = decode_environment(*request.environment_bytes, config_.limits,
+                                  "upload:" + content_hash(*request.environment_bytes));
+    if (!img) return img.error();
+    return std::shared_ptr<const compute::EnvironmentImage>(*img);
+  }
+  if (named_upload)
+    return api::make_error(api::ErrorCode::InvalidOption,
+                           "environment: 'upload' needs a multipart part named 'environment' "
+                           "holding a .hdr or .exr file",
+                           "environment");
+  const auto builtins = renderer_.builtin_environments();
+  if (std::find(builtins.begin(), builtins.end(), options.environment) != builtins.end())
+    return std::shared_ptr<const compute::EnvironmentImage>();  // the renderer knows it
+  if (!config_.environment_dir.empty()) {
+    // The name was validated to [A-Za-z0-9_-]{1,64}: it cannot leave the directory.
+    for (const char* ext : {".hdr", ".exr"}) {
+      const std::filesystem::path p =
+          std::filesystem::path(config_.environment_dir) / (options.environment + ext);
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(p, ec)) continue;
+      const auto size = std::filesystem::file_size(p, ec);
+      const auto mtime = std::filesystem::last_write_time(p, ec).time_since_epoch().count();
+      const std::string key = "dir:" + options.environment + ext + ":" + std::to_string(size) +
+                              ":" + std::to_string(mtime);
+      std::lock_guard<std::mutex> lock(env_mutex_);
+      if (auto it = env_files_.find(key); it != env_files_.end()) return it->second;
+      std::string bytes;
+      {
+        std::FILE* f = std::fopen(p.c_str(), "rb");
+        if (!f) break;
+        bytes.resize(size);
+        bytes.resize(std::fread(bytes.data(), 1, size, f));
+        std::fclose(f);
+      }
+      api::Limits file_limits = config_.limits;
+      file_limits.max_environment_bytes = std::max<std::size_t>(file_limits.max_environment_bytes, 1u << 30);
+      auto img = decode_environment(bytes, file_limits, key);
+      if (!img) return img.error();
+      if (env_files_.size() >= 16) env_files_.clear();
+      env_files_[key] = *img;
+      return std::shared_ptr<const compute::EnvironmentImage>(*img);
+    }
+  }
+  std::string known;
+  for (const auto& b : builtins) known += (known.empty() ? "" : ", ") + b;
+  for (const auto& f : environment_files()) known += ", " + f;
+  return api::make_error(api::ErrorCode::InvalidOption,
+                         "environment: '" + options.environment +
+                             "' is not a known environment; known: " + known +
+                             " (or 'upload' with a multipart part named 'environment')",
+                         "environment");
+}
+
+std::vector<std::string> SwatchService::environment_files() const {
+  std::vector<std::string> out;
+  if (config_.environment_dir.empty()) return out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(config_.environment_dir, ec)) {
+    const auto ext = e.path().extension().string();
+    if (ext == ".hdr" || ext == ".exr") out.push_back(e.path().stem().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& request) {
+  const auto t0 = Clock::now();
+  RenderedSwatches r;
+  auto options = api::parse_options(request.params, config_.limits);
+  if (!options) return options.error();
+  r.options = std::move(*options);
+  auto asset = api::load_gltf(request.upload, config_.limits);
+  if (!asset) return asset.error();
+  r.asset = std::move(*asset);
+  auto plan = api::plan_swatches(r.asset, r.options, config_.limits);
+  if (!plan) return plan.error();
+  r.plan = std::move(*plan);
+  if (r.options.strict) {
+    const auto warnings = all_warnings(r);
+    if (!warnings.empty()) {
+      std::string codes;
+      for (const auto& w : warnings) codes += (codes.empty() ? "" : ", ") + w.code;
+      return api::make_error(api::ErrorCode::StrictWarning,
+                             "strict=true and the request has warnings: " + codes + " (first: " +
+                                 warnings.front().detail + ")",
+                             "strict", warnings.front().pointer);
+    }
+  }
+  auto env = resolve_environment(r.options, request);
+  if (!env) return env.error();
+
+  compute::RenderBatch batch;
+  batch.settings.size = r.options.size;
+  batch.settings.model = r.options.model;
+  batch.settings.background = r.options.background;
+  batch.settings.tonemap = r.options.tonemap;
+  batch.settings.want_display = r.options.format == api::Format::Png;
+  batch.settings.environment = r.options.environment;
+  batch.settings.custom_environment = *env;
+  for (const auto& s : r.plan.swatches)
+    batch.jobs.push_back({r.asset.materials[s.material], s.ior});
+  r.timings.parse_ms = ms_since(t0);
+
+  auto images = renderer_.render(batch);
+  if (!images) return images.error();
+  r.images = std::move(*images);
+  r.timings.render_ms = r.images.prepare_ms + r.images.render_ms;
+  r.timings.tonemap_ms = r.images.tonemap_ms;
+  return r;
+}
+
+api::Expected<std::string> SwatchService::encode_swatch(const RenderedSwatches& r,
+                                                        std::size_t index) const {
+  const int size = r.options.size;
+  if (r.options.format == api::Format::Png)
+    return encode_png(r.images.display.at(index).rgba.data(), size, size);
+  const auto px = linear_for_output(r.images.linear.at(index), r.options.background);
+  return encode_exr(px.data(), size, size);
+}
+
+api::Expected<std::string> SwatchService::encode_sheet(const RenderedSwatches& r) const {
+  if (r.plan.swatches.size() == 1) return encode_swatch(r, 0);
+  const int size = r.options.size;
+  const int w = size * r.plan.columns, h = size * r.plan.rows;
+  const bool png = r.options.format == api::Format::Png;
+  std::vector<std::uint8_t> sheet8(png ? std::size_t(w) * h * 4 : 0);
+  std::vector<float> sheetf(png ? 0 : std::size_t(w) * h * 4);
+  for (std::size_t i = 0; i < r.plan.swatches.size(); ++i) {
+    const auto& s = r.plan.swatches[i];
+    if (png) {
+      const auto& src = r.images.display[i].rgba;
+      for (int y = 0; y < size; ++y)
+        std::copy_n(&src[std::size_t(y) * size * 4], size * 4,
+                    &sheet8[(std::size_t(s.row * size + y) * w + s.column * size) * 4]);
+    } else {
+      const auto src = linear_for_output(r.images.linear[i], r.options.background);
+      for (int y = 0; y < size; ++y)
+        std::copy_n(&src[std::size_t(y) * size * 4], size * 4,
+                    &sheetf[(std::size_t(s.row * size + y) * w + s.column * size) * 4]);
+    }
+  }
+  return png ? encode_png(sheet8.data(), w, h) : encode_exr(sheetf.data(), w, h);
+}
+
+api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request) {
+  auto rendered = render(request);
+  if (!rendered) return rendered.error();
+  const RenderedSwatches& r = *rendered;
+  const auto t_encode = Clock::now();
+  SwatchResponse resp;
+  resp.warnings = all_warnings(r);
+  const char* image_type = r.options.format == api::Format::Png ? "image/png" : "image/x-exr";
+
+  if (r.options.layout == api::Layout::Sheet) {
+    auto body = encode_sheet(r);
+    if (!body) return body.error();
+    resp.body = std::move(*body);
+    resp.content_type = image_type;
+  } else {
+    nlohmann::json manifest;
+    manifest["grid"] = {{"rows", r.plan.rows},
+                        {"columns", r.plan.columns},
+                        {"cell_size", r.options.size}};
+    manifest["options"] = {{"model", api::to_string(r.options.model)},
+                           {"environment", r.options.environment},
+                           {"background", api::to_string(r.options.background)},
+                           {"tonemap", api::to_string(r.options.tonemap)},
+                           {"format", api::to_string(r.options.format)}};
+    manifest["warnings"] = warnings_json(r.asset.warnings);
+    nlohmann::json swatches = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.plan.swatches.size(); ++i) {
+      const auto& s = r.plan.swatches[i];
+      const auto& m = r.asset.materials[s.material];
+      auto image = encode_swatch(r, i);
+      if (!image) return image.error();
+      swatches.push_back({{"row", s.row},
+                          {"column", s.column},
+                          {"material", {{"index", m.index}, {"name", m.name}}},
+                          {"ior", s.ior},
+                          {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
+                          {"f0", s.f0},
+                          {"warnings", warnings_json(s.warnings)},
+                          {"image", {{"media_type", image_type}, {"base64", base64(*image)}}}});
+    }
+    manifest["swatches"] = std::move(swatches);
+    resp.body = manifest.dump();
+    resp.content_type = "application/json";
+  }
+  resp.timings = r.timings;
+  resp.timings.encode_ms = ms_since(t_encode);
+
+  // Headers carry only values computed here (numbers, indices, stable codes).
+  std::string iors, materials;
+  for (int c = 0; c < r.plan.columns; ++c)
+    iors += (c ? "," : "") + format_number(r.plan.swatches[c].ior);
+  for (int row = 0; row < r.plan.rows; ++row)
+    materials += (row ? "," : "") +
+                 std::to_string(r.asset.materials[r.plan.swatches[row * r.plan.columns].material].index);
+  resp.headers = {{"Swatch-Grid-Rows", std::to_string(r.plan.rows)},
+                  {"Swatch-Grid-Columns", std::to_string(r.plan.columns)},
+                  {"Swatch-Cell-Size", std::to_string(r.options.size)},
+                  {"Swatch-Iors", iors},
+                  {"Swatch-Materials", materials},
+                  {"Swatch-Dispatches", std::to_string(r.images.dispatches)}};
+  if (!resp.warnings.empty()) {
+    std::string codes;
+    std::set<std::string> seen;
+    for (const auto& w : resp.warnings)
+      if (seen.insert(w.code).second) codes += (codes.empty() ? "" : ", ") + w.code;
+    resp.headers.push_back({"Swatch-Warnings", codes});
+  }
+  return resp;
+}
+
+nlohmann::json SwatchService::info() const {
+  const auto d = renderer_.device_info();
+  const auto& l = config_.limits;
+  nlohmann::json envs = renderer_.builtin_environments();
+  for (const auto& f : environment_files()) envs.push_back(f);
+  return {
+      {"service", "swatchd"},
+      {"device", {{"name", d.device_name},
+                  {"driver", d.driver_name},
+                  {"driver_info", d.driver_info},
+                  {"vulkan_api", d.api_version},
+                  {"shader_float64", d.shader_float64},
+                  {"max_workgroup_count_z", d.max_workgroup_count_z},
+                  {"max_storage_buffer_range", d.max_storage_buffer_range}}},
+      {"limits", {{"max_body_bytes", l.max_body_bytes},
+                  {"max_json_depth", l.max_json_depth},
+                  {"max_image_pixels", l.max_image_pixels},
+                  {"max_total_pixels", l.max_total_pixels},
+                  {"max_materials", l.max_materials},
+                  {"max_ior_values", l.max_ior_values},
+                  {"max_swatches", l.max_swatches},
+                  {"max_output_pixels", l.max_output_pixels},
+                  {"max_multipart_parts", l.max_multipart_parts},
+                  {"max_environment_bytes", l.max_environment_bytes},
+                  {"max_environment_side", l.max_environment_side},
+                  {"size", {{"min", 16}, {"max", 2048}, {"default", 256}}}}},
+      {"environments", envs},
+      {"models", {"physical", "gltf"}},
+      {"tonemaps", {"pbr-neutral", "aces", "none"}},
+      {"formats", {"png", "exr"}},
+      {"layouts", {"sheet", "json"}},
+      {"backgrounds", {"checker", "environment", "transparent", "#rrggbb"}},
+  };
+}
+
+}  // namespace swatchd::server
