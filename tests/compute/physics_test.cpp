@@ -1,0 +1,191 @@
+// Physics the tests compute on their own, checked through the real renderer on lavapipe.
+// Images are the linear (EXR-path) output; the `white` environment is the furnace: radiance 1
+// in every direction, so a swatch pixel equals the directional albedo of the BRDF at that N.V.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+#include "tests/compute/render_fixture.hpp"
+
+namespace swatchd::test {
+namespace {
+
+compute::RenderSettings furnace(int size, api::Model model) {
+  compute::RenderSettings s;
+  s.size = size;
+  s.model = model;
+  s.environment = "white";
+  s.background.kind = api::Background::Kind::Transparent;  // alpha = coverage, no backdrop
+  s.want_display = false;
+  return s;
+}
+
+double f0_of(double ior) { return ior == 0 ? 1.0 : std::pow((ior - 1) / (ior + 1), 2); }
+
+// ---- The literal glTF BRDF, integrated numerically (independent of the shader's method) ----
+
+double schlick(double f0, double c) { return f0 + (1 - f0) * std::pow(1 - c, 5); }
+
+// Smith height-correlated visibility V = G2 / (4 N.L N.V) of Appendix B.
+double visibility(double nl, double nv, double a) {
+  const double a2 = a * a;
+  const double gv = nl * std::sqrt(nv * nv * (1 - a2) + a2);
+  const double gl = nv * std::sqrt(nl * nl * (1 - a2) + a2);
+  return gv + gl > 0 ? 0.5 / (gv + gl) : 0;
+}
+
+// Directional albedo at N.V = mu of Appendix B's material under uniform radiance 1:
+// metal = conductor_fresnel(baseColor, specular_brdf); dielectric = fresnel_mix(ior, diffuse,
+// specular). Midpoint rule over a grid in the GGX half-vector CDF (specular) and in the cosine
+// CDF (diffuse), n x n points each.
+double gltf_albedo(double mu, double roughness, double base, double metallic, double ior,
+                   int n = 400) {
+  const double f0_d = f0_of(ior);
+  const double a = roughness * roughness;
+  const double sv = std::sqrt(1 - mu * mu);
+  const double vx = sv, vz = mu;  // V in the x-z plane, N = +z
+  double spec_d = 0, spec_m = 0, diffuse = 0;
+  if (roughness == 0) {  // a mirror: the lobe is a delta, H = N
+    spec_d = schlick(f0_d, mu);
+    spec_m = schlick(base, mu);
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const double u = (i + 0.5) / n;
+      const double tan2 = a * a * u / (1 - u);  // GGX: P(tan^2 theta_h < t) = t / (a^2 + t)
+      const double ch = 1 / std::sqrt(1 + tan2), shh = std::sqrt(1 - ch * ch);
+      for (int j = 0; j < n; ++j) {
+        const double phi = 2 * M_PI * (j + 0.5) / n;
+        const double hx = shh * std::cos(phi), hy = shh * std::sin(phi), hz = ch;
+        const double vh = vx * hx + vz * hz;
+        if (vh <= 0) continue;
+        const double lz = 2 * vh * hz - vz;
+        if (lz <= 0) continue;
+        // Integrand f cos dL over the measure D(h) cos(theta_h) dh: F V cos_l 4 (v.h) / cos_h.
+        const double w = visibility(lz, mu, a) * lz * 4 * vh / ch;
+        spec_d += schlick(f0_d, vh) * w;
+        spec_m += schlick(base, vh) * w;
+      }
+    }
+    spec_d /= double(n) * n;
+    spec_m /= double(n) * n;
+  }
+  for (int i = 0; i < n; ++i) {
+    const double u = (i + 0.5) / n;
+    const double r = std::sqrt(u), lz = std::sqrt(1 - u);
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2 * M_PI * (j + 0.5) / n;
+      const double lx = r * std::cos(phi), ly = r * std::sin(phi);
+      double hx = vx + lx, hy = ly, hz = vz + lz;
+      const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
+      const double vh = (vx * hx + vz * hz) / len;
+      diffuse += 1 - schlick(f0_d, vh);  // measure cos/pi dL: mean of the weight
+    }
+  }
+  diffuse = diffuse / (double(n) * n) * base;
+  return metallic * spec_m + (1 - metallic) * (spec_d + diffuse);
+}
+
+}  // namespace
+
+TEST(Fresnel, CentreOfASmoothBlackDielectricReflectsExactlyF0) {
+  const std::array<double, 5> iors = {1.0, 1.33, 1.5, 2.42, 0.0};
+  std::vector<compute::SwatchJob> jobs;
+  for (double ior : iors) jobs.push_back({plain_material(0, 0, 0), ior});
+  const int size = 255;  // odd: the centre pixel's ray is the optical axis, N.V = 1
+  for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
+    auto r = render_or_die(jobs, furnace(size, model));
+    ASSERT_EQ(r.linear.size(), iors.size());
+    for (std::size_t i = 0; i < iors.size(); ++i) {
+      const auto c = pixel(r.linear[i], size / 2, size / 2);
+      EXPECT_NEAR(c.r, f0_of(iors[i]), 2e-6) << "ior " << iors[i];
+      EXPECT_NEAR(c.g, f0_of(iors[i]), 2e-6);
+      EXPECT_FLOAT_EQ(c.a, 1.0f);
+    }
+  }
+}
+
+TEST(Fresnel, RimOfASmoothDielectricIsBrighterThanItsCentre) {
+  const int size = 255;
+  auto r = render_or_die({{plain_material(0, 0, 0), 1.5}}, furnace(size, api::Model::Physical));
+  const float centre = pixel(r.linear[0], size / 2, size / 2).r;
+  // A pixel well inside the silhouette but at grazing incidence (N.V about 0.2).
+  int x = size / 2;
+  while (pixel_mu(x + 1, size / 2, size) > 0.2) ++x;
+  ASSERT_GT(pixel_mu(x, size / 2, size), 0.15);
+  const float rim = pixel(r.linear[0], x, size / 2).r;
+  EXPECT_GT(rim, centre * 3) << "Schlick at N.V " << pixel_mu(x, size / 2, size);
+  EXPECT_NEAR(rim, schlick(0.04, pixel_mu(x, size / 2, size)), 2e-3);
+}
+
+TEST(Fresnel, CentreReflectanceGrowsWithIor) {
+  const std::array<double, 7> iors = {1.0, 1.0001, 1.33, 1.5, 2.42, 10, 0.0};
+  std::vector<compute::SwatchJob> jobs;
+  for (double ior : iors) jobs.push_back({plain_material(0, 0, 0), ior});
+  auto r = render_or_die(jobs, furnace(63, api::Model::Physical));
+  for (std::size_t i = 1; i < iors.size(); ++i)
+    EXPECT_GT(pixel(r.linear[i], 31, 31).r, pixel(r.linear[i - 1], 31, 31).r)
+        << iors[i - 1] << " -> " << iors[i];
+}
+
+// model=physical: energy is conserved by construction, so white returns 1 everywhere.
+// Stated tolerance: 1e-4 (float arithmetic of the compensation terms).
+TEST(Furnace, PhysicalWhiteDielectricAndMetalReturnOneAtEveryRoughness) {
+  const std::array<float, 6> roughness = {0.0f, 0.05f, 0.25f, 0.5f, 0.75f, 1.0f};
+  std::vector<compute::SwatchJob> jobs;
+  for (float rgh : roughness) {
+    jobs.push_back({plain_material(1, 0, rgh), 1.5});
+    jobs.push_back({plain_material(1, 1, rgh), 1.5});
+  }
+  const int size = 96;
+  auto r = render_or_die(jobs, furnace(size, api::Model::Physical));
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    double worst = 0;
+    int covered = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const auto p = pixel(r.linear[j], x, y);
+        if (p.a <= 0) continue;
+        ++covered;
+        for (float v : {p.r, p.g, p.b}) worst = std::max(worst, std::abs(v / p.a - 1.0));
+      }
+    EXPECT_GT(covered, size * size / 4);
+    EXPECT_LT(worst, 1e-4) << (jobs[j].material.metallic ? "metal" : "dielectric")
+                           << " roughness " << jobs[j].material.roughness;
+  }
+}
+
+// model=gltf: Appendix B literally. Not energy conserving (white glows at the rim); the swatch
+// must equal the albedo this test integrates itself. Tolerance 4e-3 covers the lookup table
+// (2048 samples per texel, bilinear between 65 x 65 grid points).
+TEST(Furnace, GltfModelMatchesTheNumericallyIntegratedLiteralBrdf) {
+  const std::array<float, 4> roughness = {0.0f, 0.25f, 0.5f, 1.0f};
+  std::vector<compute::SwatchJob> jobs;
+  for (float rgh : roughness) {
+    jobs.push_back({plain_material(1, 0, rgh), 1.5});
+    jobs.push_back({plain_material(1, 1, rgh), 1.5});
+  }
+  const int size = 128;
+  auto r = render_or_die(jobs, furnace(size, api::Model::Gltf));
+  const int y = size / 2;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const auto& m = jobs[j].material;
+    double worst = 0;
+    for (int x = size / 2; x < size; x += 6) {
+      const double mu = pixel_mu(x, y, size);
+      if (mu < 0.08) break;  // keep clear of the anti-aliased silhouette
+      const double expected = gltf_albedo(mu, m.roughness, 1.0, m.metallic, 1.5);
+      const auto p = pixel(r.linear[j], x, y);
+      ASSERT_FLOAT_EQ(p.a, 1.0f);
+      worst = std::max(worst, std::abs(p.r - expected));
+      EXPECT_NEAR(p.r, expected, 4e-3) << (m.metallic ? "metal" : "dielectric") << " roughness "
+                                       << m.roughness << " N.V " << mu;
+    }
+    std::printf("gltf model, %s roughness %.2f: worst |swatch - integral| = %.2e\n",
+                m.metallic ? "metal" : "dielectric", m.roughness, worst);
+  }
+  // The literal model is not energy conserving: a smooth white dielectric exceeds 1 at the rim.
+  EXPECT_GT(gltf_albedo(0.1, 0.0, 1.0, 0.0, 1.5), 1.3);
+}
+
+}  // namespace swatchd::test
