@@ -1,0 +1,200 @@
+openapi: 3.1.0
+info:
+  title: swatchd
+  version: 0.1.0
+  summary: glTF material swatches, one sphere per material and index of refraction.
+  description: |
+    Upload a glTF asset; get, for each material, a sphere swatch per IOR value, rendered with
+    Vulkan compute (lavapipe on CPU). The material model is glTF 2.0 metallic-roughness with
+    KHR_materials_ior and KHR_materials_specular. Every error is application/problem+json
+    (RFC 9457) with a stable `code`.
+  license:
+    name: see README
+servers:
+  - url: http://127.0.0.1:8080
+paths:
+  /v1/swatches:
+    post:
+      summary: Render swatches of the uploaded asset's materials
+      operationId: renderSwatches
+      parameters:
+        - name: ior
+          in: query
+          description: |
+            Comma list. Each entry is a number, 0 (the KHR_materials_ior infinite-IOR mode:
+            Fresnel exactly 1) or finite and >= 1, or the word `material` for the material's own
+            KHR_materials_ior (1.5 when absent). Columns of the sheet, in this order.
+          schema: {type: string, default: material, example: "1.0,1.33,1.5,2.42"}
+        - name: material
+          in: query
+          description: Comma list of material indices or exact names; rows of the sheet, in this order. Default all, in glTF order.
+          schema: {type: string, example: "0,Glass"}
+        - name: size
+          in: query
+          description: Edge of one swatch in pixels.
+          schema: {type: integer, minimum: 16, maximum: 2048, default: 256}
+        - name: environment
+          in: query
+          description: |
+            `studio` (procedural studio, default), `white` (uniform radiance 1, the furnace),
+            `sky` (the shared peer-comparison scene), the file stem of a .hdr/.exr in the
+            server's --env-dir, or `upload` with a multipart part named `environment`.
+          schema: {type: string, pattern: "^[A-Za-z0-9_-]{1,64}$", default: studio}
+        - name: background
+          in: query
+          description: |
+            `checker` (a neutral checkerboard plane behind the sphere), `environment`,
+            `transparent` (alpha 0), or `#rrggbb` (a display colour, exact in the PNG; write # as %23).
+          schema: {type: string, default: checker, example: "%23ffffff"}
+        - name: tonemap
+          in: query
+          description: Display transform before the piecewise sRGB encoding (PNG only).
+          schema: {type: string, enum: [pbr-neutral, aces, none], default: pbr-neutral}
+        - name: format
+          in: query
+          description: "`png`: tone-mapped 8-bit sRGB. `exr`: linear scene-referred half-float RGBA, no tone mapping."
+          schema: {type: string, enum: [png, exr], default: png}
+        - name: layout
+          in: query
+          description: |
+            `sheet`: one image, rows = materials, columns = IORs, each cell size x size (grid
+            also in the Swatch-Grid-* headers). `json`: a manifest with each swatch as base64.
+          schema: {type: string, enum: [sheet, json], default: sheet}
+        - name: model
+          in: query
+          description: |
+            `physical`: energy-conserving layering (diffuse weighted by 1 - specular*E(mu),
+            multiple-scattering compensation). `gltf`: Appendix B of glTF 2.0 as written.
+          schema: {type: string, enum: [physical, gltf], default: physical}
+        - name: strict
+          in: query
+          description: Turn every warning into a 422.
+          schema: {type: string, enum: ["true", "false"], default: "false"}
+      requestBody:
+        required: true
+        content:
+          model/gltf-binary:
+            schema: {type: string, format: binary}
+          model/gltf+json:
+            schema: {type: string}
+            example: '{"asset":{"version":"2.0"},"materials":[{"name":"gold","pbrMetallicRoughness":{"baseColorFactor":[1,0.77,0.34,1],"metallicFactor":1,"roughnessFactor":0.3}}]}'
+          multipart/form-data:
+            schema:
+              type: object
+              required: [gltf]
+              properties:
+                gltf: {type: string, format: binary, description: the .gltf or .glb}
+                environment: {type: string, format: binary, description: an equirectangular .hdr or .exr}
+              additionalProperties:
+                type: string
+                format: binary
+                description: an external resource; its filename equals its relative uri in the glTF
+      responses:
+        "200":
+          description: The sheet (or the single swatch), or the JSON manifest.
+          headers:
+            Server-Timing: {description: "parse, render, tonemap and encode durations (ms)", schema: {type: string}}
+            Swatch-Grid-Rows: {schema: {type: integer}}
+            Swatch-Grid-Columns: {schema: {type: integer}}
+            Swatch-Cell-Size: {schema: {type: integer}}
+            Swatch-Iors: {description: the resolved IOR of each column, schema: {type: string}}
+            Swatch-Materials: {description: the material index of each row, schema: {type: string}}
+            Swatch-Warnings: {description: stable warning codes, comma-separated, schema: {type: string}}
+          content:
+            image/png: {schema: {type: string, format: binary}}
+            image/x-exr: {schema: {type: string, format: binary}}
+            application/json:
+              schema: {$ref: "#/components/schemas/Manifest"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "411": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "416": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Problem"}
+  /healthz:
+    get:
+      summary: The process is alive
+      responses:
+        "200": {description: alive, content: {application/json: {schema: {type: object}}}}
+  /readyz:
+    get:
+      summary: The renderer is initialised and the server is not stopping
+      responses:
+        "200": {description: ready, content: {application/json: {schema: {type: object}}}}
+        "503": {$ref: "#/components/responses/Problem"}
+  /v1/info:
+    get:
+      summary: Device, driver, limits, environments and option values
+      responses:
+        "200": {description: info, content: {application/json: {schema: {type: object}}}}
+components:
+  responses:
+    Problem:
+      description: RFC 9457 problem details
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+  schemas:
+    Problem:
+      type: object
+      required: [type, title, status, code, detail]
+      properties:
+        type: {type: string}
+        title: {type: string}
+        status: {type: integer}
+        code:
+          type: string
+          enum: [malformed_option, malformed_upload, length_required, payload_too_large,
+                 range_not_satisfiable, unsupported_media_type, invalid_option, invalid_gltf,
+                 unsafe_uri, missing_resource, unsupported_extension, limit_exceeded,
+                 strict_warning, not_found, busy, not_ready, render_failed, internal]
+        detail: {type: string, description: names the field, the value and the rule}
+        field: {type: string, description: the query parameter or multipart part}
+        pointer: {type: string, description: RFC 6901 JSON pointer into the uploaded glTF}
+      example:
+        type: https://swatchd.dev/problems/invalid_option
+        title: Invalid option
+        status: 422
+        code: invalid_option
+        detail: "ior: '0.5' is not a valid index of refraction: KHR_materials_ior allows 0 (the infinite-IOR mode) or finite values >= 1"
+        field: ior
+    Warning:
+      type: object
+      required: [code, detail]
+      properties:
+        code: {type: string}
+        detail: {type: string}
+        pointer: {type: string}
+    Manifest:
+      type: object
+      properties:
+        grid:
+          type: object
+          properties:
+            rows: {type: integer}
+            columns: {type: integer}
+            cell_size: {type: integer}
+        options: {type: object}
+        warnings: {type: array, items: {$ref: "#/components/schemas/Warning"}}
+        swatches:
+          type: array
+          items:
+            type: object
+            properties:
+              row: {type: integer}
+              column: {type: integer}
+              material:
+                type: object
+                properties:
+                  index: {type: integer}
+                  name: {type: string}
+              ior: {type: number, description: "0 = infinite-IOR mode"}
+              ior_mode: {type: string, enum: [finite, infinite]}
+              f0: {type: number, description: "((ior-1)/(ior+1))^2, 1 in the infinite mode"}
+              warnings: {type: array, items: {$ref: "#/components/schemas/Warning"}}
+              image:
+                type: object
+                properties:
+                  media_type: {type: string}
+                  base64: {type: string}
