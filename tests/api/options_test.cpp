@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include "api/options.hpp"
+
+namespace swatchd::api {
+namespace {
+
+Expected<SwatchOptions> parse(Params p) { return parse_options(p, Limits{}); }
+
+void expect_error(Params p, ErrorCode code, const std::string& field, const std::string& text) {
+  auto r = parse(p);
+  ASSERT_FALSE(r.ok()) << p[0].first << "=" << p[0].second;
+  EXPECT_EQ(r.error().code, code) << r.error().detail;
+  EXPECT_EQ(r.error().field, field);
+  EXPECT_NE(r.error().detail.find(text), std::string::npos) << r.error().detail;
+}
+
+}  // namespace
+
+TEST(Options, DefaultsAreMaterialIorSize256StudioCheckerPbrNeutralPngSheetPhysical) {
+  auto o = parse({});
+  ASSERT_TRUE(o.ok());
+  ASSERT_EQ(o->iors.size(), 1u);
+  EXPECT_TRUE(o->iors[0].from_material);
+  EXPECT_EQ(o->size, 256);
+  EXPECT_EQ(o->environment, "studio");
+  EXPECT_EQ(o->background.kind, Background::Kind::Checker);
+  EXPECT_EQ(o->tonemap, Tonemap::PbrNeutral);
+  EXPECT_EQ(o->format, Format::Png);
+  EXPECT_EQ(o->layout, Layout::Sheet);
+  EXPECT_EQ(o->model, Model::Physical);
+}
+
+TEST(Options, IorListKeepsOrderAndAcceptsZeroOneAndMaterial) {
+  auto o = parse({{"ior", "1.0,1.33,0,material,1e30"}});
+  ASSERT_TRUE(o.ok()) << o.error().detail;
+  ASSERT_EQ(o->iors.size(), 5u);
+  EXPECT_EQ(o->iors[0].value, 1.0);
+  EXPECT_EQ(o->iors[1].value, 1.33);
+  EXPECT_EQ(o->iors[2].value, 0.0);
+  EXPECT_TRUE(o->iors[3].from_material);
+  EXPECT_EQ(o->iors[4].value, 1e30);
+}
+
+TEST(Options, IorBelowOneQuotesTheKhrMaterialsIorRule) {
+  for (const char* bad : {"0.5", "-1", "0.999999"})
+    expect_error({{"ior", bad}}, ErrorCode::InvalidOption, "ior",
+                 "KHR_materials_ior allows 0 (the infinite-IOR mode) or finite values >= 1");
+  expect_error({{"ior", "-0.0"}}, ErrorCode::InvalidOption, "ior", "-0 is not allowed");
+}
+
+TEST(Options, NonFiniteAndOverflowingIorsAreRejected) {
+  expect_error({{"ior", "NaN"}}, ErrorCode::InvalidOption, "ior", "not finite");
+  expect_error({{"ior", "Infinity"}}, ErrorCode::InvalidOption, "ior", "not finite");
+  expect_error({{"ior", "1e400"}}, ErrorCode::InvalidOption, "ior", "overflows");
+  expect_error({{"ior", "abc"}}, ErrorCode::MalformedOption, "ior", "not a number");
+  expect_error({{"ior", ""}}, ErrorCode::InvalidOption, "ior", "empty");
+  expect_error({{"ior", "1.5,,2"}}, ErrorCode::MalformedOption, "ior", "empty value");
+}
+
+TEST(Options, TenThousandIorValuesHitTheLimit) {
+  std::string many;
+  for (int i = 0; i < 10000; ++i) many += (i ? ",1.5" : "1.5");
+  expect_error({{"ior", many}}, ErrorCode::LimitExceeded, "ior", "at most 64");
+}
+
+TEST(Options, SizeIsAnIntegerFrom16To2048) {
+  for (const char* bad : {"0", "15", "2049", "-1"})
+    expect_error({{"size", bad}}, ErrorCode::InvalidOption, "size", "16 to 2048");
+  expect_error({{"size", "1.5"}}, ErrorCode::MalformedOption, "size", "not an integer");
+  EXPECT_EQ(parse({{"size", "16"}})->size, 16);
+  EXPECT_EQ(parse({{"size", "2048"}})->size, 2048);
+}
+
+TEST(Options, BackgroundAcceptsKeywordsAndHexColours) {
+  auto o = parse({{"background", "#ff8000"}});
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->background.kind, Background::Kind::Color);
+  EXPECT_FLOAT_EQ(o->background.srgb[0], 1.0f);
+  EXPECT_NEAR(o->background.srgb[1], 128 / 255.0, 1e-6);
+  expect_error({{"background", "#ggg000"}}, ErrorCode::InvalidOption, "background", "hex");
+  expect_error({{"background", "pink"}}, ErrorCode::InvalidOption, "background", "checker");
+}
+
+TEST(Options, UnknownAndRepeatedParametersAreErrors) {
+  expect_error({{"iors", "1.5"}}, ErrorCode::InvalidOption, "iors", "unknown parameter");
+  expect_error({{"ior", "1.5"}, {"ior", "2"}}, ErrorCode::MalformedOption, "ior", "more than once");
+}
+
+TEST(Options, EnvironmentNamesCannotNameAPath) {
+  expect_error({{"environment", "../etc/passwd"}}, ErrorCode::InvalidOption, "environment",
+               "not an environment name");
+  EXPECT_TRUE(parse({{"environment", "empty_warehouse_01_1k"}}).ok());
+}
+
+TEST(Options, EnumsListTheirChoices) {
+  expect_error({{"tonemap", "reinhard"}}, ErrorCode::InvalidOption, "tonemap", "pbr-neutral, aces, none");
+  expect_error({{"model", "pbr"}}, ErrorCode::InvalidOption, "model", "physical, gltf");
+  expect_error({{"format", "jpg"}}, ErrorCode::InvalidOption, "format", "png, exr");
+}
+
+}  // namespace swatchd::api
