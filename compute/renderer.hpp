@@ -31,7 +31,8 @@ struct RenderSettings {
   api::Model model = api::Model::Physical;
   api::Background background;
   api::Tonemap tonemap = api::Tonemap::PbrNeutral;
-  bool want_display = true;   // also produce the tone-mapped 8-bit sRGB image
+  bool want_display = true;   // produce the tone-mapped 8-bit sRGB images
+  bool want_linear = true;    // return the linear float images (EXR output, tests)
   std::string environment = "studio";  // a built-in name, or the key of `custom_environment`
   std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
 };
@@ -52,7 +53,7 @@ struct DisplayImage {
 };
 
 struct RenderResult {
-  std::vector<LinearImage> linear;    // one per job, in job order
+  std::vector<LinearImage> linear;    // one per job, in job order, when want_linear
   std::vector<DisplayImage> display;  // one per job when want_display, else empty
   double render_ms = 0, tonemap_ms = 0, prepare_ms = 0;
   int dispatches = 0;

@@ -16,7 +16,7 @@ namespace {
 
 constexpr int kLutSize = 65;          // grid points per axis: roughness 0.25, 0.5 ... fall on it
 constexpr int kLutSamples = 2048;
-constexpr int kAaGrid = 4;            // silhouette pixels: 4 x 4 samples
+constexpr int kAaGrid = 1;            // analytic silhouette coverage (2+ = supersampling)
 constexpr std::size_t kMaxDispatchBytes = 64u << 20;  // per output buffer (lavapipe: 128 MiB range)
 constexpr std::size_t kEnvironmentCacheSize = 8;
 
@@ -170,10 +170,12 @@ class VulkanRenderer final : public Renderer {
 
     for (const Chunk& c : chunks) {
       for (std::size_t j = 0; j < c.count; ++j) {
-        LinearImage li{s.size, s.size, {}};
-        const float* src = c.linear->as<float>() + j * pixels * 4;
-        li.rgba.assign(src, src + pixels * 4);
-        result.linear.push_back(std::move(li));
+        if (s.want_linear) {
+          LinearImage li{s.size, s.size, {}};
+          const float* src = c.linear->as<float>() + j * pixels * 4;
+          li.rgba.assign(src, src + pixels * 4);
+          result.linear.push_back(std::move(li));
+        }
         if (s.want_display) {
           DisplayImage di{s.size, s.size, {}};
           const std::uint8_t* d = c.display->as<std::uint8_t>() + j * pixels * 4;

@@ -195,6 +195,7 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   batch.settings.background = r.options.background;
   batch.settings.tonemap = r.options.tonemap;
   batch.settings.want_display = r.options.format == api::Format::Png;
+  batch.settings.want_linear = r.options.format == api::Format::Exr;
   batch.settings.environment = r.options.environment;
   batch.settings.custom_environment = *env;
   for (const auto& s : r.plan.swatches)

@@ -10,9 +10,10 @@ vec3 env_specular(vec3 dir, float roughness) {
   float lod = clamp(roughness, 0.0, 1.0) * float(n - 1);
   int i0 = min(int(floor(lod)), n - 1);
   int i1 = min(i0 + 1, n - 1);
-  vec3 a = env_bilinear(env_layout.spec[i0], dir);
+  vec2 uv = direction_to_equirect(dir);  // once for both levels
+  vec3 a = env_bilinear_uv(env_layout.spec[i0], uv);
   if (i1 == i0) return a;
-  return mix(a, env_bilinear(env_layout.spec[i1], dir), lod - float(i0));
+  return mix(a, env_bilinear_uv(env_layout.spec[i1], uv), lod - float(i0));
 }
 
 // Cosine-weighted mean radiance around the normal: irradiance / pi.

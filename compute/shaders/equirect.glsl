@@ -24,9 +24,8 @@ vec3 equirect_to_direction(vec2 uv) {
 
 vec3 env_texel(ivec4 level, int x, int y) { return env_texels[level.x + y * level.y + x].rgb; }
 
-// Bilinear lookup in one level (first texel, width, height).
-vec3 env_bilinear(ivec4 level, vec3 dir) {
-  vec2 uv = direction_to_equirect(dir);
+// Bilinear lookup in one level (first texel, width, height) at equirect coordinates uv.
+vec3 env_bilinear_uv(ivec4 level, vec2 uv) {
   int w = level.y, h = level.z;
   float fx = uv.x * float(w) - 0.5;
   float fy = clamp(uv.y * float(h) - 0.5, 0.0, float(h - 1));
@@ -41,5 +40,7 @@ vec3 env_bilinear(ivec4 level, vec3 dir) {
   vec3 bottom = mix(env_texel(level, xa, yb), env_texel(level, xb, yb), tx);
   return mix(top, bottom, ty);
 }
+
+vec3 env_bilinear(ivec4 level, vec3 dir) { return env_bilinear_uv(level, direction_to_equirect(dir)); }
 
 #endif

@@ -32,7 +32,7 @@ layout(push_constant) uniform Push {
   int size;
   int job_base;    // first material of this dispatch
   int background;
-  int aa_grid;     // silhouette pixels take aa_grid^2 samples (<= 8)
+  int aa_grid;     // 1: analytic coverage; n >= 2: silhouette pixels take n^2 samples (<= 8)
 } pc;
 
 #include "environment.glsl"
@@ -95,31 +95,57 @@ void main() {
 
   float fsize = float(size);
   float silhouette_px = 0.5 * fsize * TAN_SILHOUETTE / TAN_HALF_FOV;
+  vec2 half_size = vec2(0.5 * fsize);
   vec2 centre = vec2(id.xy) + 0.5;
-  float dist = length(centre - vec2(0.5 * fsize));
-  int grid = abs(dist - silhouette_px) < 1.0 ? clamp(pc.aa_grid, 1, 8) : 1;
-  float spread = 2.0 * TAN_HALF_FOV / (fsize * float(grid));
+  float dist = length(centre - half_size);
 
   vec3 sphere = vec3(0.0);
   vec3 backdrop = vec3(0.0);
-  float covered = 0.0;
-  for (int sy = 0; sy < grid; ++sy) {
-    for (int sx = 0; sx < grid; ++sx) {
-      vec2 s = vec2(id.xy) + (vec2(sx, sy) + 0.5) / float(grid);
-      vec3 d = camera_ray(s, fsize);
+  float covered = 0.0;  // fraction of the pixel the sphere covers
+  if (pc.aa_grid <= 1) {
+    // Analytic coverage: the silhouette is locally a straight edge across the pixel, so a box
+    // filter covers clamp(R - d + 1/2, 0, 1) of it. Shade once at the centroid of the covered
+    // part and once at the centroid of the uncovered part (two evaluations at most).
+    covered = clamp(silhouette_px - dist + 0.5, 0.0, 1.0);
+    vec2 radial = dist > 0.0 ? (centre - half_size) / dist : vec2(0.0);
+    float spread = 2.0 * TAN_HALF_FOV / fsize;
+    if (covered > 0.0) {
+      float r_in = covered >= 1.0 ? dist : min(0.5 * (dist - 0.5 + silhouette_px), silhouette_px - 0.01);
+      vec3 d = camera_ray(half_size + radial * r_in, fsize);
       vec3 p;
-      if (hit_unit_sphere(CAMERA_POS, d, p)) {
-        sphere += shade(m, normalize(p), -d);
-        covered += 1.0;
-      } else if (pc.background == BACKGROUND_CHECKER) {
-        backdrop += checker_backdrop(CAMERA_POS, d, spread);
-      } else if (pc.background == BACKGROUND_ENVIRONMENT) {
-        backdrop += env_radiance(d);
+      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, normalize(p), -d);
+      else covered = 0.0;  // float rounding grazed the edge: count the pixel as background
+    }
+    if (covered < 1.0) {
+      float r_out = covered <= 0.0 ? dist : 0.5 * (silhouette_px + dist + 0.5);
+      vec3 d = camera_ray(half_size + radial * r_out, fsize);
+      if (pc.background == BACKGROUND_CHECKER) backdrop = checker_backdrop(CAMERA_POS, d, spread);
+      else if (pc.background == BACKGROUND_ENVIRONMENT) backdrop = env_radiance(d);
+    }
+    sphere *= covered;
+    backdrop *= 1.0 - covered;
+  } else {
+    // Supersampling: pixels within one pixel of the silhouette take aa_grid^2 samples.
+    int grid = abs(dist - silhouette_px) < 1.0 ? min(pc.aa_grid, 8) : 1;
+    float spread = 2.0 * TAN_HALF_FOV / (fsize * float(grid));
+    float inv = 1.0 / float(grid * grid);
+    for (int sy = 0; sy < grid; ++sy) {
+      for (int sx = 0; sx < grid; ++sx) {
+        vec2 s = vec2(id.xy) + (vec2(sx, sy) + 0.5) / float(grid);
+        vec3 d = camera_ray(s, fsize);
+        vec3 p;
+        if (hit_unit_sphere(CAMERA_POS, d, p)) {
+          sphere += shade(m, normalize(p), -d) * inv;
+          covered += inv;
+        } else if (pc.background == BACKGROUND_CHECKER) {
+          backdrop += checker_backdrop(CAMERA_POS, d, spread) * inv;
+        } else if (pc.background == BACKGROUND_ENVIRONMENT) {
+          backdrop += env_radiance(d) * inv;
+        }
       }
     }
   }
-  float inv = 1.0 / float(grid * grid);
-  vec4 result = pc.background == BACKGROUND_MATTE ? vec4(sphere * inv, covered * inv)
-                                                  : vec4((sphere + backdrop) * inv, 1.0);
+  vec4 result = pc.background == BACKGROUND_MATTE ? vec4(sphere, covered)
+                                                  : vec4(sphere + backdrop, 1.0);
   pixels[int(id.z) * size * size + int(id.y) * size + int(id.x)] = result;
 }
