@@ -46,13 +46,12 @@
 #include "api/gltf_upload.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <new>
 #include <optional>
-#include <set>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -131,10 +130,16 @@ std::string show(const json& v) {
   return sanitize_text(text, 60);
 }
 
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
 std::string bound(double v) { return std::isinf(v) ? (v > 0 ? "inf" : "-inf") : show(json(v)); }
 
 std::string show_uri(const std::string& uri) {
-  if (uri.size() >= 5 && (uri.compare(0, 5, "data:") == 0 || uri.compare(0, 5, "DATA:") == 0)) {
+  if (lower(std::string_view(uri).substr(0, 5)) == "data:") {
     const auto comma = uri.find(',');
     return sanitize_text(uri.substr(0, comma == std::string::npos ? 40 : comma + 1), 60) + "...";
   }
@@ -150,12 +155,6 @@ ApiError unsafe(const std::string& pointer, const std::string& uri, const std::s
 }
 ApiError malformed(std::string detail) {
   return make_error(ErrorCode::MalformedUpload, std::move(detail));
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
 }
 
 const json* member(const json& obj, const char* key) {
@@ -319,7 +318,7 @@ std::optional<std::string> percent_decode(std::string_view in) {
 struct UriInfo {
   bool is_data = false;
   std::string mime;                      // data: uris
-  std::string_view payload;              // data: uris, the base64 text (view into the JSON)
+  std::size_t payload_offset = 0;        // data: uris, where the base64 text starts
   std::vector<std::string> lookup_keys;  // relative uris: resource names to try, in order
 };
 
@@ -335,12 +334,24 @@ Err check_uri(const std::string& uri, const std::string& pointer, bool for_image
   if (lower(uri.substr(0, 5)) == "data:") {
     const auto comma = uri.find(',');
     if (comma == std::string::npos) return unsafe(pointer, uri, "a data: uri needs a ','");
+    // data:<mime>[;param=value]*;base64,<payload> (RFC 2397, base64 form only)
     const std::string header = lower(std::string_view(uri).substr(5, comma - 5));
-    const auto semi = header.find(';');
-    const std::string mime = header.substr(0, semi);
-    const bool base64 = semi != std::string::npos && header.size() >= 7 &&
-                        header.compare(header.size() - 7, 7, ";base64") == 0;
-    if (!base64) return unsafe(pointer, uri, "only base64 data: uris are accepted");
+    std::vector<std::string> params;
+    for (std::size_t start = 0;;) {
+      const auto semi = header.find(';', start);
+      params.push_back(header.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
+      if (semi == std::string::npos) break;
+      start = semi + 1;
+    }
+    const std::string mime = params.front();
+    if (params.size() < 2 || params.back() != "base64") {
+      return unsafe(pointer, uri, "only base64 data: uris are accepted");
+    }
+    for (std::size_t i = 1; i + 1 < params.size(); ++i) {
+      if (params[i].find('=') == std::string::npos) {
+        return unsafe(pointer, uri, "malformed data: uri parameter");
+      }
+    }
     if (for_image) {
       const bool token = mime.size() > 6 && mime.compare(0, 6, "image/") == 0 &&
                          std::all_of(mime.begin() + 6, mime.end(), [](char c) {
@@ -355,7 +366,7 @@ Err check_uri(const std::string& uri, const std::string& pointer, bool for_image
     }
     out.is_data = true;
     out.mime = mime;
-    out.payload = std::string_view(uri).substr(comma + 1);
+    out.payload_offset = comma + 1;
     return std::nullopt;
   }
 
@@ -547,9 +558,12 @@ Expected<GlbParts> parse_glb(const std::string& glb) {
 
 // ---- materials -------------------------------------------------------------------------------
 
-// textureInfo / normalTextureInfo / occlusionTextureInfo.
+// textureInfo / normalTextureInfo (scale: any finite number) / occlusionTextureInfo
+// (strength: [0, 1]).
+enum class Scale { None, NormalScale, OcclusionStrength };
+
 Err read_texture_info(const json& obj, const char* key, const std::string& base,
-                      std::size_t texture_count, const char* scale_key, TextureRef& out) {
+                      std::size_t texture_count, Scale scale, TextureRef& out) {
   const json* v = member(obj, key);
   if (v == nullptr) return std::nullopt;
   const std::string pointer = at(base, key);
@@ -562,12 +576,10 @@ Err read_texture_info(const json& obj, const char* key, const std::string& base,
     SWATCHD_TRY(as_uint(*tc, at(pointer, "texCoord"), "texCoord", INT32_MAX, u));
     out.tex_coord = static_cast<int>(u);
   }
-  if (scale_key != nullptr) {
-    if (std::strcmp(scale_key, "strength") == 0) {
-      SWATCHD_TRY(read_factor(*v, scale_key, pointer, 0.0, 1.0, out.scale));
-    } else {
-      SWATCHD_TRY(read_factor(*v, scale_key, pointer, -HUGE_VAL, HUGE_VAL, out.scale));
-    }
+  if (scale == Scale::NormalScale) {
+    SWATCHD_TRY(read_factor(*v, "scale", pointer, -HUGE_VAL, HUGE_VAL, out.scale));
+  } else if (scale == Scale::OcclusionStrength) {
+    SWATCHD_TRY(read_factor(*v, "strength", pointer, 0.0, 1.0, out.scale));
   }
   return std::nullopt;
 }
@@ -588,15 +600,15 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     SWATCHD_TRY(read_factor_array(*pbr, "baseColorFactor", p, 0.0, 1.0, out.base_color));
     SWATCHD_TRY(read_factor(*pbr, "metallicFactor", p, 0.0, 1.0, out.metallic));
     SWATCHD_TRY(read_factor(*pbr, "roughnessFactor", p, 0.0, 1.0, out.roughness));
-    SWATCHD_TRY(read_texture_info(*pbr, "baseColorTexture", p, texture_count, nullptr,
+    SWATCHD_TRY(read_texture_info(*pbr, "baseColorTexture", p, texture_count, Scale::None,
                                   out.base_color_texture));
-    SWATCHD_TRY(read_texture_info(*pbr, "metallicRoughnessTexture", p, texture_count, nullptr,
+    SWATCHD_TRY(read_texture_info(*pbr, "metallicRoughnessTexture", p, texture_count, Scale::None,
                                   out.metallic_roughness_texture));
   }
-  SWATCHD_TRY(read_texture_info(m, "normalTexture", base, texture_count, "scale", out.normal_texture));
-  SWATCHD_TRY(read_texture_info(m, "occlusionTexture", base, texture_count, "strength",
+  SWATCHD_TRY(read_texture_info(m, "normalTexture", base, texture_count, Scale::NormalScale, out.normal_texture));
+  SWATCHD_TRY(read_texture_info(m, "occlusionTexture", base, texture_count, Scale::OcclusionStrength,
                                 out.occlusion_texture));
-  SWATCHD_TRY(read_texture_info(m, "emissiveTexture", base, texture_count, nullptr, out.emissive_texture));
+  SWATCHD_TRY(read_texture_info(m, "emissiveTexture", base, texture_count, Scale::None, out.emissive_texture));
   SWATCHD_TRY(read_factor_array(m, "emissiveFactor", base, 0.0, 1.0, out.emissive));
 
   if (const json* mode = member(m, "alphaMode")) {
@@ -646,9 +658,9 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     const std::string p = at(e, kSpecular);
     SWATCHD_TRY(read_factor(*ext, "specularFactor", p, 0.0, 1.0, out.specular));
     SWATCHD_TRY(read_factor_array(*ext, "specularColorFactor", p, 0.0, HUGE_VAL, out.specular_color));
-    SWATCHD_TRY(read_texture_info(*ext, "specularTexture", p, texture_count, nullptr,
+    SWATCHD_TRY(read_texture_info(*ext, "specularTexture", p, texture_count, Scale::None,
                                   out.specular_texture));
-    SWATCHD_TRY(read_texture_info(*ext, "specularColorTexture", p, texture_count, nullptr,
+    SWATCHD_TRY(read_texture_info(*ext, "specularColorTexture", p, texture_count, Scale::None,
                                   out.specular_color_texture));
   }
 
@@ -936,7 +948,7 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
         bytes = glb.bin;
         break;
       case BufferInfo::Source::Data: {
-        auto decoded = decode_base64(b.uri_info.payload);
+        auto decoded = decode_base64(std::string_view(b.uri).substr(b.uri_info.payload_offset));
         if (!decoded) return invalid(at(p, "uri"), "the data: uri holds invalid base64");
         b.decoded = std::move(*decoded);
         bytes = b.decoded;
@@ -1022,7 +1034,7 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       src.bytes = t.bytes;
       src.available = true;
     } else if (info.uri_info.is_data) {
-      auto decoded = decode_base64(info.uri_info.payload);
+      auto decoded = decode_base64(std::string_view(info.uri).substr(info.uri_info.payload_offset));
       if (!decoded) return invalid(at(src.pointer, "uri"), "the data: uri holds invalid base64");
       if (decoded->empty()) return invalid(at(src.pointer, "uri"), "the data: uri holds no bytes");
       src.bytes = std::move(*decoded);
@@ -1110,3 +1122,5 @@ Expected<Asset> load_gltf(const Upload& upload, const Limits& limits) {
 }
 
 }  // namespace swatchd::api
+
+#undef SWATCHD_TRY

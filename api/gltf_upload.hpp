@@ -35,7 +35,8 @@ Upload::Kind sniff_upload_kind(const std::string& bytes);
 struct ImageSource {
   std::string mime_type;  // as declared ("image/png", "image/jpeg", or "")
   std::string bytes;      // encoded bytes, copied out of the buffer / data uri / resource
-  bool available = false; // false: referenced resource missing from the upload
+  bool available = false; // false: referenced resource missing from the upload, or its bytes are
+                          // neither PNG nor JPEG by magic (bytes then empty; see Asset::warnings)
   std::string pointer;    // "/images/3"
 };
 

@@ -1,0 +1,236 @@
+// load_gltf on the real third-party inputs in $SWATCHD_SHARED_DIR/assets (Khronos sample models
+// and the glTF-Validator test files with their expected reports). Skips when the folder is absent.
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "api/gltf_upload.hpp"
+#include "tests/support/test_env.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace swatchd;
+using api::ErrorCode;
+
+std::optional<fs::path> assets_dir() {
+  auto shared = test::shared_dir();
+  if (!shared) return std::nullopt;
+  fs::path p = fs::path(*shared) / "assets" / "gltf";
+  if (!fs::is_directory(p)) return std::nullopt;
+  return p;
+}
+
+#define REQUIRE_ASSETS(var)                                    \
+  const auto var##_opt = assets_dir();                         \
+  if (!var##_opt) GTEST_SKIP() << swatchd::test::kNoSharedDir; \
+  const fs::path var = *var##_opt
+
+// The upload a client would send for `file`: the .glb / .gltf as the document, every other file
+// of its folder (recursively) as a multipart part named by its relative path.
+api::Upload upload_for(const fs::path& file) {
+  api::Upload up;
+  up.document = test::read_file(file.string());
+  up.kind = file.extension() == ".glb" ? api::Upload::Kind::Glb : api::Upload::Kind::GltfJson;
+  const fs::path folder = file.parent_path();
+  for (const auto& entry : fs::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file() || entry.path() == file) continue;
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".gltf" || ext == ".glb") continue;
+    up.resources[fs::relative(entry.path(), folder).generic_string()] = test::read_file(entry.path().string());
+  }
+  return up;
+}
+
+std::vector<fs::path> model_files(const fs::path& gltf_dir) {
+  std::vector<fs::path> files;
+  for (const auto& model : fs::directory_iterator(gltf_dir)) {
+    if (!model.is_directory() || model.path().filename() == "glTF-Validator-tests") continue;
+    for (const auto& variant : fs::directory_iterator(model.path())) {
+      if (!variant.is_directory() || variant.path().filename().string().rfind("glTF", 0) != 0) continue;
+      for (const auto& f : fs::directory_iterator(variant.path())) {
+        const std::string ext = f.path().extension().string();
+        if (ext == ".glb" || ext == ".gltf") files.push_back(f.path());
+      }
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+const api::Material* by_name(const api::Asset& asset, const std::string& name) {
+  for (const auto& m : asset.materials) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+TEST(GltfAssets, EverySampleModelLoadsOrFailsWithAnApiError) {
+  REQUIRE_ASSETS(dir);
+  const auto files = model_files(dir);
+  ASSERT_GE(files.size(), 20u) << "expected the sample models of shared/assets/README.md";
+  int loaded = 0;
+  for (const auto& file : files) {
+    SCOPED_TRACE(file.string());
+    auto r = api::load_gltf(upload_for(file), api::Limits{});
+    if (r.ok()) {
+      ++loaded;
+      EXPECT_FALSE(r->materials.empty());
+      for (const auto& m : r->materials) EXPECT_TRUE(api::is_valid_ior(m.ior));
+    } else {
+      ADD_FAILURE() << api::code_name(r.error().code) << ": " << r.error().detail << " at "
+                    << r.error().pointer;  // every sample model is valid glTF
+    }
+  }
+  EXPECT_EQ(loaded, static_cast<int>(files.size()));
+}
+
+TEST(GltfAssets, SampleModelsWithoutTheirSidecarsStillLoad) {
+  // The same .gltf files uploaded alone: buffers / images missing are warnings, never errors.
+  REQUIRE_ASSETS(dir);
+  for (const auto& file : model_files(dir)) {
+    if (file.extension() != ".gltf") continue;
+    SCOPED_TRACE(file.string());
+    api::Upload up;
+    up.document = test::read_file(file.string());
+    auto r = api::load_gltf(up, api::Limits{});
+    ASSERT_TRUE(r.ok()) << r.error().detail;
+  }
+}
+
+TEST(GltfAssets, IorTestGridHas23MaterialsWithTheirNamedIors) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "IORTestGrid/glTF/IORTestGrid.gltf"), api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  ASSERT_EQ(r->materials.size(), 23u);
+  int ior15 = 0;
+  for (const auto& m : r->materials) {
+    if (m.name.rfind("IOR1.5_", 0) == 0) {
+      ++ior15;
+      EXPECT_EQ(m.ior, 1.5) << m.name;
+    }
+    for (const char* prefix : {"IOR1.33_", "IOR1.76_", "IOR2.42_", "IOR1.0_"}) {
+      if (m.name.rfind(prefix, 0) == 0) {
+        EXPECT_DOUBLE_EQ(m.ior, std::stod(m.name.substr(3))) << m.name;
+      }
+    }
+  }
+  EXPECT_EQ(ior15, 4);
+  // The .bin (meshes only) is not part of the shared assets: a warning, not an error.
+  bool mesh_warning = false;
+  for (const auto& w : r->warnings) mesh_warning |= w.code == "mesh_buffers_not_needed";
+  EXPECT_TRUE(mesh_warning);
+}
+
+TEST(GltfAssets, TransmissionRoughnessTestDefaultsMatIor150To1_5) {
+  REQUIRE_ASSETS(dir);
+  for (const char* file : {"TransmissionRoughnessTest/glTF/TransmissionRoughnessTest.gltf",
+                           "TransmissionRoughnessTest/glTF-Binary/TransmissionRoughnessTest.glb"}) {
+    SCOPED_TRACE(file);
+    auto r = api::load_gltf(upload_for(dir / file), api::Limits{});
+    ASSERT_TRUE(r.ok()) << r.error().detail;
+    const api::Material* m = by_name(*r, "Mat_IOR_1.50");
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->ior, 1.5);
+    const api::Material* m133 = by_name(*r, "Mat_IOR_1.33");
+    ASSERT_NE(m133, nullptr);
+    EXPECT_DOUBLE_EQ(m133->ior, 1.33);
+    for (const auto& im : r->images) EXPECT_TRUE(im.available) << im.pointer;
+  }
+}
+
+TEST(GltfAssets, UnlitTestMaterialsAreUnlit) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "UnlitTest/glTF-Binary/UnlitTest.glb"), api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  for (const auto& m : r->materials) EXPECT_TRUE(m.unlit) << m.name;
+}
+
+TEST(GltfAssets, SpecGlossVsMetalRoughRendersFallbacksWithWarnings) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "SpecGlossVsMetalRough/glTF/SpecGlossVsMetalRough.gltf"),
+                          api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  bool required_warning = false, missing_image = false;
+  for (const auto& w : r->warnings) {
+    required_warning |= w.code == "spec_gloss_required_fallback";
+    missing_image |= w.code == "image_missing";
+  }
+  EXPECT_TRUE(required_warning);
+  EXPECT_TRUE(missing_image);  // the large WaterBottle textures are not in the shared assets
+}
+
+fs::path validator(const fs::path& dir) { return dir / "glTF-Validator-tests" / "test"; }
+
+TEST(GltfAssets, ValidatorIorOutOfRangeIsRejected) {
+  REQUIRE_ASSETS(dir);
+  const fs::path file = validator(dir) / "ext/KHR_materials_ior/data/material/out_of_range.gltf";
+  auto r = api::load_gltf(upload_for(file), api::Limits{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidGltf);
+  EXPECT_EQ(r.error().pointer, "/materials/0/extensions/KHR_materials_ior/ior");
+  EXPECT_NE(r.error().detail.find("-0.5"), std::string::npos) << r.error().detail;
+}
+
+TEST(GltfAssets, ValidatorIorValidLoadsWithZeroTwoAndDefault) {
+  REQUIRE_ASSETS(dir);
+  const fs::path file = validator(dir) / "ext/KHR_materials_ior/data/material/valid.gltf";
+  auto r = api::load_gltf(upload_for(file), api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  std::vector<double> iors;
+  for (const auto& m : r->materials) iors.push_back(m.ior);
+  std::sort(iors.begin(), iors.end());
+  EXPECT_EQ(iors, (std::vector<double>{0.0, 1.5, 2.0}));
+}
+
+TEST(GltfAssets, ValidatorOutOfRangeFactorsAreRejected) {
+  REQUIRE_ASSETS(dir);
+  for (const char* file : {"ext/KHR_materials_specular/data/material/out_of_range.gltf",
+                           "ext/KHR_materials_emissive_strength/data/material/out_of_range.gltf",
+                           "base/data/material/unresolved_basecolor.gltf",
+                           "base/data/material/unresolved_emissive.gltf",
+                           "base/data/material/unresolved_mr.gltf",
+                           "base/data/material/unresolved_normal.gltf",
+                           "base/data/material/unresolved_occlusion.gltf"}) {
+    SCOPED_TRACE(file);
+    auto r = api::load_gltf(upload_for(validator(dir) / file), api::Limits{});
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::InvalidGltf) << r.error().detail;
+    EXPECT_FALSE(r.error().pointer.empty());
+  }
+}
+
+// Every validator file: a value or an ApiError, never a crash; files with GLB_* errors in their
+// report are MalformedUpload.
+TEST(GltfAssets, ValidatorFilesLoadOrFailAndGlbErrorsAreMalformedUpload) {
+  REQUIRE_ASSETS(dir);
+  int glb_error_files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(validator(dir))) {
+    const fs::path file = entry.path();
+    const std::string ext = file.extension().string();
+    if (ext != ".glb" && ext != ".gltf") continue;
+    SCOPED_TRACE(file.string());
+    auto r = api::load_gltf(upload_for(file), api::Limits{});
+
+    const fs::path report_path = file.string() + ".report.json";
+    if (!fs::exists(report_path)) continue;
+    const auto report = nlohmann::json::parse(test::read_file(report_path.string()));
+    const int errors = report["issues"]["numErrors"].get<int>();
+    bool glb_error = false;
+    for (const auto& msg : report["issues"]["messages"]) {
+      if (msg.value("severity", 1) == 0 && msg.value("code", "").rfind("GLB_", 0) == 0) glb_error = true;
+    }
+    if (errors > 0 && glb_error && file.parent_path().filename() == "glb") {
+      ++glb_error_files;
+      ASSERT_FALSE(r.ok()) << "loaded a GLB the validator rejects";
+      EXPECT_EQ(r.error().code, ErrorCode::MalformedUpload) << r.error().detail;
+    }
+  }
+  EXPECT_GE(glb_error_files, 15);
+}
+
+}  // namespace
