@@ -78,11 +78,13 @@ int json_depth_view(std::string_view text, int limit);
 
 // Extensions that change how a material looks and that the swatch renders (or whose absence it
 // tolerates as documented in the renderer): allowed in extensionsRequired.
+// Only what the renderer draws today: a required extension it does not draw is refused, as
+// glTF 2.0 section 3.12 says. Grow this list as the renderer grows.
 constexpr std::string_view kLookExtensions[] = {
-    "KHR_materials_ior",          "KHR_materials_specular",      "KHR_materials_unlit",
-    "KHR_materials_emissive_strength", "KHR_texture_transform", "KHR_materials_transmission",
-    "KHR_materials_volume",       "KHR_materials_dispersion",    "KHR_materials_clearcoat",
-    "KHR_materials_iridescence",  "KHR_materials_sheen",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_materials_unlit",
+    "KHR_materials_emissive_strength",
 };
 // Extensions that only concern what a sphere swatch ignores (geometry, scene, metadata):
 // required or not, they are an asset warning.
@@ -636,6 +638,12 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     }
   }
   std::sort(out.extensions.begin(), out.extensions.end());
+  for (const auto& name : out.extensions) {
+    if (contains(kLookExtensions, name) || name == "KHR_materials_pbrSpecularGlossiness") continue;
+    out.warnings.push_back({"extension_not_rendered",
+                            name + " is not rendered yet: the swatch shows the material without it",
+                            at(e, name)});
+  }
 
   if (const json* ext = member(*exts, kEmissiveStrength.data())) {
     SWATCHD_TRY(read_factor(*ext, "emissiveStrength", at(e, kEmissiveStrength), 0.0, HUGE_VAL,

@@ -108,6 +108,7 @@ paths:
         "400": {$ref: "#/components/responses/Problem"}
         "411": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
+        "414": {description: "request target over 8192 bytes (cpp-httplib's fixed limit), e.g. an ior list far over max_ior_values", $ref: "#/components/responses/Problem"}
         "415": {$ref: "#/components/responses/Problem"}
         "416": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
@@ -145,7 +146,7 @@ components:
         status: {type: integer}
         code:
           type: string
-          enum: [malformed_option, malformed_upload, length_required, payload_too_large,
+          enum: [malformed_option, malformed_upload, length_required, payload_too_large, uri_too_long,
                  range_not_satisfiable, unsupported_media_type, invalid_option, invalid_gltf,
                  unsafe_uri, missing_resource, unsupported_extension, limit_exceeded,
                  strict_warning, not_found, busy, not_ready, render_failed, internal]

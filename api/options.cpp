@@ -108,8 +108,9 @@ Expected<std::vector<IorChoice>> parse_iors(const std::string& text, const Limit
     if (!v) return v.error();
     const double ior = *v;
     if (ior == 0 && std::signbit(ior))
-      return invalid(field, "-0 is not allowed: KHR_materials_ior allows 0 (the infinite-IOR "
-                            "mode) or values >= 1; write 0");
+      return invalid(field, quote(item) + " is negative zero, which is not allowed: "
+                                          "KHR_materials_ior allows 0 (the infinite-IOR mode) or "
+                                          "finite values >= 1; write 0");
     if (!is_valid_ior(ior))
       return invalid(field, quote(item) +
                                 " is not a valid index of refraction: KHR_materials_ior allows 0 "
@@ -196,9 +197,12 @@ bool valid_environment_name(const std::string& s) {
 }  // namespace
 
 Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits) {
-  static const std::set<std::string> known = {"ior",     "material", "size",   "environment",
-                                              "background", "tonemap", "format", "layout",
-                                              "model",   "strict"};
+  static const std::set<std::string> known = {
+      "ior",     "material", "size",    "environment", "background",        "tonemap",
+      "format",  "layout",   "model",   "strict",      "quality",           "integrator",
+      "samples", "aa",       "env_width", "prefilter_samples", "specular_levels", "precision",
+      "seed"};
+  Params knobs;  // quality knobs, applied over the preset after the loop
   SwatchOptions o;
   std::set<std::string> seen;
   for (const auto& [name, value] : params) {
@@ -257,11 +261,61 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
                                  {{"physical", Model::Physical}, {"gltf", Model::Gltf}});
       if (!v) return v.error();
       o.model = *v;
+    } else if (name == "quality") {
+      auto q = quality_preset(value);
+      if (!q) return q.error();
+      o.quality = *q;
+    } else if (name == "integrator" || name == "samples" || name == "aa" || name == "env_width" ||
+               name == "prefilter_samples" || name == "specular_levels" || name == "precision" ||
+               name == "seed") {
+      knobs.push_back({name, value});
     } else if (name == "strict") {
       auto v = parse_enum<bool>(name, value, {{"true", true}, {"false", false}});
       if (!v) return v.error();
       o.strict = *v;
     }
+  }
+  for (const auto& [name, value] : knobs) {
+    Quality& q = o.quality;
+    auto ranged = [&](int lo, int hi, const char* what) -> Expected<int> {
+      auto v = parse_int(name, value);
+      if (!v) return v.error();
+      if (*v < lo || *v > hi)
+        return invalid(name, quote(value) + " is out of range: " + what + ", " +
+                                 std::to_string(lo) + " to " + std::to_string(hi));
+      return *v;
+    };
+    Expected<int> v = 0;
+    if (name == "integrator") {
+      auto e = parse_enum<Integrator>(name, value, {{"split-sum", Integrator::SplitSum},
+                                                    {"monte-carlo", Integrator::MonteCarlo}});
+      if (!e) return e.error();
+      q.integrator = *e;
+    } else if (name == "precision") {
+      auto e = parse_enum<Precision>(name, value, {{"fp32", Precision::Fp32}, {"fp64", Precision::Fp64}});
+      if (!e) return e.error();
+      q.precision = *e;
+    } else if (name == "samples") {
+      if (!(v = ranged(1, 16384, "Monte Carlo samples per pixel"))) return v.error();
+      q.samples = *v;
+      q.target_error = 0;  // an explicit count is exact, not progressive
+    } else if (name == "aa") {
+      if (!(v = ranged(1, 8, "1 = analytic silhouette coverage, n = n x n samples"))) return v.error();
+      q.aa = *v;
+    } else if (name == "env_width") {
+      if (!(v = ranged(16, 4096, "environment width in texels"))) return v.error();
+      q.env_width = *v;
+    } else if (name == "prefilter_samples") {
+      if (!(v = ranged(1, 4096, "GGX samples per prefiltered texel"))) return v.error();
+      q.prefilter_samples = *v;
+    } else if (name == "specular_levels") {
+      if (!(v = ranged(2, 8, "prefiltered roughness levels"))) return v.error();
+      q.specular_levels = *v;
+    } else if (name == "seed") {
+      if (!(v = ranged(0, 2147483647, "sampling seed"))) return v.error();
+      q.seed = unsigned(*v);
+    }
+    if (q.preset.find('+') == std::string::npos) q.preset += "+custom";
   }
   const std::uint64_t swatches_per_material = o.iors.size();
   const std::uint64_t pixels = swatches_per_material * std::uint64_t(o.size) * o.size;

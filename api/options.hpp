@@ -11,6 +11,7 @@
 
 #include "api/error.hpp"
 #include "api/limits.hpp"
+#include "api/quality.hpp"
 
 namespace swatchd::api {
 
@@ -46,6 +47,7 @@ struct SwatchOptions {
   Layout layout = Layout::Sheet;
   Model model = Model::Physical;
   bool strict = false;
+  Quality quality;  // quality= preset, then any explicit knob (samples=, aa=, ...)
 };
 
 using Params = std::vector<std::pair<std::string, std::string>>;

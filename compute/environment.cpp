@@ -93,7 +93,7 @@ std::shared_ptr<const EnvironmentImage> make_builtin_environment(const std::stri
 
 std::string PrefilterSettings::key() const {
   return "w" + std::to_string(max_base_width) + ",l" + std::to_string(specular_levels) + ",s" +
-         std::to_string(samples);
+         std::to_string(samples) + ",i" + std::to_string(irradiance_width);
 }
 
 MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width) {
@@ -148,6 +148,42 @@ MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width) {
   return chain;
 }
 
+std::vector<float> build_environment_cdf(const float* rgba, int w, int h) {
+  std::vector<double> weight(std::size_t(w) * h);
+  double mean = 0;
+  for (std::size_t i = 0; i < weight.size(); ++i) {
+    weight[i] = 0.2126 * rgba[i * 4] + 0.7152 * rgba[i * 4 + 1] + 0.0722 * rgba[i * 4 + 2];
+    mean += weight[i];
+  }
+  mean /= double(weight.size());
+  const double eps = mean > 0 ? 0.01 * mean : 1.0;
+  std::vector<float> out(std::size_t(h + 1) + std::size_t(h) * (w + 1));
+  std::vector<double> row_sum(h);
+  for (int y = 0; y < h; ++y) {
+    const double sin_theta = std::sin(kPi * (y + 0.5) / h);
+    double acc = 0;
+    float* cdf = &out[std::size_t(h + 1) + std::size_t(y) * (w + 1)];
+    std::vector<double> running(w + 1, 0.0);
+    for (int x = 0; x < w; ++x) {
+      acc += (weight[std::size_t(y) * w + x] + eps) * sin_theta;
+      running[x + 1] = acc;
+    }
+    for (int x = 0; x <= w; ++x) cdf[x] = float(running[x] / acc);
+    cdf[w] = 1.0f;
+    row_sum[y] = acc;
+  }
+  double total = 0;
+  for (double r : row_sum) total += r;
+  double acc = 0;
+  out[0] = 0.0f;
+  for (int y = 0; y < h; ++y) {
+    acc += row_sum[y];
+    out[y + 1] = float(acc / total);
+  }
+  out[h] = 1.0f;
+  return out;
+}
+
 api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
                                                             const EnvironmentImage& image,
                                                             const PrefilterSettings& settings) {
@@ -168,14 +204,17 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
     layout.spec[i] = {next, w, h, 0};
     next += w * h;
   }
-  // The irradiance source: the first mip no wider than 64 texels.
+  // The irradiance source: the first mip no wider than the irradiance level.
+  const int irr_width = std::clamp(settings.irradiance_width, 8, 256);
   int irr_source = 0;
-  while (irr_source + 1 < int(chain.levels.size()) && chain.levels[irr_source][1] > 64)
+  while (irr_source + 1 < int(chain.levels.size()) && chain.levels[irr_source][1] > irr_width)
     ++irr_source;
-  const int iw = std::min(64, chain.levels[0][1]), ih = std::max(1, iw / 2);
+  const int iw = std::min(irr_width, chain.levels[0][1]), ih = std::max(1, iw / 2);
   layout.irradiance = {next, iw, ih, 0};
   next += iw * ih;
   layout.counts = {levels, 0, 0, 0};
+  const int w0 = chain.levels[0][1], h0 = chain.levels[0][2];
+  layout.cdf = {0, h0 + 1, w0, h0};
 
   auto source = device.create_buffer(chain.texels.size() * sizeof(float));
   if (!source) return source.error();
@@ -198,6 +237,11 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   if (!layout_buffer) return layout_buffer.error();
   out.layout = std::move(*layout_buffer);
   std::memcpy(out.layout->data(), &layout, sizeof layout);
+  const std::vector<float> cdf = build_environment_cdf(chain.texels.data(), w0, h0);
+  auto cdf_buffer = device.create_buffer(cdf.size() * sizeof(float));
+  if (!cdf_buffer) return cdf_buffer.error();
+  out.cdf = std::move(*cdf_buffer);
+  std::memcpy(out.cdf->data(), cdf.data(), cdf.size() * sizeof(float));
   // Level 0 (roughness 0, a perfect mirror) is the source itself.
   std::memcpy(out.texels->data(), chain.texels.data(),
               std::size_t(chain.levels[0][1]) * chain.levels[0][2] * 16);

@@ -23,6 +23,7 @@ struct PrefilterSettings {
   int max_base_width = 1024;  // level 0 (roughness 0) is the source, downsampled to this
   int specular_levels = 6;    // roughness i / (levels - 1)
   int samples = 256;          // GGX samples per texel per level
+  int irradiance_width = 64;  // irradiance level width; brute force over a source mip as wide
   std::string key() const;
 };
 
@@ -36,7 +37,13 @@ MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width);
 struct PrefilteredEnvironment {
   std::unique_ptr<Buffer> texels;  // every level, vec4 each
   std::unique_ptr<Buffer> layout;  // GpuEnvLayout
+  std::unique_ptr<Buffer> cdf;     // luminance CDFs of level 0 (Monte Carlo light sampling)
 };
+
+// Piecewise-constant importance sampling of an equirect level: a marginal CDF over rows (h + 1
+// floats) followed by one conditional CDF per row (w + 1 floats each). Texel weight is
+// (luminance + 1% of the mean) x sin(theta): every direction keeps a non-zero density.
+std::vector<float> build_environment_cdf(const float* rgba, int width, int height);
 
 api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
                                                             const EnvironmentImage& image,

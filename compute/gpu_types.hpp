@@ -23,7 +23,8 @@ struct alignas(16) GpuEnvLayout {
   std::array<std::array<std::int32_t, 4>, 8> spec;  // (first texel, width, height, 0)
   std::array<std::int32_t, 4> irradiance;
   std::array<std::int32_t, 4> counts;               // x = specular level count
+  std::array<std::int32_t, 4> cdf;                  // (marginal first, conditional first, w, h)
 };
-static_assert(sizeof(GpuEnvLayout) == 10 * 16, "GpuEnvLayout must match common.glsl");
+static_assert(sizeof(GpuEnvLayout) == 11 * 16, "GpuEnvLayout must match common.glsl");
 
 }  // namespace swatchd::compute

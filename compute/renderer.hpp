@@ -11,6 +11,7 @@
 #include "api/error.hpp"
 #include "api/material.hpp"
 #include "api/options.hpp"
+#include "api/quality.hpp"
 
 namespace swatchd::compute {
 
@@ -35,6 +36,7 @@ struct RenderSettings {
   bool want_linear = true;    // return the linear float images (EXR output, tests)
   std::string environment = "studio";  // a built-in name, or the key of `custom_environment`
   std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
+  api::Quality quality;       // integrator, samples, anti-aliasing, environment, precision
 };
 
 struct RenderBatch {
@@ -57,6 +59,10 @@ struct RenderResult {
   std::vector<DisplayImage> display;  // one per job when want_display, else empty
   double render_ms = 0, tonemap_ms = 0, prepare_ms = 0;
   int dispatches = 0;
+  int samples = 1;              // Monte Carlo samples per pixel taken (1 for split sum)
+  // Monte Carlo (2+ batches): standard error of the pixel means relative to max(mean, 0.05),
+  // root mean square over the pixels (what target_error bounds) and the largest.
+  double std_error_rms = 0, std_error_max = 0;
 };
 
 struct DeviceInfo {

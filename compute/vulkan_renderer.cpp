@@ -5,6 +5,7 @@
 #include <list>
 #include <map>
 #include <mutex>
+#include <tuple>
 
 #include "compute/environment.hpp"
 #include "compute/gpu_types.hpp"
@@ -16,13 +17,22 @@ namespace {
 
 constexpr int kLutSize = 65;          // grid points per axis: roughness 0.25, 0.5 ... fall on it
 constexpr int kLutSamples = 2048;
-constexpr int kAaGrid = 1;            // analytic silhouette coverage (2+ = supersampling)
 constexpr std::size_t kMaxDispatchBytes = 64u << 20;  // per output buffer (lavapipe: 128 MiB range)
 constexpr std::size_t kEnvironmentCacheSize = 8;
+// Monte Carlo: pixel-samples per dispatch, so that no dispatch runs long (lavapipe cannot
+// cancel one, reliability.md T13), and samples per pixel per dispatch (a shader loop bound).
+constexpr std::uint64_t kMonteCarloWorkPerDispatch = 8u << 20;
+constexpr std::uint32_t kMonteCarloMaxPerDispatch = 1024;
 
 struct SwatchPush {
   std::int32_t size, job_base, background, aa_grid;
 };
+struct MonteCarloPush {
+  std::int32_t size, job_base, background;
+  std::uint32_t seed, first_sample, sample_count, batch;
+  std::int32_t pad0;
+};
+constexpr std::uint32_t kBatch = 64;  // samples per randomised-QMC batch (a power of two)
 struct TonemapPush {
   std::array<float, 4> matte_color;
   std::uint32_t count, row_pitch;
@@ -64,6 +74,29 @@ GpuMaterial to_gpu(const SwatchJob& job) {
   return g;
 }
 
+PrefilterSettings prefilter_settings(const api::Quality& q) {
+  PrefilterSettings p;
+  p.max_base_width = q.env_width;
+  p.samples = q.prefilter_samples;
+  p.specular_levels = q.specular_levels;
+  p.irradiance_width = q.irradiance_width;
+  return p;
+}
+
+int background_code(const api::Background& b) {
+  switch (b.kind) {
+    case api::Background::Kind::Checker: return 0;
+    case api::Background::Kind::Environment: return 1;
+    default: return 2;  // transparent or a colour: a matte composited after tone mapping
+  }
+}
+
+// A contiguous run of jobs rendered by one dispatch, with its buffers.
+struct Chunk {
+  std::size_t first = 0, count = 0;
+  std::unique_ptr<Buffer> linear, display, accumulator, moments, batch_sum;
+};
+
 class VulkanRenderer final : public Renderer {
  public:
   static api::Expected<std::unique_ptr<Renderer>> create(const RendererConfig& config) {
@@ -72,7 +105,7 @@ class VulkanRenderer final : public Renderer {
     std::unique_ptr<VulkanRenderer> r(new VulkanRenderer(std::move(*device)));
     if (auto s = r->build_lut(); !s) return s.error();
     // Warm the default environment so the first request does not pay for its prefilter.
-    if (auto e = r->environment("studio", nullptr); !e) return e.error();
+    if (auto e = r->environment("studio", nullptr, api::Quality{}); !e) return e.error();
     return std::unique_ptr<Renderer>(std::move(r));
   }
 
@@ -88,16 +121,17 @@ class VulkanRenderer final : public Renderer {
       return api::make_error(api::ErrorCode::Internal, "render: a batch needs at least one job");
     if (s.size < 16 || s.size > 2048)
       return api::make_error(api::ErrorCode::InvalidOption, "size: 16 to 2048 pixels", "size");
+    const bool monte_carlo = s.quality.integrator == api::Integrator::MonteCarlo;
+    if (monte_carlo && s.quality.precision == api::Precision::Fp64 &&
+        !device_->info().shader_float64)
+      return api::make_error(api::ErrorCode::InvalidOption,
+                             "precision: fp64 needs a device with shaderFloat64; " +
+                                 device_->info().device_name + " has none",
+                             "precision");
 
-    auto env_or = environment(s.environment, s.custom_environment);
+    auto env_or = environment(s.environment, s.custom_environment, s.quality);
     if (!env_or) return env_or.error();
     const std::shared_ptr<PrefilteredEnvironment> env = *env_or;
-    Defines defines = {{s.model == api::Model::Physical ? "MODEL_PHYSICAL" : "MODEL_GLTF", "1"},
-                            {"LUT_SIZE", std::to_string(kLutSize)}};
-    auto swatch = device_->kernel("swatch.comp", defines, 5, sizeof(SwatchPush));
-    if (!swatch) return swatch.error();
-    auto tonemap = device_->kernel("tonemap.comp", {}, 2, sizeof(TonemapPush));
-    if (!tonemap) return tonemap.error();
 
     const std::size_t n = batch.jobs.size();
     const std::size_t pixels = std::size_t(s.size) * s.size;
@@ -106,25 +140,17 @@ class VulkanRenderer final : public Renderer {
     for (std::size_t i = 0; i < n; ++i)
       (*materials)->as<GpuMaterial>()[i] = to_gpu(batch.jobs[i]);
 
-    // Split into as few dispatches as the buffer range and workgroup-count limits allow.
+    // As few chunks as the buffer range and workgroup-count limits allow.
     const DeviceInfo& info = device_->info();
+    const std::size_t bytes_per_pixel = monte_carlo ? 40 : 16;  // fp64 accumulator + moments
     const std::size_t range = std::min<std::size_t>(kMaxDispatchBytes, info.max_storage_buffer_range);
     const std::size_t per_chunk = std::max<std::size_t>(
-        1, std::min<std::size_t>({range / (pixels * 16), info.max_workgroup_count_z, n}));
-
-    const bool matte = s.background.kind == api::Background::Kind::Transparent ||
-                       s.background.kind == api::Background::Kind::Color;
-    const int background = s.background.kind == api::Background::Kind::Checker       ? 0
-                           : s.background.kind == api::Background::Kind::Environment ? 1
-                                                                                     : 2;
-    struct Chunk {
-      std::size_t first, count;
-      std::unique_ptr<Buffer> linear, display;
-    };
+        1, std::min<std::size_t>({range / (pixels * bytes_per_pixel), info.max_workgroup_count_z, n}));
     std::vector<Chunk> chunks;
-    std::vector<Dispatch> render_pass, tonemap_pass;
     for (std::size_t first = 0; first < n; first += per_chunk) {
-      Chunk c{first, std::min(per_chunk, n - first), nullptr, nullptr};
+      Chunk c;
+      c.first = first;
+      c.count = std::min(per_chunk, n - first);
       auto linear = device_->create_buffer(c.count * pixels * 16);
       if (!linear) return linear.error();
       c.linear = std::move(*linear);
@@ -133,39 +159,40 @@ class VulkanRenderer final : public Renderer {
         if (!display) return display.error();
         c.display = std::move(*display);
       }
-      const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);
-      render_pass.push_back({*swatch,
-                             {materials->get(), c.linear.get(), env->texels.get(),
-                              env->layout.get(), lut_.get()},
-                             push_bytes(SwatchPush{s.size, int(first), background, kAaGrid}),
-                             groups, groups, std::uint32_t(c.count)});
-      if (s.want_display) {
-        const std::uint32_t count = std::uint32_t(c.count * pixels);
-        const std::uint32_t rows = (count + 256u * 1024u - 1) / (256u * 1024u);
-        TonemapPush push{};
-        if (s.background.kind == api::Background::Kind::Color)
-          for (int i = 0; i < 3; ++i) push.matte_color[i] = srgb_decode(s.background.srgb[i]);
-        push.count = count;
-        push.row_pitch = 256u * 1024u;
-        push.tonemap = s.tonemap == api::Tonemap::PbrNeutral ? 0 : s.tonemap == api::Tonemap::Aces ? 1 : 2;
-        push.matte = !matte ? 0 : s.background.kind == api::Background::Kind::Transparent ? 1 : 2;
-        tonemap_pass.push_back({*tonemap, {c.linear.get(), c.display.get()}, push_bytes(push),
-                                1024u, rows, 1u});
-      }
       chunks.push_back(std::move(c));
     }
 
     RenderResult result;
     result.prepare_ms = ms_since(t_prepare);
     const auto t_render = std::chrono::steady_clock::now();
-    if (auto st = device_->run(render_pass); !st) return st.error();
+    auto status = monte_carlo ? render_monte_carlo(s, **materials, *env, pixels, chunks, result)
+                              : render_split_sum(s, **materials, *env, chunks, result);
+    if (!status) return status.error();
     result.render_ms = ms_since(t_render);
-    result.dispatches = int(render_pass.size());
+
     if (s.want_display) {
+      auto tonemap = device_->kernel("tonemap.comp", {}, 2, sizeof(TonemapPush));
+      if (!tonemap) return tonemap.error();
+      std::vector<Dispatch> pass;
+      for (const Chunk& c : chunks) {
+        const std::uint32_t count = std::uint32_t(c.count * pixels);
+        const std::uint32_t pitch = 256u * 1024u;
+        TonemapPush push{};
+        if (s.background.kind == api::Background::Kind::Color)
+          for (int i = 0; i < 3; ++i) push.matte_color[i] = srgb_decode(s.background.srgb[i]);
+        push.count = count;
+        push.row_pitch = pitch;
+        push.tonemap = s.tonemap == api::Tonemap::PbrNeutral ? 0 : s.tonemap == api::Tonemap::Aces ? 1 : 2;
+        push.matte = s.background.kind == api::Background::Kind::Transparent ? 1
+                     : s.background.kind == api::Background::Kind::Color     ? 2
+                                                                             : 0;
+        pass.push_back({*tonemap, {c.linear.get(), c.display.get()}, push_bytes(push), 1024u,
+                        (count + pitch - 1) / pitch, 1u});
+      }
       const auto t_tonemap = std::chrono::steady_clock::now();
-      if (auto st = device_->run(tonemap_pass); !st) return st.error();
+      if (auto st = device_->run(pass); !st) return st.error();
       result.tonemap_ms = ms_since(t_tonemap);
-      result.dispatches += int(tonemap_pass.size());
+      result.dispatches += int(pass.size());
     }
 
     for (const Chunk& c : chunks) {
@@ -190,6 +217,131 @@ class VulkanRenderer final : public Renderer {
  private:
   explicit VulkanRenderer(std::unique_ptr<Device> device) : device_(std::move(device)) {}
 
+  Defines model_defines(const RenderSettings& s) const {
+    return {{s.model == api::Model::Physical ? "MODEL_PHYSICAL" : "MODEL_GLTF", "1"},
+            {"LUT_SIZE", std::to_string(kLutSize)}};
+  }
+
+  api::Status render_split_sum(const RenderSettings& s, const Buffer& materials,
+                               const PrefilteredEnvironment& env, std::vector<Chunk>& chunks,
+                               RenderResult& result) {
+    auto kernel = device_->kernel("swatch.comp", model_defines(s), 5, sizeof(SwatchPush));
+    if (!kernel) return kernel.error();
+    std::vector<Dispatch> pass;
+    const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);
+    for (const Chunk& c : chunks)
+      pass.push_back({*kernel,
+                      {&materials, c.linear.get(), env.texels.get(), env.layout.get(), lut_.get()},
+                      push_bytes(SwatchPush{s.size, int(c.first), background_code(s.background),
+                                            std::clamp(s.quality.aa, 1, 8)}),
+                      groups, groups, std::uint32_t(c.count)});
+    result.dispatches += int(pass.size());
+    return device_->run(pass);
+  }
+
+  // Progressive accumulation: rounds of bounded dispatches until the sample budget is spent or
+  // (target_error > 0) every pixel's estimated standard error is below the target.
+  api::Status render_monte_carlo(const RenderSettings& s, const Buffer& materials,
+                                 const PrefilteredEnvironment& env, std::size_t pixels,
+                                 std::vector<Chunk>& chunks, RenderResult& result) {
+    const bool fp64 = s.quality.precision == api::Precision::Fp64;
+    Defines defines = model_defines(s);
+    if (fp64) defines["PRECISION_FP64"] = "1";
+    auto kernel = device_->kernel("swatch_mc.comp", defines, 8, sizeof(MonteCarloPush));
+    if (!kernel) return kernel.error();
+    const std::size_t real_bytes = fp64 ? 8 : 4;
+    for (Chunk& c : chunks) {
+      auto acc = device_->create_buffer(c.count * pixels * 4 * real_bytes);
+      if (!acc) return acc.error();
+      auto mom = device_->create_buffer(c.count * pixels * real_bytes);
+      if (!mom) return mom.error();
+      auto open = device_->create_buffer(c.count * pixels * 4 * real_bytes);
+      if (!open) return open.error();
+      c.accumulator = std::move(*acc);
+      c.moments = std::move(*mom);
+      c.batch_sum = std::move(*open);
+      for (Buffer* b : {c.accumulator.get(), c.moments.get(), c.batch_sum.get()})
+        std::memset(b->data(), 0, b->size());
+    }
+    // Samples come in batches; the total is a whole number of batches.
+    const std::uint32_t requested = std::uint32_t(std::clamp(s.quality.samples, 1, 1 << 20));
+    std::uint32_t batch = 1;
+    while (batch < kBatch && batch * 2 <= requested) batch *= 2;
+    const std::uint32_t total = (requested + batch - 1) / batch * batch;
+    std::uint32_t done = 0;
+    const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);
+    while (done < total) {
+      std::vector<Dispatch> round;
+      // The largest power-of-two step within the work bound; it divides the batch, or is a
+      // whole number of batches, so batches close inside a dispatch.
+      std::uint64_t work = 0;
+      for (const Chunk& c : chunks) work = std::max<std::uint64_t>(work, std::uint64_t(c.count) * pixels);
+      std::uint32_t step = 1;
+      while (step * 2 <= kMonteCarloMaxPerDispatch && std::uint64_t(step) * 2 * work <= kMonteCarloWorkPerDispatch &&
+             step * 2 <= total - done)
+        step *= 2;
+      if (step > batch) step = step / batch * batch;
+      for (const Chunk& c : chunks)
+        round.push_back({*kernel,
+                         {&materials, c.accumulator.get(), c.moments.get(), env.texels.get(),
+                          env.layout.get(), lut_.get(), env.cdf.get(), c.batch_sum.get()},
+                         push_bytes(MonteCarloPush{s.size, int(c.first), background_code(s.background),
+                                                   s.quality.seed, done, step, batch, 0}),
+                         groups, groups, std::uint32_t(c.count)});
+      if (auto st = device_->run(round); !st) return st;
+      result.dispatches += int(round.size());
+      done += step;
+      const std::uint32_t batches = done / batch;
+      if (s.quality.target_error > 0 && done % batch == 0 && batches >= 8) {
+        std::tie(result.std_error_rms, result.std_error_max) =
+            fp64 ? std_errors<double>(chunks, pixels, batches) : std_errors<float>(chunks, pixels, batches);
+        if (result.std_error_rms < s.quality.target_error) break;
+      }
+    }
+    const std::uint32_t batches = done / batch;
+    if (s.quality.target_error <= 0 && batches > 1)
+      std::tie(result.std_error_rms, result.std_error_max) =
+          fp64 ? std_errors<double>(chunks, pixels, batches) : std_errors<float>(chunks, pixels, batches);
+    result.samples = int(done);
+    // Resolve: the mean of the batch means is the linear image (premultiplied by coverage).
+    // A pixel can come out a hair below 0 only through the gltf model's negative residual near
+    // N.V = 0 (noise); radiance cannot be negative, so it is clamped.
+    for (Chunk& c : chunks) {
+      float* out = c.linear->as<float>();
+      for (std::size_t i = 0; i < c.count * pixels * 4; ++i)
+        out[i] = std::max(0.0f, fp64 ? float(c.accumulator->as<double>()[i] / batches)
+                                     : c.accumulator->as<float>()[i] / float(batches));
+      if (s.background.kind != api::Background::Kind::Transparent &&
+          s.background.kind != api::Background::Kind::Color)
+        for (std::size_t i = 0; i < c.count * pixels; ++i) out[i * 4 + 3] = 1.0f;
+    }
+    return api::ok_status();
+  }
+
+  // The standard error of each pixel mean (luminance, from the spread of its n batch means),
+  // relative to max(mean, 0.05): returns (root mean square over pixels, largest).
+  template <class Real>
+  static std::pair<double, double> std_errors(const std::vector<Chunk>& chunks, std::size_t pixels,
+                                              std::uint32_t n) {
+    double sum_sq = 0, worst = 0;
+    std::size_t count = 0;
+    for (const Chunk& c : chunks) {
+      const Real* acc = c.accumulator->as<Real>();
+      const Real* mom = c.moments->as<Real>();
+      for (std::size_t i = 0; i < c.count * pixels; ++i) {
+        const double sum = 0.2126 * double(acc[i * 4]) + 0.7152 * double(acc[i * 4 + 1]) +
+                           0.0722 * double(acc[i * 4 + 2]);
+        const double mean = sum / n;
+        const double var = std::max(0.0, (double(mom[i]) - sum * mean) / (n - 1));
+        const double e = std::sqrt(var / n) / std::max(mean, 0.05);
+        sum_sq += e * e;
+        worst = std::max(worst, e);
+        ++count;
+      }
+    }
+    return {std::sqrt(sum_sq / double(std::max<std::size_t>(count, 1))), worst};
+  }
+
   api::Status build_lut() {
     auto kernel = device_->kernel("brdf_lut.comp", {}, 1, sizeof(LutPush));
     if (!kernel) return kernel.error();
@@ -197,14 +349,31 @@ class VulkanRenderer final : public Renderer {
     if (!lut) return lut.error();
     lut_ = std::move(*lut);
     const std::uint32_t groups = (kLutSize + 7) / 8;
-    return device_->run({{*kernel, {lut_.get()}, push_bytes(LutPush{kLutSize, kLutSamples}),
-                          groups, groups, 1}});
+    if (auto st = device_->run({{*kernel, {lut_.get()}, push_bytes(LutPush{kLutSize, kLutSamples}),
+                                 groups, groups, 1}});
+        !st)
+      return st;
+    // Channel w: E_avg(roughness) = 2 Int_0^1 E(mu) mu dmu, E = A + B (trapezoid over the row),
+    // the cosine-weighted average albedo that the Kulla-Conty lobe needs.
+    float* t = lut_->as<float>();
+    for (int j = 0; j < kLutSize; ++j) {
+      double e_avg = 0;
+      for (int i = 0; i + 1 < kLutSize; ++i) {
+        const double m0 = double(i) / (kLutSize - 1), m1 = double(i + 1) / (kLutSize - 1);
+        const float* a = &t[(j * kLutSize + i) * 4];
+        const float* b = &t[(j * kLutSize + i + 1) * 4];
+        e_avg += 0.5 * ((a[0] + a[1]) * m0 + (b[0] + b[1]) * m1) * (m1 - m0);
+      }
+      for (int i = 0; i < kLutSize; ++i) t[(j * kLutSize + i) * 4 + 3] = float(std::min(2 * e_avg, 1.0));
+    }
+    return api::ok_status();
   }
 
   // The prefiltered environment for a built-in name or a user map, from a small LRU cache.
   api::Expected<std::shared_ptr<PrefilteredEnvironment>> environment(
-      const std::string& name, const std::shared_ptr<const EnvironmentImage>& custom) {
-    const PrefilterSettings settings;
+      const std::string& name, const std::shared_ptr<const EnvironmentImage>& custom,
+      const api::Quality& quality) {
+    const PrefilterSettings settings = prefilter_settings(quality);
     const std::string key = (custom ? custom->key : "builtin:" + name) + "|" + settings.key();
     std::lock_guard<std::mutex> lock(env_mutex_);
     for (auto it = env_cache_.begin(); it != env_cache_.end(); ++it)
@@ -212,7 +381,7 @@ class VulkanRenderer final : public Renderer {
         env_cache_.splice(env_cache_.begin(), env_cache_, it);
         return env_cache_.front().second;
       }
-    std::shared_ptr<const EnvironmentImage> image = custom ? custom : make_builtin_environment(name);
+    std::shared_ptr<const EnvironmentImage> image = custom ? custom : builtin_image(name);
     if (!image)
       return api::make_error(api::ErrorCode::InvalidOption,
                              "environment: '" + name + "' is not a built-in environment",
@@ -224,10 +393,18 @@ class VulkanRenderer final : public Renderer {
     return env_cache_.front().second;
   }
 
+  // Built-in maps are baked once (on the CPU) and kept: prefilter variants reuse them.
+  std::shared_ptr<const EnvironmentImage> builtin_image(const std::string& name) {
+    auto& slot = builtin_images_[name];
+    if (!slot) slot = make_builtin_environment(name);
+    return slot;
+  }
+
   std::unique_ptr<Device> device_;
   std::unique_ptr<Buffer> lut_;
   std::mutex env_mutex_;
   std::list<std::pair<std::string, std::shared_ptr<PrefilteredEnvironment>>> env_cache_;
+  std::map<std::string, std::shared_ptr<const EnvironmentImage>> builtin_images_;
 };
 
 }  // namespace

@@ -106,6 +106,10 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
                                               (1 << 20) + 1);
   auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
   if (!in) return api::make_error(api::ErrorCode::Internal, "no OIIO reader for environments");
+  // create(..., do_open=false, ...) does not attach the proxy (OIIO 2.4): without this, open()
+  // reads a file named "environment.hdr" from the working directory instead of the upload.
+  if (!in->set_ioproxy(&proxy))
+    return api::make_error(api::ErrorCode::Internal, "the OIIO reader takes no IOProxy");
   OIIO::ImageSpec spec;
   if (!in->open(name, spec, config))
     return api::make_error(api::ErrorCode::InvalidOption,
@@ -148,7 +152,7 @@ api::Expected<DecodedImage> decode_image(const std::string& bytes) {
   config.attribute("oiio:UnassociatedAlpha", 1);  // return PNG alpha as stored (straight)
   auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
   OIIO::ImageSpec spec;
-  if (!in || !in->open(name, spec, config))
+  if (!in || !in->set_ioproxy(&proxy) || !in->open(name, spec, config))
     return api::make_error(api::ErrorCode::InvalidOption, "image could not be opened");
   DecodedImage out;
   out.width = spec.width, out.height = spec.height, out.channels = spec.nchannels;

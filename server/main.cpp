@@ -122,6 +122,10 @@ std::string render_help() {
              "  --background B      checker (default), environment, transparent, #rrggbb\n"
              "  --tonemap T         pbr-neutral (default), aces, none\n"
              "  --model M           physical (default), gltf\n"
+             "  --quality Q         draft, preview (default), final, reference; knobs override:\n"
+             "                      --integrator split-sum|monte-carlo --samples N --aa N\n"
+             "                      --env_width N --prefilter_samples N --specular_levels N\n"
+             "                      --precision fp32|fp64 --seed N (see GET /v1/info)\n"
              "  --strict            fail on any warning\n"
              "  --out DIR           output directory (default .)\n"
              "Limits:\n") +
@@ -219,9 +223,10 @@ int run_render(int argc, char** argv) {
   api::Params params;
   fs::path out_dir = ".";
   std::optional<std::string> env_file;
-  static const std::vector<std::string> option_flags = {"ior",        "material", "size",
-                                                        "format",     "environment", "background",
-                                                        "tonemap",    "model"};
+  static const std::vector<std::string> option_flags = {
+      "ior",     "material", "size",    "format",    "environment",       "background",
+      "tonemap", "model",    "quality", "integrator", "samples",          "aa",
+      "env_width", "prefilter_samples", "specular_levels", "precision", "seed"};
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     const char* next = i + 1 < argc ? argv[i + 1] : nullptr;

@@ -19,7 +19,7 @@ double ms_since(Clock::time_point t0) {
 
 std::string format_number(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
+  std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
@@ -198,6 +198,7 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   batch.settings.want_linear = r.options.format == api::Format::Exr;
   batch.settings.environment = r.options.environment;
   batch.settings.custom_environment = *env;
+  batch.settings.quality = r.options.quality;
   for (const auto& s : r.plan.swatches)
     batch.jobs.push_back({r.asset.materials[s.material], s.ior});
   r.timings.parse_ms = ms_since(t0);

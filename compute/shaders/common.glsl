@@ -26,6 +26,7 @@ struct EnvLayout {
   ivec4 spec[8];
   ivec4 irradiance;    // (first texel, width, height, 0): cosine-convolved radiance (E / pi)
   ivec4 counts;        // x = number of specular levels
+  ivec4 cdf;           // importance sampling of level 0: (marginal first, conditional first, w, h)
 };
 
 // NaN- and Inf-safe clamp to [0, hi]: NaN -> 0 (comparisons with NaN are false).

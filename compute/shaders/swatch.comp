@@ -4,13 +4,8 @@
 //
 // Integration: split sum. Specular = prefiltered radiance(R, roughness) x E_spec(mu), with
 // E_spec = f0 A + f90 B from the GGX lookup table; diffuse = irradiance/pi x baseColor x weight.
-//   MODEL_PHYSICAL: the diffuse weight is 1 - max(E_spec), E_spec including multiple-scattering
-//                   compensation (Fdez-Aguera 2019, "A Multiple-Scattering Microfacet Model for
-//                   Real-Time Image-based Lighting"), so a white furnace returns exactly 1.
-//   MODEL_GLTF:     Appendix B as written: single scattering, diffuse weighted per light
-//                   direction by 1 - specular max(F(V.H)), integrated over the cosine lobe (Dd).
+// The two layering models are defined in material.glsl.
 #include "common.glsl"
-#include "brdf.glsl"
 #include "scene.glsl"
 
 #if !defined(MODEL_PHYSICAL) && !defined(MODEL_GLTF)
@@ -36,55 +31,24 @@ layout(push_constant) uniform Push {
 } pc;
 
 #include "environment.glsl"
-
-// Bilinear lookup of (A, B, Dd) at grid coordinates mu * (n-1), roughness * (n-1).
-vec3 lut_lookup(float mu, float roughness) {
-  float fx = clamp(mu, 0.0, 1.0) * float(LUT_SIZE - 1);
-  float fy = clamp(roughness, 0.0, 1.0) * float(LUT_SIZE - 1);
-  int x0 = min(int(fx), LUT_SIZE - 2);
-  int y0 = min(int(fy), LUT_SIZE - 2);
-  float tx = fx - float(x0), ty = fy - float(y0);
-  vec3 a = mix(lut[y0 * LUT_SIZE + x0].xyz, lut[y0 * LUT_SIZE + x0 + 1].xyz, tx);
-  vec3 b = mix(lut[(y0 + 1) * LUT_SIZE + x0].xyz, lut[(y0 + 1) * LUT_SIZE + x0 + 1].xyz, tx);
-  return mix(a, b, ty);
-}
-
-// Multiple-scattering compensation (Fdez-Aguera 2019): adds the energy a single-scattering lobe
-// of directional albedo e_ss = A + B loses, tinted by the lobe's average Fresnel f_avg.
-vec3 add_multiple_scattering(vec3 fss_ess, vec3 f_avg, float e_ss) {
-  float e_ms = 1.0 - e_ss;
-  return fss_ess + fss_ess * f_avg * e_ms / (1.0 - f_avg * e_ms);
-}
+#include "material.glsl"
 
 vec3 shade(GpuMaterial m, vec3 n, vec3 v) {
   if ((m.flags.x & MATERIAL_UNLIT) != 0u) return m.base_color.rgb;
   // N.V is kept >= 1e-4 at the silhouette: the lookup table is defined there, and no term
   // divides by it.
   float mu = clamp(dot(n, v), 1e-4, 1.0);
-  float roughness = clamp(m.params.y, 0.0, 1.0);
-  float metallic = clamp(m.params.x, 0.0, 1.0);
-  vec3 base = m.base_color.rgb;
-  float weight = m.specular.a;  // KHR_materials_specular specularFactor
-  vec3 f0 = dielectric_f0(m);   // min(f0_ior * specularColor, 1)
-
-  vec3 abd = lut_lookup(mu, roughness);
-  float A = abd.x, B = abd.y, Dd = abd.z;
-  vec3 radiance = env_specular(reflect(-v, n), roughness);
+  ViewTerms t = view_terms(m, mu);
+  float A = t.lut.x, B = t.lut.y;
+  vec3 radiance = env_specular(reflect(-v, n), t.roughness);
   vec3 irradiance = env_irradiance(n);
-
-  vec3 e_dielectric = weight * (f0 * A + B);  // f0' = weight f0, f90' = weight
-  vec3 e_metal = base * A + B;                // f0 = baseColor, f90 = 1
-#if defined(MODEL_PHYSICAL)
-  e_dielectric = add_multiple_scattering(e_dielectric, weight * (f0 + (1.0 - f0) / 21.0), A + B);
-  e_metal = add_multiple_scattering(e_metal, base + (1.0 - base) / 21.0, A + B);
-  float diffuse_weight = 1.0 - max3(e_dielectric);
-#else
-  // max over channels of F = f0 + (1 - f0) s is reached at the largest f0 (monotone in f0).
-  float diffuse_weight = 1.0 - weight * (max3(f0) * (1.0 - Dd) + Dd);
-#endif
-  vec3 dielectric = e_dielectric * radiance + max(diffuse_weight, 0.0) * base * irradiance;
-  vec3 metal = e_metal * radiance;
-  return mix(dielectric, metal, metallic) + m.emissive.rgb;
+  // Single scattering is lit by the prefiltered lobe; the multiple-scattering lobe, broad and
+  // cosine-like, by the irradiance.
+  float e_ms = 1.0 - (A + B);
+  vec3 dielectric = t.weight * (t.f0 * A + B) * radiance +
+                    (t.ms_dielectric * e_ms + t.diffuse_weight * t.base) * irradiance;
+  vec3 metal = (t.base * A + B) * radiance + t.ms_metal * e_ms * irradiance;
+  return mix(dielectric, metal, t.metallic) + m.emissive.rgb;
 }
 
 void main() {

@@ -73,7 +73,7 @@ TEST(GltfAssets, EverySampleModelLoadsOrFailsWithAnApiError) {
   REQUIRE_ASSETS(dir);
   const auto files = model_files(dir);
   ASSERT_GE(files.size(), 20u) << "expected the sample models of shared/assets/README.md";
-  int loaded = 0;
+  int loaded = 0, refused = 0;
   for (const auto& file : files) {
     SCOPED_TRACE(file.string());
     auto r = api::load_gltf(upload_for(file), api::Limits{});
@@ -81,12 +81,17 @@ TEST(GltfAssets, EverySampleModelLoadsOrFailsWithAnApiError) {
       ++loaded;
       EXPECT_FALSE(r->materials.empty());
       for (const auto& m : r->materials) EXPECT_TRUE(api::is_valid_ior(m.ior));
+    } else if (r.error().code == api::ErrorCode::UnsupportedExtension) {
+      // Valid glTF that requires an extension the renderer does not draw yet: refused, as
+      // glTF 2.0 section 3.12 says (IridescenceSuzanne.glb requires iridescence).
+      ++refused;
     } else {
       ADD_FAILURE() << api::code_name(r.error().code) << ": " << r.error().detail << " at "
                     << r.error().pointer;  // every sample model is valid glTF
     }
   }
-  EXPECT_EQ(loaded, static_cast<int>(files.size()));
+  EXPECT_EQ(loaded + refused, static_cast<int>(files.size()));
+  EXPECT_LE(refused, 1) << "only IridescenceSuzanne.glb requires an extension not rendered yet";
 }
 
 TEST(GltfAssets, SampleModelsWithoutTheirSidecarsStillLoad) {

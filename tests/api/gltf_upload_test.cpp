@@ -903,13 +903,35 @@ TEST(GltfUpload, RejectsRequiredExtensionThatChangesTheLook) {
   }
 }
 
+TEST(GltfUpload, RefusesRequiredExtensionsItDoesNotRenderYet) {
+  for (const char* ext : {"KHR_texture_transform", "KHR_materials_transmission", "KHR_materials_volume",
+                          "KHR_materials_dispersion", "KHR_materials_clearcoat",
+                          "KHR_materials_iridescence", "KHR_materials_sheen"}) {
+    GltfBuilder b;
+    b.material();
+    b.require_extension(ext);
+    auto r = load(b.upload_gltf());
+    ASSERT_FALSE(r.ok()) << ext;
+    EXPECT_EQ(r.error().code, api::ErrorCode::UnsupportedExtension);
+    EXPECT_NE(r.error().detail.find(ext), std::string::npos);
+  }
+}
+
+TEST(GltfUpload, WarnsAboutUsedExtensionsItDoesNotRenderYet) {
+  GltfBuilder b;
+  b.material().extension("KHR_materials_clearcoat", {{"clearcoatFactor", 1.0}});
+  auto r = load(b.upload_gltf());
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  ASSERT_EQ(r->materials[0].warnings.size(), 1u);
+  EXPECT_EQ(r->materials[0].warnings[0].code, "extension_not_rendered");
+  EXPECT_EQ(r->materials[0].warnings[0].pointer, "/materials/0/extensions/KHR_materials_clearcoat");
+}
+
 TEST(GltfUpload, AcceptsRequiredExtensionsItRendersOrIgnores) {
   GltfBuilder b;
   b.material().unlit();
   for (const char* ext : {"KHR_materials_ior", "KHR_materials_specular", "KHR_materials_unlit",
-                          "KHR_materials_emissive_strength", "KHR_texture_transform",
-                          "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion",
-                          "KHR_materials_clearcoat", "KHR_materials_iridescence", "KHR_materials_sheen"}) {
+                          "KHR_materials_emissive_strength"}) {
     b.require_extension(ext);
   }
   auto r = load(b.upload_gltf());

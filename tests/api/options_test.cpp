@@ -46,7 +46,7 @@ TEST(Options, IorBelowOneQuotesTheKhrMaterialsIorRule) {
   for (const char* bad : {"0.5", "-1", "0.999999"})
     expect_error({{"ior", bad}}, ErrorCode::InvalidOption, "ior",
                  "KHR_materials_ior allows 0 (the infinite-IOR mode) or finite values >= 1");
-  expect_error({{"ior", "-0.0"}}, ErrorCode::InvalidOption, "ior", "-0 is not allowed");
+  expect_error({{"ior", "-0.0"}}, ErrorCode::InvalidOption, "ior", "negative zero");
 }
 
 TEST(Options, NonFiniteAndOverflowingIorsAreRejected) {

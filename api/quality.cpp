@@ -1,0 +1,57 @@
+#include "api/quality.hpp"
+
+namespace swatchd::api {
+
+const std::vector<Quality>& quality_presets() {
+  static const std::vector<Quality> presets = [] {
+    Quality draft;
+    draft.preset = "draft";
+    draft.env_width = 256;
+    draft.prefilter_samples = 64;
+    draft.specular_levels = 4;
+
+    Quality preview;  // the defaults of Quality
+
+    Quality final_q;
+    final_q.preset = "final";
+    final_q.integrator = Integrator::MonteCarlo;
+    final_q.samples = 256;
+
+    Quality reference;
+    reference.preset = "reference";
+    reference.integrator = Integrator::MonteCarlo;
+    reference.samples = 16384;
+    reference.precision = Precision::Fp64;
+    reference.target_error = 0.002;
+    reference.irradiance_width = 128;
+    return std::vector<Quality>{draft, preview, final_q, reference};
+  }();
+  return presets;
+}
+
+Expected<Quality> quality_preset(const std::string& name) {
+  std::string names;
+  for (const auto& q : quality_presets()) {
+    if (q.preset == name) return q;
+    names += (names.empty() ? "" : ", ") + q.preset;
+  }
+  return make_error(ErrorCode::InvalidOption,
+                    "quality: '" + name.substr(0, 40) + "' is not a preset; presets: " + names,
+                    "quality");
+}
+
+nlohmann::json quality_json(const Quality& q) {
+  return {{"name", q.preset},
+          {"integrator", q.integrator == Integrator::SplitSum ? "split-sum" : "monte-carlo"},
+          {"samples", q.samples},
+          {"aa", q.aa},
+          {"env_width", q.env_width},
+          {"prefilter_samples", q.prefilter_samples},
+          {"specular_levels", q.specular_levels},
+          {"irradiance_width", q.irradiance_width},
+          {"precision", q.precision == Precision::Fp32 ? "fp32" : "fp64"},
+          {"target_error", q.target_error},
+          {"seed", q.seed}};
+}
+
+}  // namespace swatchd::api

@@ -1,0 +1,42 @@
+// The speed/accuracy ladder: named presets, each a point (time per swatch, error against the
+// converged reference) measured by tests/bench/bench_quality. Explicit knobs override a preset.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "api/error.hpp"
+
+namespace swatchd::api {
+
+enum class Integrator { SplitSum, MonteCarlo };
+enum class Precision { Fp32, Fp64 };
+
+struct Quality {
+  std::string preset = "preview";
+  Integrator integrator = Integrator::SplitSum;
+  // Monte Carlo samples per pixel (the cap when target_error > 0). Split sum ignores it.
+  int samples = 1;
+  // Split sum: 1 = analytic silhouette coverage, n >= 2 = n x n samples in silhouette pixels.
+  // Monte Carlo always jitters each sample over the pixel (a box filter).
+  int aa = 1;
+  int env_width = 1024;         // environment level-0 width (downsampled to it)
+  int prefilter_samples = 256;  // GGX samples per prefiltered texel
+  int specular_levels = 6;      // prefiltered roughness levels
+  int irradiance_width = 64;    // irradiance level width (the diffuse lighting, both integrators)
+  Precision precision = Precision::Fp32;  // Monte Carlo arithmetic and accumulation
+  // Monte Carlo, progressive: stop once the per-pixel standard error of the mean (linear
+  // luminance, relative to max(value, 0.05)), root mean square over the image, is below this
+  // (or `samples` is reached); 0 = exactly `samples`.
+  double target_error = 0;
+  unsigned seed = 1;            // Monte Carlo sequences are seeded: deterministic output
+};
+
+// draft < preview (default) < final < reference, fastest first.
+const std::vector<Quality>& quality_presets();
+Expected<Quality> quality_preset(const std::string& name);
+nlohmann::json quality_json(const Quality& q);
+
+}  // namespace swatchd::api

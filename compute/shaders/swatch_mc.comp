@@ -1,0 +1,272 @@
+#version 460
+// Monte Carlo integration of the same material model as swatch.comp (material.glsl), for the
+// accurate end of the quality ladder. Per sample: a jittered camera ray over the pixel (a box
+// filter), and at a hit one BSDF sample (GGX visible normals or cosine, chosen by lobe albedo)
+// plus one environment sample (luminance CDF), combined by multiple importance sampling with the
+// power heuristic. Below roughness 0.01 (alpha 1e-4) the specular lobe is a delta: it is
+// evaluated exactly along the mirror direction, the other lobes still by MIS.
+// Variance reduction: the diffuse base is a control variate. Its integral against the
+// environment is the irradiance level (a brute-force cosine convolution), added exactly; Monte
+// Carlo integrates only what differs from it (nothing for model=physical, -specular max(F)
+// baseColor/pi for model=gltf), plus the specular and multiple-scattering lobes.
+// Samples come in batches of BATCH (randomised quasi-Monte Carlo, random.glsl); a batch may span
+// several bounded dispatches (progressive). Per pixel: `batch_sum` holds the open batch; each
+// closed batch adds its mean to `accumulator` and its luminance squared to `moments`; the host
+// divides by the batch count, and the spread of batch means is the standard error. Variant defines: MODEL_PHYSICAL / MODEL_GLTF, LUT_SIZE, PRECISION_FP64 (the BRDF
+// arithmetic, MIS weights and accumulation in double; directions and environment lookups stay
+// float, since GLSL has no double transcendentals).
+#include "common.glsl"
+#include "sampling.glsl"
+#include "scene.glsl"
+#include "random.glsl"
+
+#if defined(PRECISION_FP64)
+#define real double
+#define real3 dvec3
+#define real4 dvec4
+#else
+#define real float
+#define real3 vec3
+#define real4 vec4
+#endif
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+layout(std430, binding = 0) readonly buffer Materials { GpuMaterial materials[]; };
+layout(std430, binding = 1) buffer Accumulator { real4 accumulator[]; };   // sum of batch means
+layout(std430, binding = 2) buffer Moments { real moments[]; };             // sum of mean lum^2
+layout(std430, binding = 7) buffer BatchSum { real4 batch_sum[]; };         // the open batch
+layout(std430, binding = 3) readonly buffer EnvTexels { vec4 env_texels[]; };
+layout(std430, binding = 4) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
+layout(std430, binding = 5) readonly buffer Lut { vec4 lut[]; };
+layout(std430, binding = 6) readonly buffer EnvCdf { float env_cdf[]; };
+
+const int BACKGROUND_CHECKER = 0;
+const int BACKGROUND_ENVIRONMENT = 1;
+const int BACKGROUND_MATTE = 2;
+const float MIRROR_ALPHA = 1e-4;
+
+layout(push_constant) uniform Push {
+  int size;
+  int job_base;
+  int background;
+  uint seed;
+  uint first_sample;  // a multiple of sample_count; sample_count divides BATCH or is a multiple
+  uint sample_count;  // this dispatch; <= 1024
+  uint batch;         // samples per batch (a power of two)
+  int pad0;
+} pc;
+
+#include "environment.glsl"
+#include "material.glsl"
+
+// ---- environment importance sampling (piecewise-constant pdf over level-0 texels) ----------
+
+int find_interval(int first, int n, float u) {
+  int lo = 0, hi = n;
+  for (int i = 0; i < 16 && hi - lo > 1; ++i) {  // n <= 4096: 12 halvings suffice
+    int mid = (lo + hi) / 2;
+    if (env_cdf[first + mid] <= u) lo = mid; else hi = mid;
+  }
+  return lo;
+}
+
+float env_pdf_uv(vec2 uv) {
+  ivec4 c = env_layout.cdf;  // (marginal first, conditional first, width, height)
+  int row = clamp(int(uv.y * float(c.w)), 0, c.w - 1);
+  int col = clamp(int(uv.x * float(c.z)), 0, c.z - 1);
+  float pr = env_cdf[c.x + row + 1] - env_cdf[c.x + row];
+  int cf = c.y + row * (c.z + 1);
+  float pc_ = env_cdf[cf + col + 1] - env_cdf[cf + col];
+  float sin_theta = max(sin(uv.y * PI), 1e-6);
+  return pr * pc_ * float(c.z * c.w) / (2.0 * PI * PI * sin_theta);
+}
+
+vec3 sample_environment(vec2 u, out float pdf) {
+  ivec4 c = env_layout.cdf;
+  int row = find_interval(c.x, c.w, u.y);
+  float r0 = env_cdf[c.x + row], r1 = env_cdf[c.x + row + 1];
+  int cf = c.y + row * (c.z + 1);
+  int col = find_interval(cf, c.z, u.x);
+  float c0 = env_cdf[cf + col], c1 = env_cdf[cf + col + 1];
+  float dv = r1 > r0 ? clamp((u.y - r0) / (r1 - r0), 0.0, 1.0) : 0.5;
+  float du = c1 > c0 ? clamp((u.x - c0) / (c1 - c0), 0.0, 1.0) : 0.5;
+  vec2 uv = vec2((float(col) + du) / float(c.z), (float(row) + dv) / float(c.w));
+  float sin_theta = max(sin(uv.y * PI), 1e-6);
+  pdf = (r1 - r0) * (c1 - c0) * float(c.z * c.w) / (2.0 * PI * PI * sin_theta);
+  return equirect_to_direction(uv);
+}
+
+// ---- the BSDF -----------------------------------------------------------------------------
+
+real schlick_w(real c) {
+  real m = clamp(1.0 - c, 0.0, 1.0);
+  real m2 = m * m;
+  return m2 * m2 * m;
+}
+
+// f(V, L) without the delta mirror lobe when `mirror`; tangent frame, z = normal.
+real3 eval_bsdf(ViewTerms t, vec3 v, vec3 l, bool mirror) {
+  real mu_v = max(real(v.z), 1e-4), mu_l = real(l.z);
+  vec3 h = normalize(v + l);
+  real v_dot_h = clamp(real(dot(v, h)), 0.0, 1.0);
+  real s = schlick_w(v_dot_h);
+  real3 f0 = real3(t.f0), base = real3(t.base);
+  real3 f_d = real(t.weight) * (f0 + (1.0 - f0) * s);
+  real3 f_m = base + (1.0 - base) * s;
+  real spec = 0.0;
+  if (!mirror) {
+    real a2 = real(t.alpha) * real(t.alpha);
+    real nh = real(h.z);
+    real d = nh * nh * (a2 - 1.0) + 1.0;
+    real ggx = a2 / (real(PI) * d * d);
+    real av = sqrt(mu_v * mu_v + a2 * (1.0 - mu_v * mu_v));
+    real al = sqrt(mu_l * mu_l + a2 * (1.0 - mu_l * mu_l));
+    spec = ggx * 0.5 / (mu_l * av + mu_v * al);
+  }
+  real3 diffuse = real3(base) / real(PI);
+#if defined(MODEL_PHYSICAL)
+  real ms_shape = 0.0;
+  real one_minus_eavg = 1.0 - real(t.lut.w);
+  if (one_minus_eavg > 1e-6) {
+    vec4 ll = lut_lookup(float(mu_l), t.roughness);
+    ms_shape = (1.0 - real(t.lut.x + t.lut.y)) * (1.0 - real(ll.x + ll.y)) / (real(PI) * one_minus_eavg);
+  }
+  // The diffuse base w_d baseColor/pi is the control variate: added exactly by the caller.
+  real3 dielectric = f_d * spec + real3(t.ms_dielectric) * ms_shape;
+  real3 metal = f_m * spec + real3(t.ms_metal) * ms_shape;
+#else
+  // 1 - specular max(F): F before the specular weight is f0 + (1 - f0) s.
+  real3 fu = f0 + (1.0 - f0) * s;
+  // Diffuse = baseColor/pi (the control variate, added exactly) - specular max(F) baseColor/pi.
+  real3 dielectric = f_d * spec - min(real(t.weight) * max(fu.x, max(fu.y, fu.z)), 1.0) * diffuse;
+  real3 metal = f_m * spec;
+#endif
+  return mix(dielectric, metal, real(t.metallic));
+}
+
+// Density of the BSDF sampling technique: p_spec VNDF + (1 - p_spec) cosine.
+real bsdf_pdf(ViewTerms t, vec3 v, vec3 l, real p_spec) {
+  real pdf = (1.0 - p_spec) * real(max(l.z, 0.0)) / real(PI);
+  if (p_spec > 0.0) {
+    vec3 h = normalize(v + l);
+    real a2 = real(t.alpha) * real(t.alpha);
+    real nh = real(h.z);
+    real d = nh * nh * (a2 - 1.0) + 1.0;
+    real ggx = a2 / (real(PI) * d * d);
+    real mu_v = max(real(v.z), 1e-4);
+    real av = sqrt(mu_v * mu_v + a2 * (1.0 - mu_v * mu_v));
+    pdf += p_spec * ggx / (2.0 * (mu_v + av));  // G1(V) D(H) / (4 N.V)
+  }
+  return pdf;
+}
+
+// Power heuristic, written so that a huge or tiny ratio cannot overflow.
+real mis_weight(real pdf_this, real pdf_other) {
+  if (pdf_this <= 0.0) return 0.0;
+  real r = pdf_other / pdf_this;
+  return 1.0 / (1.0 + r * r);
+}
+
+float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
+
+real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
+  if ((m.flags.x & MATERIAL_UNLIT) != 0u) return real3(m.base_color.rgb);
+  vec3 tx, ty;
+  orthonormal_basis(n, tx, ty);
+  vec3 v = vec3(dot(v_world, tx), dot(v_world, ty), dot(v_world, n));
+  float mu_v = clamp(v.z, 1e-4, 1.0);
+  v.z = max(v.z, 1e-4);
+  v = normalize(v);
+  ViewTerms t = view_terms(m, mu_v);
+  bool mirror = t.alpha < MIRROR_ALPHA;
+  real3 result = real3(m.emissive.rgb);
+#if defined(MODEL_PHYSICAL)
+  result += real3(t.diffuse_weight * t.base * env_irradiance(n));  // control variate, exact
+#else
+  result += real3(t.base * env_irradiance(n));
+#endif
+
+  vec3 e_spec = mix(t.weight * (t.f0 * t.lut.x + t.lut.y), t.base * t.lut.x + t.lut.y, t.metallic);
+#if defined(MODEL_PHYSICAL)
+  vec3 e_rest = mix(t.ms_dielectric, t.ms_metal, t.metallic) * (1.0 - t.lut.x - t.lut.y);
+#else
+  vec3 e_rest = (1.0 - t.metallic) * t.weight * max3(t.f0 + (1.0 - t.f0) * 0.1) * t.base;
+#endif
+  if (mirror) {
+    // The delta lobe, exactly: F at H = N, G2/G1 = 1, lit along the mirror direction.
+    float s = schlick_weight(mu_v);
+    vec3 f = mix(t.weight * (t.f0 + (1.0 - t.f0) * s), t.base + (1.0 - t.base) * s, t.metallic);
+    result += real3(f * env_radiance(reflect(-v_world, n)));
+  }
+  real p_spec = 0.0;
+  if (!mirror) {
+    float ls = luminance(e_spec), lr = luminance(e_rest);
+    p_spec = real(ls + lr > 0.0 ? clamp(ls / (ls + lr), 0.1, 0.9) : 0.5);
+  }
+
+  // Technique 1: sample the BSDF.
+  {
+    vec2 u = sample_2d(rng);
+    float pick = sample_2d(rng).x;
+    vec3 l = real(pick) < p_spec ? reflect(-v, sample_ggx_vndf(v, t.alpha, u)) : sample_cosine(u);
+    if (l.z > 0.0) {
+      vec3 lw = tx * l.x + ty * l.y + n * l.z;
+      vec2 uv = direction_to_equirect(lw);
+      real pdf_b = bsdf_pdf(t, v, l, p_spec);
+      real pdf_e = real(env_pdf_uv(uv));
+      if (pdf_b > 0.0)
+        result += eval_bsdf(t, v, l, mirror) * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) *
+                  (mis_weight(pdf_b, pdf_e) / pdf_b);
+    }
+  }
+  // Technique 2: sample the environment.
+  {
+    float pdf_e_f;
+    vec3 lw = sample_environment(sample_2d(rng), pdf_e_f);
+    vec3 l = vec3(dot(lw, tx), dot(lw, ty), dot(lw, n));
+    real pdf_e = real(pdf_e_f);
+    if (l.z > 0.0 && pdf_e > 0.0) {
+      real pdf_b = bsdf_pdf(t, v, l, p_spec);
+      result += eval_bsdf(t, v, l, mirror) * real(l.z) * real3(env_radiance(lw)) *
+                (mis_weight(pdf_e, pdf_b) / pdf_e);
+    }
+  }
+  return result;
+}
+
+void main() {
+  uvec3 id = gl_GlobalInvocationID;
+  int size = pc.size;
+  if (id.x >= uint(size) || id.y >= uint(size)) return;
+  uint job = uint(pc.job_base) + id.z;
+  GpuMaterial m = materials[job];
+  float fsize = float(size);
+  float spread = 2.0 * TAN_HALF_FOV / fsize;
+  real4 sum = real4(0.0);
+  uint count = min(pc.sample_count, 1024u);
+  uint batch_size = max(pc.batch, 1u);
+  uint index = id.z * uint(size * size) + id.y * uint(size) + id.x;  // this dispatch's chunk
+  for (uint i = 0u; i < count; ++i) {
+    uint k = pc.first_sample + i;
+    Sampler rng = sampler_start(pc.seed, id.xy, job, k / batch_size, k % batch_size);
+    vec2 s = vec2(id.xy) + sample_2d(rng);
+    vec3 d = camera_ray(s, fsize);
+    vec3 p;
+    if (hit_unit_sphere(CAMERA_POS, d, p)) {
+      sum += real4(shade_mc(m, normalize(p), -d, rng), 1.0);
+    } else if (pc.background == BACKGROUND_CHECKER) {
+      sum.rgb += real3(checker_backdrop(CAMERA_POS, d, spread));
+    } else if (pc.background == BACKGROUND_ENVIRONMENT) {
+      sum.rgb += real3(env_radiance(d));
+    }
+    if ((k + 1u) % batch_size == 0u) {  // a batch closes: fold its mean into the moments
+      real4 mean = (batch_sum[index] + sum) / real(batch_size);
+      accumulator[index] += mean;
+      real lum = dot(mean.rgb, real3(0.2126, 0.7152, 0.0722));
+      moments[index] += lum * lum;
+      batch_sum[index] = real4(0.0);
+      sum = real4(0.0);
+    }
+  }
+  batch_sum[index] += sum;
+}
