@@ -15,6 +15,10 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )
+# `install-deps.sh --bench`: also what the benchmark reports need (the quality plot).
+if [ "${1:-}" = "--bench" ]; then
+  PACKAGES+=(python3-matplotlib)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -7,6 +7,7 @@
 // Carlo); batches are independent, so the spread of batch means is an honest standard error.
 #ifndef SWATCHD_RANDOM_GLSL
 #define SWATCHD_RANDOM_GLSL
+#extension GL_EXT_control_flow_attributes : require
 
 uint pcg_hash(uint v) {
   uint state = v * 747796405u + 2891336453u;
@@ -28,12 +29,14 @@ uint laine_karras(uint x, uint seed) {
 uint owen_scramble(uint x, uint seed) { return bitfieldReverse(laine_karras(bitfieldReverse(x), seed)); }
 
 // The first two Sobol dimensions (van der Corput and its (0,2) partner) as 32-bit fractions.
+// Unrolled: llvmpipe caps the iterations of a loop nest (every nested loop counts against the
+// outermost loop's 65,535), so a per-sample loop here would silently end the sample loop early.
 uvec2 sobol2(uint index) {
   uint x = bitfieldReverse(index);
   uint y = 0u;
   uint v = 0x80000000u;
-  for (uint i = index; i != 0u; i >>= 1u) {  // at most 32 steps
-    if ((i & 1u) != 0u) y ^= v;
+  [[unroll]] for (int b = 0; b < 32; ++b) {
+    y ^= v & (0u - ((index >> uint(b)) & 1u));
     v ^= v >> 1u;
   }
   return uvec2(x, y);

@@ -61,11 +61,16 @@ layout(push_constant) uniform Push {
 
 // ---- environment importance sampling (piecewise-constant pdf over level-0 texels) ----------
 
+// Binary search, unrolled (no loop counts against llvmpipe's per-nest iteration cap):
+// 13 halvings cover n <= 8192 entries.
 int find_interval(int first, int n, float u) {
   int lo = 0, hi = n;
-  for (int i = 0; i < 16 && hi - lo > 1; ++i) {  // n <= 4096: 12 halvings suffice
+  [[unroll]] for (int i = 0; i < 13; ++i) {
     int mid = (lo + hi) / 2;
-    if (env_cdf[first + mid] <= u) lo = mid; else hi = mid;
+    bool right = hi - lo > 1 && env_cdf[first + mid] <= u;
+    bool left = hi - lo > 1 && !right;
+    lo = right ? mid : lo;
+    hi = left ? mid : hi;
   }
   return lo;
 }
