@@ -185,10 +185,11 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
   ViewTerms t = view_terms(m, mu_v);
   bool mirror = t.alpha < MIRROR_ALPHA;
   real3 result = real3(m.emissive.rgb);
+  // The diffuse base of the dielectric part, integrated exactly (the control variate).
 #if defined(MODEL_PHYSICAL)
-  result += real3(t.diffuse_weight * t.base * env_irradiance(n));  // control variate, exact
+  result += real3((1.0 - t.metallic) * t.diffuse_weight * t.base * env_irradiance(n));
 #else
-  result += real3(t.base * env_irradiance(n));
+  result += real3((1.0 - t.metallic) * t.base * env_irradiance(n));
 #endif
 
   vec3 e_spec = mix(t.weight * (t.f0 * t.lut.x + t.lut.y), t.base * t.lut.x + t.lut.y, t.metallic);

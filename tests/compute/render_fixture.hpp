@@ -49,6 +49,17 @@ inline double pixel_mu(int x, int y, int size) {
   return -(px * dx + py * dy + pz * dz);
 }
 
+// The white furnace (uniform radiance 1), transparent background (alpha = coverage), linear out.
+inline compute::RenderSettings furnace_settings(int size, api::Model model) {
+  compute::RenderSettings s;
+  s.size = size;
+  s.model = model;
+  s.environment = "white";
+  s.background.kind = api::Background::Kind::Transparent;
+  s.want_display = false;
+  return s;
+}
+
 struct Rgba {
   float r, g, b, a;
 };

@@ -1,0 +1,214 @@
+// The quality ladder: the integrators agree with independently integrated physics, Monte Carlo
+// converges as 1/sqrt(N), the reference is reproducible, fp32 and fp64 agree where they should.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "api/quality.hpp"
+#include "tests/compute/literal_brdf.hpp"
+#include "tests/compute/render_fixture.hpp"
+
+namespace swatchd::test {
+namespace {
+
+api::Quality monte_carlo(int samples, api::Precision precision = api::Precision::Fp32) {
+  api::Quality q = *api::quality_preset("final");
+  q.samples = samples;
+  q.target_error = 0;
+  q.precision = precision;
+  return q;
+}
+
+// Directional albedo of the literal lobe averaged over the pixel's footprint (4 x 4 points):
+// what a box-filtered (Monte Carlo) pixel converges to. `centre_only` gives the point sample
+// at the pixel centre, which is what the split sum evaluates.
+double expected_pixel(int x, int y, int size, float roughness, double ior, bool centre_only) {
+  const double t = std::tan(15.0 * M_PI / 180.0);
+  double sum = 0;
+  int n = 0;
+  const int k = centre_only ? 1 : 4;
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      const double px = x + (i + 0.5) / k, py = y + (j + 0.5) / k;
+      double dx = (2 * px / size - 1) * t, dy = (1 - 2 * py / size) * t, dz = -1;
+      const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+      dx /= len, dy /= len, dz /= len;
+      const double b = 4 * dz, disc = b * b - 15;
+      if (disc <= 0) continue;
+      const double tt = -b - std::sqrt(disc);
+      const double mu = -(tt * dx * dx + tt * dy * dy + (4 + tt * dz) * dz);
+      sum += gltf_albedo(mu, roughness, 0.0, 0.0, ior, 200);
+      ++n;
+    }
+  return sum / n;
+}
+
+double rmse(const compute::LinearImage& a, const compute::LinearImage& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) s += std::pow(a.rgba[i] - b.rgba[i], 2.0);
+  return std::sqrt(s / a.rgba.size());
+}
+
+}  // namespace
+
+TEST(QualityLadder, PresetsAreOrderedFastestFirstAndSelectable) {
+  const auto& presets = api::quality_presets();
+  ASSERT_EQ(presets.size(), 4u);
+  EXPECT_EQ(presets[0].preset, "draft");
+  EXPECT_EQ(presets[1].preset, "preview");
+  EXPECT_EQ(presets[2].preset, "final");
+  EXPECT_EQ(presets[3].preset, "reference");
+  EXPECT_EQ(presets[3].precision, api::Precision::Fp64);
+  EXPECT_GT(presets[3].target_error, 0.0);
+  EXPECT_FALSE(api::quality_preset("ultra").ok());
+}
+
+// Under `white` a black dielectric shows only its specular lobe: the pixel is the lobe's
+// directional albedo E(mu), integrated here independently (literal_brdf.hpp). Both integrators
+// must match it, for several roughnesses and IORs, including the infinite mode (ior 0).
+TEST(QualityLadder, SplitSumAndMonteCarloMatchTheGgxLobeAlbedo) {
+  const int size = 64;
+  struct Case {
+    float roughness;
+    double ior;
+  };
+  const std::vector<Case> cases = {{0.0f, 1.5}, {0.25f, 1.5}, {0.5f, 1.5},  {1.0f, 1.5},
+                                   {0.5f, 2.42}, {0.5f, 0.0}, {0.25f, 1.33}};
+  std::vector<compute::SwatchJob> jobs;
+  for (const auto& c : cases) jobs.push_back({plain_material(0, 0, c.roughness), c.ior});
+  auto settings = furnace_settings(size, api::Model::Gltf);
+  auto split = render_or_die(jobs, settings);
+  settings.quality = monte_carlo(1024);
+  auto mc = render_or_die(jobs, settings);
+  const int y = size / 2;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    for (int x : {size / 2, size / 2 + 14, size / 2 + 24, size / 2 + 28}) {
+      const double mu = pixel_mu(x, y, size);
+      const double e_point = expected_pixel(x, y, size, cases[i].roughness, cases[i].ior, true);
+      const double e_box = expected_pixel(x, y, size, cases[i].roughness, cases[i].ior, false);
+      const double s = pixel(split.linear[i], x, y).r;
+      const double m = pixel(mc.linear[i], x, y).r;
+      EXPECT_NEAR(s, e_point, 2e-3 + 0.01 * e_point)
+          << "split sum, roughness " << cases[i].roughness << " ior " << cases[i].ior << " N.V " << mu;
+      EXPECT_NEAR(m, e_box, 2e-3 + 0.03 * e_box)
+          << "Monte Carlo, roughness " << cases[i].roughness << " ior " << cases[i].ior << " N.V " << mu;
+    }
+  }
+}
+
+// Physical model in the furnace, Monte Carlo: white dielectric and metal return 1 (the
+// diffuse base is an exact control variate; the specular and multiple-scattering lobes are
+// sampled), within the Monte Carlo noise of 1024 samples.
+TEST(QualityLadder, MonteCarloPhysicalFurnaceReturnsOne) {
+  const int size = 48;
+  std::vector<compute::SwatchJob> jobs;
+  for (float r : {0.0f, 0.3f, 1.0f}) {
+    jobs.push_back({plain_material(1, 0, r), 1.5});
+    jobs.push_back({plain_material(1, 1, r), 1.5});
+  }
+  auto settings = furnace_settings(size, api::Model::Physical);
+  settings.quality = monte_carlo(1024);
+  auto r = render_or_die(jobs, settings);
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    double sum = 0;
+    int n = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x)
+        if (const auto p = pixel(r.linear[j], x, y); p.a > 0.5) {
+          sum += p.r / p.a;  // premultiplied: silhouette pixels are partly background
+          ++n;
+        }
+    EXPECT_NEAR(sum / n, 1.0, 2e-3) << "metallic " << jobs[j].material.metallic << " roughness "
+                                    << jobs[j].material.roughness;
+  }
+}
+
+// Monte Carlo error falls as 1/sqrt(N): against a converged image, 4x the samples halves it.
+TEST(QualityLadder, MonteCarloErrorHalvesWhenSamplesQuadruple) {
+  const int size = 32;
+  std::vector<compute::SwatchJob> jobs = {{plain_material(0.8f, 0, 0.3f), 1.5},
+                                          {plain_material(0.9f, 1, 0.2f), 1.5}};
+  compute::RenderSettings s;
+  s.size = size;
+  s.want_display = false;
+  s.quality = monte_carlo(16384);
+  auto converged = render_or_die(jobs, s);
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    double err[2], est[2];
+    int k = 0;
+    for (int n : {256, 1024}) {
+      s.quality = monte_carlo(n);
+      s.quality.seed = 7;  // independent of the converged image's seed
+      auto r = render_or_die({jobs[j]}, s);
+      err[k] = rmse(r.linear[0], converged.linear[j]);
+      est[k] = r.std_error_rms;
+      ++k;
+    }
+    std::printf("metallic %.0f: RMSE %.2e at 256 spp, %.2e at 1024 spp (ratio %.2f); estimated "
+                "RMS standard error %.2e -> %.2e (ratio %.2f)\n",
+                jobs[j].material.metallic, err[0], err[1], err[1] / err[0], est[0], est[1],
+                est[1] / est[0]);
+    EXPECT_GT(err[1] / err[0], 0.3);
+    EXPECT_LT(err[1] / err[0], 0.7);
+    EXPECT_GT(est[1] / est[0], 0.35);
+    EXPECT_LT(est[1] / est[0], 0.65);
+  }
+}
+
+TEST(QualityLadder, ReferenceIsBitIdenticalAcrossRuns) {
+  compute::RenderSettings s;
+  s.size = 24;
+  s.want_display = true;
+  s.quality = *api::quality_preset("reference");
+  s.quality.samples = 512;  // keep the test short; the convergence rule still applies
+  std::vector<compute::SwatchJob> jobs = {{plain_material(0.5f, 0, 0.3f), 2.0}};
+  auto a = render_or_die(jobs, s);
+  auto b = render_or_die(jobs, s);
+  ASSERT_EQ(a.linear[0].rgba.size(), b.linear[0].rgba.size());
+  EXPECT_EQ(a.samples, b.samples);
+  EXPECT_EQ(0, std::memcmp(a.linear[0].rgba.data(), b.linear[0].rgba.data(),
+                           a.linear[0].rgba.size() * sizeof(float)));
+  EXPECT_EQ(a.display[0].rgba, b.display[0].rgba);
+  s.quality.seed = 2;
+  auto c = render_or_die(jobs, s);
+  EXPECT_NE(0, std::memcmp(a.linear[0].rgba.data(), c.linear[0].rgba.data(),
+                           a.linear[0].rgba.size() * sizeof(float)))
+      << "another seed must give other samples";
+}
+
+// fp32 and fp64 run the same samples (same seed), so they differ only by rounding. Where
+// radiance is ordinary they agree to ~1e-6 relative; where a tiny very bright source (1e5)
+// dominates, fp32 accumulation loses digits: the test prints by how much.
+TEST(QualityLadder, Fp32AndFp64AgreeWhereTheyShould) {
+  const int size = 32;
+  std::vector<compute::SwatchJob> jobs = {{plain_material(0.8f, 0, 0.3f), 1.5},
+                                          {plain_material(1.0f, 1, 0.05f), 0.0}};
+  compute::RenderSettings s;
+  s.size = size;
+  s.want_display = false;
+  auto sun = std::make_shared<compute::EnvironmentImage>();
+  sun->width = 64, sun->height = 32, sun->key = "test:sun";
+  sun->rgb.assign(64 * 32 * 3, 0.0f);
+  for (int c = 0; c < 3; ++c) sun->rgb[(8 * 64 + 20) * 3 + c] = 1e5f;
+  for (const char* env : {"studio", "sun"}) {
+    s.environment = env;
+    s.custom_environment = std::string(env) == "sun" ? sun : nullptr;
+    s.quality = monte_carlo(256, api::Precision::Fp32);
+    auto f32 = render_or_die(jobs, s);
+    s.quality = monte_carlo(256, api::Precision::Fp64);
+    auto f64 = render_or_die(jobs, s);
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      double worst = 0, scale = 0;
+      for (std::size_t i = 0; i < f32.linear[j].rgba.size(); ++i) {
+        worst = std::max(worst, double(std::abs(f32.linear[j].rgba[i] - f64.linear[j].rgba[i])));
+        scale = std::max(scale, double(std::abs(f64.linear[j].rgba[i])));
+      }
+      std::printf("%s, %s: largest |fp32 - fp64| = %.3e (relative to the image's peak %.3e: %.2e)\n",
+                  env, j ? "smooth metal, ior 0" : "rough dielectric", worst, scale, worst / scale);
+      EXPECT_LT(worst / scale, std::string(env) == "sun" ? 1e-3 : 1e-4);
+    }
+  }
+}
+
+}  // namespace swatchd::test
