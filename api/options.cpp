@@ -201,7 +201,7 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       "ior",     "material", "size",    "environment", "background",        "tonemap",
       "format",  "layout",   "model",   "strict",      "quality",           "integrator",
       "samples", "aa",       "env_width", "prefilter_samples", "specular_levels", "precision",
-      "seed"};
+      "seed",    "lighting"};
   Params knobs;  // quality knobs, applied over the preset after the loop
   SwatchOptions o;
   std::set<std::string> seen;
@@ -267,7 +267,7 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       o.quality = *q;
     } else if (name == "integrator" || name == "samples" || name == "aa" || name == "env_width" ||
                name == "prefilter_samples" || name == "specular_levels" || name == "precision" ||
-               name == "seed") {
+               name == "seed" || name == "lighting") {
       knobs.push_back({name, value});
     } else if (name == "strict") {
       auto v = parse_enum<bool>(name, value, {{"true", true}, {"false", false}});
@@ -291,6 +291,10 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
                                                     {"monte-carlo", Integrator::MonteCarlo}});
       if (!e) return e.error();
       q.integrator = *e;
+    } else if (name == "lighting") {
+      auto e = parse_enum<Lighting>(name, value, {{"full", Lighting::Full}, {"draft", Lighting::Draft}});
+      if (!e) return e.error();
+      q.lighting = *e;
     } else if (name == "precision") {
       auto e = parse_enum<Precision>(name, value, {{"fp32", Precision::Fp32}, {"fp64", Precision::Fp64}});
       if (!e) return e.error();

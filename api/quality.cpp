@@ -9,6 +9,7 @@ const std::vector<Quality>& quality_presets() {
     draft.env_width = 256;
     draft.prefilter_samples = 64;
     draft.specular_levels = 4;
+    draft.lighting = Lighting::Draft;
 
     Quality preview;  // the defaults of Quality
 
@@ -20,9 +21,9 @@ const std::vector<Quality>& quality_presets() {
     Quality reference;
     reference.preset = "reference";
     reference.integrator = Integrator::MonteCarlo;
-    reference.samples = 16384;
+    reference.samples = 4096;
     reference.precision = Precision::Fp64;
-    reference.target_error = 0.002;
+    reference.target_error = 0.003;
     reference.irradiance_width = 128;
     return std::vector<Quality>{draft, preview, final_q, reference};
   }();
@@ -43,6 +44,7 @@ Expected<Quality> quality_preset(const std::string& name) {
 nlohmann::json quality_json(const Quality& q) {
   return {{"name", q.preset},
           {"integrator", q.integrator == Integrator::SplitSum ? "split-sum" : "monte-carlo"},
+          {"lighting", q.lighting == Lighting::Full ? "full" : "draft"},
           {"samples", q.samples},
           {"aa", q.aa},
           {"env_width", q.env_width},

@@ -13,10 +13,14 @@ namespace swatchd::api {
 
 enum class Integrator { SplitSum, MonteCarlo };
 enum class Precision { Fp32, Fp64 };
+// Split sum only: `full` = two prefiltered levels blended by roughness + irradiance map;
+// `draft` = the nearest level + 9-coefficient spherical-harmonic irradiance (no trigonometry).
+enum class Lighting { Full, Draft };
 
 struct Quality {
   std::string preset = "preview";
   Integrator integrator = Integrator::SplitSum;
+  Lighting lighting = Lighting::Full;
   // Monte Carlo samples per pixel (the cap when target_error > 0). Split sum ignores it.
   int samples = 1;
   // Split sum: 1 = analytic silhouette coverage, n >= 2 = n x n samples in silhouette pixels.

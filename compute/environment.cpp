@@ -273,6 +273,31 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   add({layout.irradiance[0], iw, ih, 1}, 1.0f);
   auto status = device.run(dispatches);
   if (!status) return status.error();
+  // Project the (smooth, cosine-convolved) irradiance level onto 9 spherical harmonics: the
+  // draft rung evaluates them as a polynomial in N, with no texture fetch and no trigonometry.
+  {
+    auto* layout_out = out.layout->as<GpuEnvLayout>();
+    const float* irr = out.texels->as<float>() + std::size_t(layout.irradiance[0]) * 4;
+    double sh[9][3] = {};
+    double weight = 0;
+    for (int y = 0; y < ih; ++y) {
+      const double w = row_solid_angle(y, iw, ih);
+      for (int x = 0; x < iw; ++x) {
+        const glm::vec3 d = texel_direction((x + 0.5) / iw, (y + 0.5) / ih);
+        const double b[9] = {0.282095, 0.488603 * d.y, 0.488603 * d.z, 0.488603 * d.x,
+                             1.092548 * d.x * d.y, 1.092548 * d.y * d.z,
+                             0.315392 * (3.0 * d.z * d.z - 1.0), 1.092548 * d.x * d.z,
+                             0.546274 * (d.x * d.x - d.y * d.y)};
+        const float* p = irr + (std::size_t(y) * iw + x) * 4;
+        for (int k = 0; k < 9; ++k)
+          for (int c = 0; c < 3; ++c) sh[k][c] += p[c] * b[k] * w;
+        weight += w;
+      }
+    }
+    for (int k = 0; k < 9; ++k)
+      layout_out->sh[k] = {float(sh[k][0] * 4 * kPi / weight), float(sh[k][1] * 4 * kPi / weight),
+                           float(sh[k][2] * 4 * kPi / weight), 0.0f};
+  }
   return out;
 }
 

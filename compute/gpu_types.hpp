@@ -24,7 +24,8 @@ struct alignas(16) GpuEnvLayout {
   std::array<std::int32_t, 4> irradiance;
   std::array<std::int32_t, 4> counts;               // x = specular level count
   std::array<std::int32_t, 4> cdf;                  // (marginal first, conditional first, w, h)
+  std::array<std::array<float, 4>, 9> sh;           // irradiance / pi, 9 SH coefficients (rgb)
 };
-static_assert(sizeof(GpuEnvLayout) == 11 * 16, "GpuEnvLayout must match common.glsl");
+static_assert(sizeof(GpuEnvLayout) == 20 * 16, "GpuEnvLayout must match common.glsl");
 
 }  // namespace swatchd::compute

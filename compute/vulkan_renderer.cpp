@@ -225,7 +225,9 @@ class VulkanRenderer final : public Renderer {
   api::Status render_split_sum(const RenderSettings& s, const Buffer& materials,
                                const PrefilteredEnvironment& env, std::vector<Chunk>& chunks,
                                RenderResult& result) {
-    auto kernel = device_->kernel("swatch.comp", model_defines(s), 5, sizeof(SwatchPush));
+    Defines defines = model_defines(s);
+    if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
+    auto kernel = device_->kernel("swatch.comp", defines, 5, sizeof(SwatchPush));
     if (!kernel) return kernel.error();
     std::vector<Dispatch> pass;
     const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);

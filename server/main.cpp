@@ -226,7 +226,7 @@ int run_render(int argc, char** argv) {
   static const std::vector<std::string> option_flags = {
       "ior",     "material", "size",    "format",    "environment",       "background",
       "tonemap", "model",    "quality", "integrator", "samples",          "aa",
-      "env_width", "prefilter_samples", "specular_levels", "precision", "seed"};
+      "env_width", "prefilter_samples", "specular_levels", "precision", "seed", "lighting"};
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     const char* next = i + 1 < argc ? argv[i + 1] : nullptr;

@@ -28,14 +28,15 @@ uint laine_karras(uint x, uint seed) {
 }
 uint owen_scramble(uint x, uint seed) { return bitfieldReverse(laine_karras(bitfieldReverse(x), seed)); }
 
-// The first two Sobol dimensions (van der Corput and its (0,2) partner) as 32-bit fractions.
-// Unrolled: llvmpipe caps the iterations of a loop nest (every nested loop counts against the
-// outermost loop's 65,535), so a per-sample loop here would silently end the sample loop early.
+// The first two Sobol dimensions (van der Corput and its (0,2) partner) as 32-bit fractions,
+// for an index below 64 (a batch). Unrolled: llvmpipe caps the iterations of a loop nest (every
+// nested loop counts against the outermost loop's 65,535), so a per-sample loop here would
+// silently end the sample loop early.
 uvec2 sobol2(uint index) {
   uint x = bitfieldReverse(index);
   uint y = 0u;
   uint v = 0x80000000u;
-  [[unroll]] for (int b = 0; b < 32; ++b) {
+  [[unroll]] for (int b = 0; b < 6; ++b) {
     y ^= v & (0u - ((index >> uint(b)) & 1u));
     v ^= v >> 1u;
   }
@@ -45,18 +46,20 @@ uvec2 sobol2(uint index) {
 struct Sampler {
   uint seed;    // per pixel, swatch and batch
   uint index;   // sample index within the batch
+  uint mask;    // batch size - 1 (a power of two, at most 64)
   uint dim;     // next dimension pair
 };
 
-Sampler sampler_start(uint seed, uvec2 pixel, uint swatch, uint batch, uint index) {
+Sampler sampler_start(uint seed, uvec2 pixel, uint swatch, uint batch, uint index, uint batch_size) {
   uint s = hash_combine(hash_combine(hash_combine(hash_combine(seed, pixel.x), pixel.y), swatch), batch);
-  return Sampler(s, index, 0u);
+  return Sampler(s, index, batch_size - 1u, 0u);
 }
 
 // Next 2D point in [0, 1)^2 (24-bit precision, never 1).
 vec2 sample_2d(inout Sampler s) {
   uint seed = hash_combine(s.seed, s.dim++);
-  uint shuffled = owen_scramble(s.index, seed);
+  // An Owen scramble permutes the low bits among themselves: a shuffle of the batch's indices.
+  uint shuffled = owen_scramble(s.index, seed) & s.mask;
   uvec2 p = sobol2(shuffled);
   p.x = owen_scramble(p.x, hash_combine(seed, 1u));
   p.y = owen_scramble(p.y, hash_combine(seed, 2u));

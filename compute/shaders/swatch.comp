@@ -1,6 +1,7 @@
 #version 460
 // Renders every swatch of a batch in one dispatch: x, y = pixel, z = swatch (job).
-// Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF, LUT_SIZE.
+// Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF, LUT_SIZE, and
+// LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()).
 //
 // Integration: split sum. Specular = prefiltered radiance(R, roughness) x E_spec(mu), with
 // E_spec = f0 A + f90 B from the GGX lookup table; diffuse = irradiance/pi x baseColor x weight.
@@ -40,8 +41,14 @@ vec3 shade(GpuMaterial m, vec3 n, vec3 v) {
   float mu = clamp(dot(n, v), 1e-4, 1.0);
   ViewTerms t = view_terms(m, mu);
   float A = t.lut.x, B = t.lut.y;
+#if defined(LIGHTING_DRAFT)
+  // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
+  vec3 radiance = env_specular_nearest(reflect(-v, n), t.roughness);
+  vec3 irradiance = env_irradiance_sh(n);
+#else
   vec3 radiance = env_specular(reflect(-v, n), t.roughness);
   vec3 irradiance = env_irradiance(n);
+#endif
   // Single scattering is lit by the prefiltered lobe; the multiple-scattering lobe, broad and
   // cosine-like, by the irradiance.
   float e_ms = 1.0 - (A + B);

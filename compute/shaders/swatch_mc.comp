@@ -254,7 +254,7 @@ void main() {
   uint index = id.z * uint(size * size) + id.y * uint(size) + id.x;  // this dispatch's chunk
   for (uint i = 0u; i < count; ++i) {
     uint k = pc.first_sample + i;
-    Sampler rng = sampler_start(pc.seed, id.xy, job, k / batch_size, k % batch_size);
+    Sampler rng = sampler_start(pc.seed, id.xy, job, k / batch_size, k % batch_size, batch_size);
     vec2 s = vec2(id.xy) + sample_2d(rng);
     vec3 d = camera_ray(s, fsize);
     vec3 p;

@@ -1,0 +1,297 @@
+// Benchmark (not a test): the quality ladder as measured points. For each preset, the time per
+// swatch (256 x 256, in a batch of the whole panel and alone) and the error of every panel
+// material against the `reference` preset of the same material model, environment and size.
+//   build/tests/bench/bench_quality [--shared DIR] [--error-size N] [--runs N] [--out DIR]
+// Writes DIR/quality.md and DIR/quality.csv; tests/bench/plot_quality.py draws DIR/quality.png.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "api/quality.hpp"
+#include "compute/renderer.hpp"
+#include "server/image_io.hpp"
+
+using namespace swatchd;
+
+namespace {
+
+struct PanelMaterial {
+  std::string name;
+  api::Material material;
+  double ior;
+};
+
+api::Material make(std::array<float, 3> base, float metallic, float roughness) {
+  api::Material m;
+  m.base_color = {base[0], base[1], base[2], 1};
+  m.metallic = metallic;
+  m.roughness = roughness;
+  return m;
+}
+
+// The panel of the issue: roughness 0, 0.05, 0.3, 1; metallic 0 and 1; ior 1, 1.33, 1.5, 2.42,
+// 0 (the Fresnel-one mode) and 10; specular 0.5 with a coloured specularColor.
+std::vector<PanelMaterial> panel() {
+  std::vector<PanelMaterial> p;
+  for (float r : {0.0f, 0.05f, 0.3f, 1.0f}) {
+    char n[64];
+    std::snprintf(n, sizeof n, "grey dielectric r%.2g", r);
+    p.push_back({n, make({0.8f, 0.8f, 0.8f}, 0, r), 1.5});
+    std::snprintf(n, sizeof n, "gold metal r%.2g", r);
+    p.push_back({n, make({1.0f, 0.77f, 0.34f}, 1, r), 1.5});
+  }
+  for (double ior : {1.0, 1.33, 2.42, 0.0, 10.0}) {
+    char n[64];
+    std::snprintf(n, sizeof n, "black dielectric r0.05 ior %g", ior);
+    p.push_back({n, make({0.02f, 0.02f, 0.02f}, 0, 0.05f), ior});
+  }
+  api::Material spec = make({0.5f, 0.5f, 0.5f}, 0, 0.3f);
+  spec.specular = 0.5f;
+  spec.specular_color = {1.0f, 0.5f, 0.2f};
+  p.push_back({"specular 0.5 coloured r0.3", spec, 1.5});
+  return p;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+struct Errors {
+  double rmse_linear = 0, max_linear = 0, rmse8 = 0, psnr8 = 0, share_off = 0;
+};
+
+// Over the pixels the sphere covers in either image (background composited to black).
+Errors compare(const compute::LinearImage& a, const compute::DisplayImage& a8,
+               const compute::LinearImage& ref, const compute::DisplayImage& ref8) {
+  Errors e;
+  double sum = 0, sum8 = 0;
+  std::size_t n = 0, off = 0;
+  for (std::size_t i = 0; i < a.rgba.size() / 4; ++i) {
+    if (a.rgba[i * 4 + 3] <= 0 && ref.rgba[i * 4 + 3] <= 0) continue;
+    ++n;
+    bool pixel_off = false;
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(a.rgba[i * 4 + c]) - ref.rgba[i * 4 + c];
+      sum += d * d;
+      e.max_linear = std::max(e.max_linear, std::abs(d));
+      const double d8 = double(a8.rgba[i * 4 + c]) - ref8.rgba[i * 4 + c];
+      sum8 += d8 * d8;
+      pixel_off = pixel_off || std::abs(d8) > 1;
+    }
+    off += pixel_off;
+  }
+  e.rmse_linear = std::sqrt(sum / (3.0 * n));
+  e.rmse8 = std::sqrt(sum8 / (3.0 * n));
+  e.psnr8 = e.rmse8 > 0 ? 20 * std::log10(255.0 / e.rmse8) : 99;
+  e.share_off = double(off) / n;
+  return e;
+}
+
+std::shared_ptr<compute::EnvironmentImage> load_hdr(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  api::Limits limits;
+  auto img = server::decode_environment(ss.str(), limits, "bench:" + path);
+  if (!img) {
+    std::fprintf(stderr, "cannot load %s: %s\n", path.c_str(), img.error().detail.c_str());
+    return nullptr;
+  }
+  return *img;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string shared = "../shared", out = "docs";
+  int error_size = 96, runs = 3, time_size = 256;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (!std::strcmp(argv[i], "--shared")) shared = argv[++i];
+    else if (!std::strcmp(argv[i], "--error-size")) error_size = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--out")) out = argv[++i];
+  }
+  auto renderer = compute::create_vulkan_renderer({});
+  if (!renderer) {
+    std::fprintf(stderr, "no renderer: %s\n", renderer.error().detail.c_str());
+    return 1;
+  }
+  const auto materials = panel();
+  std::vector<compute::SwatchJob> jobs;
+  for (const auto& m : materials) jobs.push_back({m.material, m.ior});
+
+  struct Env {
+    std::string name;
+    std::shared_ptr<compute::EnvironmentImage> image;
+  };
+  std::vector<Env> envs = {{"studio", nullptr}};
+  const std::string hdr = shared + "/assets/env/empty_warehouse_01_1k.hdr";
+  if (std::filesystem::exists(hdr)) envs.push_back({"empty_warehouse_01_1k.hdr", load_hdr(hdr)});
+  else std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
+
+  const auto& presets = api::quality_presets();
+  auto settings_for = [&](const api::Quality& q, api::Model model, const Env& env, int size) {
+    compute::RenderSettings s;
+    s.size = size;
+    s.model = model;
+    s.quality = q;
+    s.environment = env.image ? env.image->key : env.name;
+    s.custom_environment = env.image;
+    s.background.kind = api::Background::Kind::Color;  // black matte: error over the sphere only
+    s.background.srgb = {0, 0, 0};
+    return s;
+  };
+  auto render = [&](const std::vector<compute::SwatchJob>& j, const compute::RenderSettings& s) {
+    auto r = (*renderer)->render({j, s});
+    if (!r) {
+      std::fprintf(stderr, "render failed: %s\n", r.error().detail.c_str());
+      std::exit(1);
+    }
+    return std::move(*r);
+  };
+
+  // ---- time per swatch, 256 x 256, under studio, model=physical (the model does not change cost)
+  struct Timing {
+    double batch_ms = 0, alone_ms = 0;
+    int samples = 0;
+  };
+  std::map<std::string, Timing> timing;
+  for (const auto& q : presets) {
+    auto s = settings_for(q, api::Model::Physical, envs[0], time_size);
+    const bool reference = q.preset == "reference";
+    std::vector<double> batch, alone;
+    int samples = 0;
+    if (!reference) {
+      render({jobs[0]}, s);  // warm: pipeline and environment prefilter
+      for (int r = 0; r < runs; ++r) {
+        auto b = render(jobs, s);
+        batch.push_back((b.prepare_ms + b.render_ms) / jobs.size());
+        samples = std::max(samples, b.samples);
+      }
+    }
+    // Alone: a few panel materials one by one (the reference: one, once; it takes a minute).
+    for (std::size_t m = 0; m < jobs.size(); m += reference ? jobs.size() : std::max<std::size_t>(1, jobs.size() / 5)) {
+      auto a = render({jobs[m + (reference ? 4 : 0)]}, s);
+      alone.push_back(a.prepare_ms + a.render_ms);
+      samples = std::max(samples, a.samples);
+    }
+    timing[q.preset] = {median(batch), median(alone), samples};
+    std::fprintf(stderr, "%-9s %8.2f ms/swatch in a batch of %zu, %8.2f ms alone (%d spp)\n",
+                 q.preset.c_str(), median(batch), jobs.size(), median(alone), samples);
+  }
+
+  // ---- error against the reference, per environment and model
+  std::ofstream csv(out + "/quality.csv");
+  csv << "environment,model,material,preset,ms_per_swatch_batch,ms_alone,rmse_linear,max_linear,rmse_8bit,psnr_8bit,share_off_1_255\n";
+  std::ostringstream detail;
+  std::map<std::string, std::vector<double>> worst8;  // preset -> worst 8-bit RMSE per (env, model)
+  bool ladder_monotone = true, final_ok = true;
+  std::string ladder_notes;
+  for (const auto& env : envs)
+    for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto ref = render(jobs, settings_for(presets.back(), model, env, error_size));
+      const double ref_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "reference %s/%s: %d spp, RMS standard error %.4f (max %.3f), %.1f s\n",
+                   env.name.c_str(), api::to_string(model), ref.samples, ref.std_error_rms,
+                   ref.std_error_max, ref_s);
+      detail << "\n### " << env.name << ", model=" << api::to_string(model) << "\n\nReference: "
+             << ref.samples << " samples per pixel, RMS relative standard error " << ref.std_error_rms
+             << " (largest pixel " << ref.std_error_max << "), " << error_size << " x " << error_size
+             << ".\n\n| material |";
+      for (std::size_t p = 0; p + 1 < presets.size(); ++p) detail << " " << presets[p].preset << " |";
+      detail << "\n|---|";
+      for (std::size_t p = 0; p + 1 < presets.size(); ++p) detail << "---|";
+      detail << "\n";
+      std::vector<std::vector<Errors>> errs(presets.size() - 1);
+      for (std::size_t p = 0; p + 1 < presets.size(); ++p) {
+        auto r = render(jobs, settings_for(presets[p], model, env, error_size));
+        for (std::size_t m = 0; m < jobs.size(); ++m) {
+          Errors e = compare(r.linear[m], r.display[m], ref.linear[m], ref.display[m]);
+          errs[p].push_back(e);
+          const auto& t = timing[presets[p].preset];
+          csv << env.name << "," << api::to_string(model) << "," << materials[m].name << ","
+              << presets[p].preset << "," << t.batch_ms << "," << t.alone_ms << "," << e.rmse_linear
+              << "," << e.max_linear << "," << e.rmse8 << "," << e.psnr8 << "," << e.share_off << "\n";
+        }
+      }
+      for (std::size_t m = 0; m < jobs.size(); ++m) {
+        detail << "| " << materials[m].name << " |";
+        for (std::size_t p = 0; p + 1 < presets.size(); ++p) {
+          char cell[96];
+          std::snprintf(cell, sizeof cell, " %.2f/255, %.1f%% > 1/255 |", errs[p][m].rmse8,
+                        100 * errs[p][m].share_off);
+          detail << cell;
+          if (p > 0 && errs[p][m].rmse8 >= errs[p - 1][m].rmse8) {
+            ladder_monotone = false;
+            ladder_notes += "- " + env.name + "/" + api::to_string(model) + ", " + materials[m].name +
+                            ": " + presets[p].preset + " is not better than " + presets[p - 1].preset + "\n";
+          }
+        }
+        detail << "\n";
+        if (errs[2][m].rmse8 > 1.0) {
+          final_ok = false;
+          ladder_notes += "- " + env.name + "/" + api::to_string(model) + ", " + materials[m].name +
+                          ": final's 8-bit RMSE is " + std::to_string(errs[2][m].rmse8) + "/255\n";
+        }
+      }
+      for (std::size_t p = 0; p + 1 < presets.size(); ++p) {
+        double w = 0;
+        for (const auto& e : errs[p]) w = std::max(w, e.rmse8);
+        worst8[presets[p].preset].push_back(w);
+      }
+    }
+
+  const double draft = timing["draft"].batch_ms, preview = timing["preview"].batch_ms;
+  std::ofstream md(out + "/quality.md");
+  md << "# The quality ladder, measured\n\n"
+     << "Generated by `build/tests/bench/bench_quality --out docs` (then `python3 "
+        "tests/bench/plot_quality.py docs/quality.csv docs/quality.png`). Machine: 2-core x86_64 "
+        "Debian 12 container, Mesa 22.3.6 lavapipe (llvmpipe, LLVM 15, 256-bit), noisy: medians of "
+     << runs << " runs.\n\n"
+     << "Time: `render` of Server-Timing (prepare + dispatches, no tone map or encode), per swatch, "
+     << time_size << " x " << time_size << ", in one batch of the " << jobs.size()
+     << " panel materials and alone. Error: against `reference` of the same material model and "
+        "environment at "
+     << error_size << " x " << error_size
+     << " (the sphere's pixels only, over black), 8-bit after PBR Neutral + sRGB.\n\n"
+     << "| preset | integrator | samples/pixel | ms/swatch (batch) | ms/swatch (alone) | worst 8-bit RMSE over the panel, per environment x model |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const auto& q : presets) {
+    md << "| " << q.preset << " | "
+       << (q.integrator == api::Integrator::SplitSum ? "split sum" : "Monte Carlo (RQMC, MIS)")
+       << (q.precision == api::Precision::Fp64 ? ", fp64" : "") << " | " << timing[q.preset].samples
+       << " | " << (q.preset == "reference" ? std::string("not measured") : std::to_string(timing[q.preset].batch_ms))
+       << " | " << timing[q.preset].alone_ms << " | ";
+    if (q.preset == "reference") md << "0 (the yardstick)";
+    else
+      for (double w : worst8[q.preset]) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.2f/255 ", w);
+        md << b;
+      }
+    md << " |\n";
+  }
+  md << "\nColumns of the last cell: ";
+  for (const auto& env : envs) md << env.name << "/physical, " << env.name << "/gltf; ";
+  md << "\n\n## Ladder conditions\n\n"
+     << "- every step up lowers every panel material's error: " << (ladder_monotone ? "**holds**" : "**does not hold**") << "\n"
+     << "- `final` within 1/255 8-bit RMSE of `reference` on every panel material: " << (final_ok ? "**holds**" : "**does not hold**") << "\n"
+     << "- `draft` at most half of `preview`'s render time: " << draft << " vs " << preview
+     << " ms/swatch, ratio " << draft / preview << ": " << (draft <= 0.5 * preview ? "**holds**" : "**does not hold**") << "\n";
+  if (!ladder_notes.empty()) md << "\nWhere not:\n" << ladder_notes;
+  md << "\n## Presets\n\n| preset | parameters |\n|---|---|\n";
+  for (const auto& q : presets) md << "| " << q.preset << " | `" << api::quality_json(q).dump() << "` |\n";
+  md << "\n## Per material (8-bit RMSE, share of pixels off by more than 1/255)\n" << detail.str();
+  std::fprintf(stderr, "wrote %s/quality.md and %s/quality.csv\n", out.c_str(), out.c_str());
+  return 0;
+}

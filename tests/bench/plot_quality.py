@@ -1,0 +1,38 @@
+#!/usr/bin/env python3
+"""Plots the quality ladder: error against time per swatch, one line per panel material, one
+panel per environment x material model. Usage: plot_quality.py docs/quality.csv docs/quality.png
+(needs python3-matplotlib: deploy/install-deps.sh --bench)."""
+import csv
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+rows = list(csv.DictReader(open(sys.argv[1])))
+groups = defaultdict(lambda: defaultdict(list))
+for r in rows:
+    groups[(r["environment"], r["model"])][r["material"]].append(r)
+keys = sorted(groups)
+fig, axes = plt.subplots(1, len(keys), figsize=(6 * len(keys), 5.5), squeeze=False)
+for ax, key in zip(axes[0], keys):
+    for material, pts in sorted(groups[key].items()):
+        xs = [float(p["ms_per_swatch_batch"]) for p in pts]
+        ys = [max(float(p["rmse_8bit"]), 1e-3) for p in pts]
+        ax.plot(xs, ys, marker="o", linewidth=1, markersize=4, label=material)
+        for p, x, y in zip(pts, xs, ys):
+            if material == sorted(groups[key])[0]:
+                ax.annotate(p["preset"], (x, y), textcoords="offset points", xytext=(4, 6), fontsize=8)
+    ax.axhline(1.0, color="grey", linestyle="--", linewidth=0.8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("render time per swatch, ms (256x256, batch of the panel)")
+    ax.set_ylabel("8-bit sRGB RMSE vs reference (x/255)")
+    ax.set_title(f"{key[0]}, model={key[1]}")
+    ax.grid(True, which="both", alpha=0.3)
+axes[0][-1].legend(fontsize=7, loc="upper right")
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=90)
+print("wrote", sys.argv[2])
