@@ -70,6 +70,44 @@ paths:
           in: query
           description: Turn every warning into a 422.
           schema: {type: string, enum: ["true", "false"], default: "false"}
+        - name: quality
+          in: query
+          description: "Preset of the speed/accuracy ladder (fastest first); GET /v1/info lists their parameters; docs/quality.md their measured cost and error."
+          schema: {type: string, enum: [draft, preview, final, reference], default: preview}
+        - name: integrator
+          in: query
+          description: Overrides the preset's lighting integral.
+          schema: {type: string, enum: [split-sum, monte-carlo]}
+        - name: lighting
+          in: query
+          description: "Split sum only: `full` (two prefiltered levels blended, irradiance map) or `draft` (nearest level, spherical-harmonic irradiance)."
+          schema: {type: string, enum: [full, draft]}
+        - name: samples
+          in: query
+          description: Monte Carlo samples per pixel (an exact count; disables the reference's convergence rule).
+          schema: {type: integer, minimum: 1, maximum: 16384}
+        - name: aa
+          in: query
+          description: "Split sum: 1 = analytic silhouette coverage, n = n x n samples in silhouette pixels."
+          schema: {type: integer, minimum: 1, maximum: 8}
+        - name: env_width
+          in: query
+          description: Width of the environment's level 0 (the map is downsampled to it).
+          schema: {type: integer, minimum: 16, maximum: 4096}
+        - name: prefilter_samples
+          in: query
+          schema: {type: integer, minimum: 1, maximum: 4096}
+        - name: specular_levels
+          in: query
+          schema: {type: integer, minimum: 2, maximum: 8}
+        - name: precision
+          in: query
+          description: Monte Carlo arithmetic and accumulation (fp64 needs shaderFloat64).
+          schema: {type: string, enum: [fp32, fp64]}
+        - name: seed
+          in: query
+          description: Monte Carlo sequence seed; the same request and seed give bit-identical output.
+          schema: {type: integer, minimum: 0, maximum: 2147483647}
       requestBody:
         required: true
         content:
@@ -100,6 +138,8 @@ paths:
             Swatch-Iors: {description: the resolved IOR of each column, schema: {type: string}}
             Swatch-Materials: {description: the material index of each row, schema: {type: string}}
             Swatch-Warnings: {description: stable warning codes, comma-separated, schema: {type: string}}
+            Swatch-Quality: {description: the preset name (+custom when knobs override it), schema: {type: string}}
+            Swatch-Samples: {description: Monte Carlo samples per pixel taken (1 for split sum), schema: {type: integer}}
           content:
             image/png: {schema: {type: string, format: binary}}
             image/x-exr: {schema: {type: string, format: binary}}

@@ -16,7 +16,7 @@ const std::vector<Quality>& quality_presets() {
     Quality final_q;
     final_q.preset = "final";
     final_q.integrator = Integrator::MonteCarlo;
-    final_q.samples = 256;
+    final_q.samples = 1024;
 
     Quality reference;
     reference.preset = "reference";

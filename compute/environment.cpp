@@ -149,12 +149,25 @@ MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width) {
 }
 
 std::vector<float> build_environment_cdf(const float* rgba, int w, int h) {
-  std::vector<double> weight(std::size_t(w) * h);
+  std::vector<double> lum(std::size_t(w) * h), weight(std::size_t(w) * h);
   double mean = 0;
-  for (std::size_t i = 0; i < weight.size(); ++i) {
-    weight[i] = 0.2126 * rgba[i * 4] + 0.7152 * rgba[i * 4 + 1] + 0.0722 * rgba[i * 4 + 2];
-    mean += weight[i];
+  for (std::size_t i = 0; i < lum.size(); ++i) {
+    lum[i] = 0.2126 * rgba[i * 4] + 0.7152 * rgba[i * 4 + 1] + 0.0722 * rgba[i * 4 + 2];
+    mean += lum[i];
   }
+  // The lookups are bilinear, so a bright texel lights its neighbours' directions too: weight
+  // each texel by the brightest of its 3 x 3 neighbourhood, or samples landing next to a tiny
+  // bright source (a dark texel, low density, bright bilinear value) become fireflies.
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double m = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int yy = std::clamp(y + dy, 0, h - 1), xx = ((x + dx) % w + w) % w;
+          m = std::max(m, lum[std::size_t(yy) * w + xx]);
+        }
+      weight[std::size_t(y) * w + x] = m;
+    }
   mean /= double(weight.size());
   const double eps = mean > 0 ? 0.01 * mean : 1.0;
   std::vector<float> out(std::size_t(h + 1) + std::size_t(h) * (w + 1));
@@ -279,24 +292,38 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
     auto* layout_out = out.layout->as<GpuEnvLayout>();
     const float* irr = out.texels->as<float>() + std::size_t(layout.irradiance[0]) * 4;
     double sh[9][3] = {};
-    double weight = 0;
+    // Each basis function is integrated exactly over each texel (the map is constant over a
+    // texel), not sampled at its centre times its solid angle: that midpoint rule is off by
+    // O(dtheta^2), 2% on the 16 x 8 `white` map, so the furnace came out 0.984..1.022, not 1.
+    // d = (sin t sin p, cos t, -sin t cos p), dOmega = sin t dt dp (texel_direction).
     for (int y = 0; y < ih; ++y) {
-      const double w = row_solid_angle(y, iw, ih);
+      const double t0 = kPi * y / ih, t1 = kPi * (y + 1) / ih;
+      const double c0 = std::cos(t0), c1 = std::cos(t1), s0 = std::sin(t0), s1 = std::sin(t1);
+      const double i_1 = c0 - c1;                                  // Int sin t dt
+      const double i_c = 0.5 * (s1 * s1 - s0 * s0);                // Int cos t sin t dt
+      const double i_cc = (c0 * c0 * c0 - c1 * c1 * c1) / 3;       // Int cos^2 t sin t dt
+      const double i_sss = i_1 - i_cc;                             // Int sin^3 t dt
+      const double i_ssc = (s1 * s1 * s1 - s0 * s0 * s0) / 3;      // Int sin^2 t cos t dt
+      const double i_ss = 0.5 * (t1 - t0) - 0.25 * (std::sin(2 * t1) - std::sin(2 * t0));  // sin^2
       for (int x = 0; x < iw; ++x) {
-        const glm::vec3 d = texel_direction((x + 0.5) / iw, (y + 0.5) / ih);
-        const double b[9] = {0.282095, 0.488603 * d.y, 0.488603 * d.z, 0.488603 * d.x,
-                             1.092548 * d.x * d.y, 1.092548 * d.y * d.z,
-                             0.315392 * (3.0 * d.z * d.z - 1.0), 1.092548 * d.x * d.z,
-                             0.546274 * (d.x * d.x - d.y * d.y)};
+        const double p0 = (double(x) / iw - 0.5) * 2 * kPi, p1 = (double(x + 1) / iw - 0.5) * 2 * kPi;
+        const double dp = p1 - p0;
+        const double j_s = std::cos(p0) - std::cos(p1), j_c = std::sin(p1) - std::sin(p0);
+        const double j_ss = 0.5 * dp - 0.25 * (std::sin(2 * p1) - std::sin(2 * p0));
+        const double j_cc = dp - j_ss;
+        const double j_sc = 0.5 * (std::sin(p1) * std::sin(p1) - std::sin(p0) * std::sin(p0));
+        const double b[9] = {0.282095 * i_1 * dp,           0.488603 * i_c * dp,
+                             -0.488603 * i_ss * j_c,        0.488603 * i_ss * j_s,
+                             1.092548 * i_ssc * j_s,        -1.092548 * i_ssc * j_c,
+                             0.315392 * (3 * i_sss * j_cc - i_1 * dp), -1.092548 * i_sss * j_sc,
+                             0.546274 * (i_sss * j_ss - i_cc * dp)};
         const float* p = irr + (std::size_t(y) * iw + x) * 4;
         for (int k = 0; k < 9; ++k)
-          for (int c = 0; c < 3; ++c) sh[k][c] += p[c] * b[k] * w;
-        weight += w;
+          for (int c = 0; c < 3; ++c) sh[k][c] += p[c] * b[k];
       }
     }
     for (int k = 0; k < 9; ++k)
-      layout_out->sh[k] = {float(sh[k][0] * 4 * kPi / weight), float(sh[k][1] * 4 * kPi / weight),
-                           float(sh[k][2] * 4 * kPi / weight), 0.0f};
+      layout_out->sh[k] = {float(sh[k][0]), float(sh[k][1]), float(sh[k][2]), 0.0f};
   }
   return out;
 }

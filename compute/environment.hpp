@@ -42,7 +42,8 @@ struct PrefilteredEnvironment {
 
 // Piecewise-constant importance sampling of an equirect level: a marginal CDF over rows (h + 1
 // floats) followed by one conditional CDF per row (w + 1 floats each). Texel weight is
-// (luminance + 1% of the mean) x sin(theta): every direction keeps a non-zero density.
+// (the largest luminance of its 3 x 3 neighbourhood + 1% of the mean) x sin(theta): every
+// direction keeps a non-zero density, and bilinear lookups never outshine their density.
 std::vector<float> build_environment_cdf(const float* rgba, int width, int height);
 
 api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,

@@ -263,6 +263,9 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
     manifest["grid"] = {{"rows", r.plan.rows},
                         {"columns", r.plan.columns},
                         {"cell_size", r.options.size}};
+    manifest["quality"] = api::quality_json(r.options.quality);
+    manifest["quality"]["samples_taken"] = r.images.samples;
+    manifest["quality"]["std_error_rms"] = r.images.std_error_rms;
     manifest["options"] = {{"model", api::to_string(r.options.model)},
                            {"environment", r.options.environment},
                            {"background", api::to_string(r.options.background)},
@@ -303,7 +306,9 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
                   {"Swatch-Cell-Size", std::to_string(r.options.size)},
                   {"Swatch-Iors", iors},
                   {"Swatch-Materials", materials},
-                  {"Swatch-Dispatches", std::to_string(r.images.dispatches)}};
+                  {"Swatch-Dispatches", std::to_string(r.images.dispatches)},
+                  {"Swatch-Quality", r.options.quality.preset},
+                  {"Swatch-Samples", std::to_string(r.images.samples)}};
   if (!resp.warnings.empty()) {
     std::string codes;
     std::set<std::string> seen;
@@ -342,6 +347,11 @@ nlohmann::json SwatchService::info() const {
                   {"size", {{"min", 16}, {"max", 2048}, {"default", 256}}}}},
       {"environments", envs},
       {"models", {"physical", "gltf"}},
+      {"quality", [] {
+         nlohmann::json presets = nlohmann::json::array();
+         for (const auto& q : api::quality_presets()) presets.push_back(api::quality_json(q));
+         return nlohmann::json{{"default", "preview"}, {"presets", presets}};
+       }()},
       {"tonemaps", {"pbr-neutral", "aces", "none"}},
       {"formats", {"png", "exr"}},
       {"layouts", {"sheet", "json"}},

@@ -61,7 +61,7 @@ ViewTerms view_terms(GpuMaterial m, float mu_v) {
   vec3 ss_d = t.weight * (t.f0 * A + B);  // f0' = specular f0, f90' = specular
   vec3 ss_m = t.base * A + B;             // f0 = baseColor, f90 = 1
 #if defined(MODEL_PHYSICAL)
-  float e_ms = 1.0 - (A + B);
+  float e_ms = max(1.0 - (A + B), 0.0);  // A + B can round a few ulps above 1 (see swatch.comp)
   t.ms_dielectric = multiple_scattering_fresnel(t.weight * (t.f0 + (1.0 - t.f0) / 21.0), t.lut.w);
   t.ms_metal = multiple_scattering_fresnel(t.base + (1.0 - t.base) / 21.0, t.lut.w);
   t.e_dielectric = ss_d + t.ms_dielectric * e_ms;

@@ -51,7 +51,9 @@ vec3 shade(GpuMaterial m, vec3 n, vec3 v) {
 #endif
   // Single scattering is lit by the prefiltered lobe; the multiple-scattering lobe, broad and
   // cosine-like, by the irradiance.
-  float e_ms = 1.0 - (A + B);
+  // max(0, .): the table's float sums leave A + B a few ulps above 1 near roughness 0, and a
+  // negative energy here made radiance < 0 under a bright sun.
+  float e_ms = max(1.0 - (A + B), 0.0);
   vec3 dielectric = t.weight * (t.f0 * A + B) * radiance +
                     (t.ms_dielectric * e_ms + t.diffuse_weight * t.base) * irradiance;
   vec3 metal = (t.base * A + B) * radiance + t.ms_metal * e_ms * irradiance;

@@ -7,8 +7,8 @@
 // evaluated exactly along the mirror direction, the other lobes still by MIS.
 // Variance reduction: the diffuse base is a control variate. Its integral against the
 // environment is the irradiance level (a brute-force cosine convolution), added exactly; Monte
-// Carlo integrates only what differs from it (nothing for model=physical, -specular max(F)
-// baseColor/pi for model=gltf), plus the specular and multiple-scattering lobes.
+// Carlo integrates only what differs from it (nothing for model=physical, (w_d - (1 - specular
+// max(F))) baseColor/pi for model=gltf), plus the specular and multiple-scattering lobes.
 // Samples come in batches of BATCH (randomised quasi-Monte Carlo, random.glsl); a batch may span
 // several bounded dispatches (progressive). Per pixel: `batch_sum` holds the open batch; each
 // closed batch adds its mean to `accumulator` and its luminance squared to `moments`; the host
@@ -142,8 +142,10 @@ real3 eval_bsdf(ViewTerms t, vec3 v, vec3 l, bool mirror) {
 #else
   // 1 - specular max(F): F before the specular weight is f0 + (1 - f0) s.
   real3 fu = f0 + (1.0 - f0) * s;
-  // Diffuse = baseColor/pi (the control variate, added exactly) - specular max(F) baseColor/pi.
-  real3 dielectric = f_d * spec - min(real(t.weight) * max(fu.x, max(fu.y, fu.z)), 1.0) * diffuse;
+  // Diffuse = w_d baseColor/pi (the control variate, w_d its cosine-lobe mean) + this residual.
+  // Not baseColor/pi - specular max(F) baseColor/pi: at f0 -> 1 that is 1 - 1 by Monte Carlo.
+  real3 dielectric = f_d * spec + (real(t.diffuse_weight) - 1.0 +
+                                   min(real(t.weight) * max(fu.x, max(fu.y, fu.z)), 1.0)) * diffuse;
   real3 metal = f_m * spec;
 #endif
   return mix(dielectric, metal, real(t.metallic));
@@ -186,17 +188,13 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
   bool mirror = t.alpha < MIRROR_ALPHA;
   real3 result = real3(m.emissive.rgb);
   // The diffuse base of the dielectric part, integrated exactly (the control variate).
-#if defined(MODEL_PHYSICAL)
   result += real3((1.0 - t.metallic) * t.diffuse_weight * t.base * env_irradiance(n));
-#else
-  result += real3((1.0 - t.metallic) * t.base * env_irradiance(n));
-#endif
 
   vec3 e_spec = mix(t.weight * (t.f0 * t.lut.x + t.lut.y), t.base * t.lut.x + t.lut.y, t.metallic);
 #if defined(MODEL_PHYSICAL)
   vec3 e_rest = mix(t.ms_dielectric, t.ms_metal, t.metallic) * (1.0 - t.lut.x - t.lut.y);
 #else
-  vec3 e_rest = (1.0 - t.metallic) * t.weight * max3(t.f0 + (1.0 - t.f0) * 0.1) * t.base;
+  vec3 e_rest = (1.0 - t.metallic) * t.weight * (1.0 - max3(t.f0)) * 0.1 * t.base;  // the residual's size
 #endif
   if (mirror) {
     // The delta lobe, exactly: F at H = N, G2/G1 = 1, lit along the mirror direction.

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Plots the quality ladder: error against time per swatch, one line per panel material, one
 panel per environment x material model. Usage: plot_quality.py docs/quality.csv docs/quality.png
 (needs python3-matplotlib: deploy/install-deps.sh --bench)."""

@@ -585,3 +585,49 @@ TEST(E2eShared, IorTestGridAsMultipartWithoutItsBinAndPngRenders23Rows) {
 }
 
 }  // namespace
+
+// ---- quality ladder through the API ----------------------------------------------------------
+
+namespace {
+
+TEST(E2eQuality, InfoListsThePresetsFastestFirstWithTheirParameters) {
+  RealServer s;
+  auto info = s.client()->Get("/v1/info");
+  ASSERT_TRUE(info);
+  const json j = json::parse(info->body, nullptr, false);
+  ASSERT_TRUE(j.contains("quality")) << j.dump();
+  EXPECT_EQ(j["quality"]["default"], "preview");
+  const auto& presets = j["quality"]["presets"];
+  ASSERT_EQ(presets.size(), 4u);
+  const char* names[] = {"draft", "preview", "final", "reference"};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(presets[i]["name"], names[i]);
+    for (const char* key : {"integrator", "samples", "aa", "env_width", "precision"})
+      EXPECT_TRUE(presets[i].contains(key)) << names[i] << " lacks " << key;
+  }
+}
+
+TEST(E2eQuality, EveryPresetAndAKnobOverrideRender) {
+  RealServer s;
+  GltfBuilder b;
+  b.material("grey").base_color(0.8, 0.8, 0.8, 1).metallic(0).roughness(0.3);
+  const std::string doc = b.gltf_json();
+  for (const char* q : {"quality=draft", "quality=preview", "quality=final&samples=16",
+                        "quality=reference&samples=64", "integrator=monte-carlo&samples=8&precision=fp64"}) {
+    auto res = s.client()->Post((std::string("/v1/swatches?size=16&") + q).c_str(), doc,
+                                "model/gltf+json");
+    ASSERT_TRUE(res) << q;
+    EXPECT_EQ(res->status, 200) << q << ": " << res->body;
+    EXPECT_FALSE(res->get_header_value("Swatch-Quality").empty()) << q;
+  }
+  auto bad = s.client()->Post("/v1/swatches?size=16&samples=0", doc, "model/gltf+json");
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 422);
+  EXPECT_NE(bad->body.find("samples"), std::string::npos);
+  auto unknown = s.client()->Post("/v1/swatches?size=16&quality=ultra", doc, "model/gltf+json");
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 422);
+  EXPECT_NE(unknown->body.find("draft, preview, final, reference"), std::string::npos);
+}
+
+}  // namespace
