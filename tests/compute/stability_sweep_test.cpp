@@ -1,0 +1,1116 @@
+// Numerical stability at the extremes, property style, through the real renderer on lavapipe:
+// every image of a sweep over (material parameter x value) x (preset, precision, model,
+// environment) must be finite and non-negative, stay under the physical bound of its setup
+// (silhouette pixels included), lie in the furnace reference interval under `white`, match its
+// neighbour where the input is continuous, and grow with ior where reflectance must.
+//
+// The sweep is data: `axes()` is the table of parameters (a row = name, values, how a value is
+// set on a job) and `families()` the generator of cases (one axis swept over a few base
+// materials: one-at-a-time from each base, or crossed with other axes by listing the crossed
+// values as the bases). A new parameter joins by adding a row to `axes()`.
+//
+// Monte Carlo presets run with a small sample budget (stability, not convergence):
+// quality.samples = 24, target_error = 0. The renderer rounds up to whole batches, 2 batches
+// of 16 = 32 samples, and two batches make it compute RenderResult::std_error_rms, which is NaN
+// exactly when a pixel accumulated a NaN: the resolve clamps max(0, x), which turns NaN into 0,
+// so the image alone would hide it.
+//
+// SWATCHD_SWEEP_REPORT=<path> writes the findings as Markdown (docs/stability.md is that file).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "api/material.hpp"
+#include "tests/compute/albedo.hpp"
+#include "tests/compute/render_fixture.hpp"
+
+namespace swatchd::compute {
+// compute/environment.hpp (not included: it pulls in the Vulkan device types, which the
+// renderer builds with private defines): the built-in maps, to read the studio's peak radiance.
+std::shared_ptr<const EnvironmentImage> make_builtin_environment(const std::string& name);
+}  // namespace swatchd::compute
+
+namespace swatchd::test {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string fmt(double v, const char* f = "%.3g") {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// ---- Tolerances (one place; the report prints this table) -----------------------------------
+
+struct Tolerances {
+  // Split sum, in albedo units (radiance / peak environment radiance).
+  double split_identity = 1e-4;  // model=physical, base colour 1 under white: exactly 1 (README)
+  double split_lut = 4e-3;       // anything read through the 65 x 65 lookup table (2048 samples
+                                 // per texel, bilinear): as tests/compute/physics_test.cpp
+  // Monte Carlo at 32 samples per pixel: per pixel and for the mean over the covered pixels.
+  double mc_pixel = 0.35;
+  double mc_mean = 0.01;
+  // Emissive radiance E is added in float: |error| <= E * eps_emissive (one rounding for the
+  // split sum; Monte Carlo sums 32 samples in float: 32 roundings, n eps for a sum of n terms).
+  double split_emissive = std::ldexp(1.0, -22);
+  double mc_emissive = 32 * std::ldexp(1.0, -23);
+  // Continuity: 8-bit sRGB display values (the renderer's own tone-mapped output).
+  int neighbour_bytes = 1;
+  // Monotonicity in ior: a decrease beyond this (relative to the larger value) is a failure.
+  double split_monotone = 1e-6;  // float rounding: a few ulps of the multiple-scattering term
+  double mc_monotone = 1e-3;     // measured 0: neighbours share random numbers (job index)
+};
+const Tolerances kTol;
+
+// ---- The axes: one row per parameter ---------------------------------------------------------
+
+struct Value {
+  double v;
+  std::string label;
+};
+
+struct Axis {
+  std::string name;
+  std::vector<Value> values;
+  std::function<void(compute::SwatchJob&, double)> set;
+};
+
+std::vector<Value> plain_values(std::initializer_list<double> vs) {
+  std::vector<Value> out;
+  for (double v : vs) out.push_back({v, fmt(v, "%.6g")});
+  return out;
+}
+
+const std::vector<Axis>& axes() {
+  static const std::vector<Axis> table = {
+      {"ior",
+       {{0, "0 (infinite mode)"}, {1, "1"}, {1 + 1e-7, "1+1e-7"}, {1 + 1e-4, "1+1e-4"},
+        {1.0001, "1.0001"}, {1.33, "1.33"}, {1.5, "1.5"}, {2.42, "2.42"}, {3, "3"}, {10, "10"},
+        {100, "100"}, {1e4, "1e4"}, {1e8, "1e8"}, {1e30, "1e30"}, {FLT_MAX, "FLT_MAX"}},
+       [](compute::SwatchJob& j, double v) { j.ior = v, j.material.ior = v; }},
+      // 0.0099 / 0.012: either side of the Monte Carlo mirror threshold (alpha 1e-4).
+      {"roughness", plain_values({0, 1e-6, 1e-3, 0.0099, 0.012, 0.045, 0.5, 1}),
+       [](compute::SwatchJob& j, double v) { j.material.roughness = float(v); }},
+      {"metallic", plain_values({0, 1}),
+       [](compute::SwatchJob& j, double v) { j.material.metallic = float(v); }},
+      {"base colour", plain_values({0, 1}),
+       [](compute::SwatchJob& j, double v) {
+         j.material.base_color = {float(v), float(v), float(v), 1};
+       }},
+      {"specular", plain_values({0, 1}),
+       [](compute::SwatchJob& j, double v) { j.material.specular = float(v); }},
+      {"specularColor", plain_values({0, 1, 1000}),
+       [](compute::SwatchJob& j, double v) {
+         j.material.specular_color = {float(v), float(v), float(v)};
+       }},
+      // 0: no emission; otherwise emissiveFactor 1 with KHR_materials_emissive_strength v.
+      {"emissive strength", plain_values({0, 1e4}),
+       [](compute::SwatchJob& j, double v) {
+         const float f = v > 0 ? 1.0f : 0.0f;
+         j.material.emissive = {f, f, f};
+         j.material.emissive_strength = v > 0 ? float(v) : 1.0f;
+       }},
+  };
+  return table;
+}
+
+const Axis& axis(const std::string& name) {
+  for (const Axis& a : axes())
+    if (a.name == name) return a;
+  std::abort();
+}
+
+// ---- The cases: families of (axis, base materials) -------------------------------------------
+
+struct Slot {
+  std::string label;
+  compute::SwatchJob job;
+};
+
+Slot base_slot(const std::string& label, float base, float metallic, float roughness) {
+  Slot s{label, {plain_material(base, metallic, roughness), api::kDefaultIor}};
+  s.job.material.ior = api::kDefaultIor;
+  return s;
+}
+
+struct Family {
+  std::string name;
+  const Axis* axis;
+  std::vector<Slot> slots;  // each slot x each value of the axis is one case
+};
+
+enum class Tier { Full, MonteCarlo, Size };
+
+// Full: the split-sum presets (cheap). MonteCarlo: fewer base materials (32 samples per pixel at
+// 64 x 64 cost ~10 ms per swatch on two cores). Size: 16 and 2048 pixels, a handful of swatches.
+std::vector<Family> families(Tier tier, int size_px = 64) {
+  std::vector<Family> out;
+  std::vector<Slot> bases = {base_slot("white dielectric r0.5", 1, 0, 0.5f)};
+  if (tier != Tier::MonteCarlo) {
+    bases.push_back(base_slot("white dielectric r0", 1, 0, 0));
+    bases.push_back(base_slot("white metal r0.5", 1, 1, 0.5f));
+  }
+  if (tier == Tier::Size) {
+    bases.push_back(base_slot("black dielectric r0", 0, 0, 0));
+    bases.push_back(base_slot("black dielectric r0.012", 0, 0, 0.012f));
+    // 2048 x 2048 costs ~1.3 s per swatch: the three with the steepest grazing behaviour.
+    if (size_px > 1024) bases = {bases[1], bases[2], bases[4]};
+    static const Axis one_ior{"size run", {{1.5, "ior 1.5"}},
+                              [](compute::SwatchJob& j, double v) { j.ior = v, j.material.ior = v; }};
+    return {{"size", &one_ior, bases}};
+  }
+  for (const Axis& a : axes()) out.push_back({"one-at-a-time", &a, bases});
+
+  // ior x roughness x metallic for the black dielectric (base colour 0: the specular lobe alone).
+  Family black{"black: ior x roughness x metallic", &axis("ior"), {}};
+  const std::vector<double> rough_full = {0, 1e-6, 1e-3, 0.0099, 0.012, 0.045, 0.5, 1};
+  const std::vector<double> rough_mc = {0, 0.012, 0.5};  // the mirror, just above it, rough
+  for (double m : tier == Tier::MonteCarlo ? std::vector<double>{0} : std::vector<double>{0, 1})
+    for (double r : tier == Tier::MonteCarlo ? rough_mc : rough_full)
+      black.slots.push_back(base_slot("black m" + fmt(m) + " r" + fmt(r), 0, float(m), float(r)));
+  out.push_back(black);
+
+  // specularColor x ior: f0 = min(f0_ior specularColor, 1) saturates at 1000.
+  Family spec{"specularColor x ior", &axis("ior"), {}};
+  for (double sc : tier == Tier::MonteCarlo ? std::vector<double>{1000} : std::vector<double>{0, 1, 1000})
+    for (const Slot& b : tier == Tier::MonteCarlo
+                             ? std::vector<Slot>{base_slot("black r0", 0, 0, 0)}
+                             : std::vector<Slot>{base_slot("black r0", 0, 0, 0), base_slot("white r0.5", 1, 0, 0.5f)}) {
+      Slot s = b;
+      s.label = "specularColor " + fmt(sc) + ", " + b.label;
+      axis("specularColor").set(s.job, sc);
+      spec.slots.push_back(s);
+    }
+  out.push_back(spec);
+  return out;
+}
+
+// ---- Setups: preset x precision x model x environment ----------------------------------------
+
+struct Environment {
+  std::string name;
+  std::shared_ptr<const compute::EnvironmentImage> custom;
+  double peak = 1;  // the largest radiance of any texel: the bound of every filtered lookup
+  bool furnace = false;
+};
+
+// The very high dynamic range environment: black, and a sun of radiance 1e5 covering the few
+// texels within 0.4 degrees of a direction upper left, in front (it lights the visible side).
+std::shared_ptr<const compute::EnvironmentImage> sun_environment() {
+  auto img = std::make_shared<compute::EnvironmentImage>();
+  img->width = 1024;
+  img->height = 512;
+  img->key = "test:stability-sweep:sun-1e5-v1";
+  img->rgb.assign(std::size_t(img->width) * img->height * 3, 0.0f);
+  const double sx = -0.5, sy = 0.6, sz = 0.62, sl = std::sqrt(sx * sx + sy * sy + sz * sz);
+  const double cos_radius = std::cos(0.4 * M_PI / 180);
+  int lit = 0;
+  for (int y = 0; y < img->height; ++y)
+    for (int x = 0; x < img->width; ++x) {
+      const double u = (x + 0.5) / img->width, v = (y + 0.5) / img->height;
+      const double phi = (u - 0.5) * 2 * M_PI, theta = v * M_PI;
+      const double dx = std::sin(theta) * std::sin(phi), dy = std::cos(theta),
+                   dz = -std::sin(theta) * std::cos(phi);
+      if ((dx * sx + dy * sy + dz * sz) / sl >= cos_radius) {
+        for (int c = 0; c < 3; ++c) img->rgb[(std::size_t(y) * img->width + x) * 3 + c] = 1e5f;
+        ++lit;
+      }
+    }
+  EXPECT_GT(lit, 0);
+  return img;
+}
+
+const std::vector<Environment>& environments() {
+  static const std::vector<Environment> envs = [] {
+    double studio_peak = 0;
+    const auto studio = compute::make_builtin_environment("studio");
+    for (float v : studio->rgb) studio_peak = std::max(studio_peak, double(v));
+    return std::vector<Environment>{{"white", nullptr, 1.0, true},
+                                    {"studio", nullptr, studio_peak, false},
+                                    {"sun 1e5", sun_environment(), 1e5, false}};
+  }();
+  return envs;
+}
+
+struct RenderSetup {
+  std::string preset;
+  api::Quality quality;
+  api::Model model;
+  const Environment* env;
+  int size = 64;
+  bool monte_carlo() const { return quality.integrator == api::Integrator::MonteCarlo; }
+  std::string integrator() const { return monte_carlo() ? "Monte Carlo" : "split sum"; }
+  std::string name() const {
+    std::string n = preset;
+    if (monte_carlo()) n += quality.precision == api::Precision::Fp64 ? " fp64" : " fp32";
+    n += std::string(model == api::Model::Physical ? " physical " : " gltf ") + env->name;
+    if (size != 64) n += " " + std::to_string(size) + "px";
+    return n;
+  }
+  compute::RenderSettings settings() const {
+    compute::RenderSettings s;
+    s.size = size;
+    s.model = model;
+    s.environment = env->custom ? env->custom->key : env->name;
+    s.custom_environment = env->custom;
+    s.background.kind = api::Background::Kind::Transparent;  // rgb = sphere only, alpha = coverage
+    s.want_display = true;
+    s.want_linear = true;
+    s.quality = quality;
+    return s;
+  }
+};
+
+// The quality variants of a preset: fp32 and fp64 for the Monte Carlo presets, as swept.
+std::vector<api::Quality> variants(const std::string& preset) {
+  api::Quality q = *api::quality_preset(preset);
+  if (q.integrator != api::Integrator::MonteCarlo) return {q};
+  q.samples = 24;  // -> 2 batches of 16 (see the top of the file)
+  q.target_error = 0;
+  std::vector<api::Quality> out;
+  for (api::Precision p : {api::Precision::Fp32, api::Precision::Fp64}) {
+    q.precision = p;
+    out.push_back(q);
+  }
+  return out;
+}
+
+// ---- Scene geometry per pixel (independent of the shaders) -----------------------------------
+
+struct PixelGeometry {
+  int i0 = 0, i1 = 0;        // lookup-grid points bracketing every N.V the pixel can see
+  bool reachable = false;    // the pixel square touches the sphere's silhouette disc
+  bool full = false;         // entirely inside the silhouette
+  double mu_centre = -1;     // N.V at the pixel centre (-1: miss)
+};
+
+// N.V where the camera ray through image radius rho (pixels from the centre) hits the sphere.
+double mu_at_radius(double rho, int size) {
+  const double t = std::tan(15.0 * M_PI / 180.0);
+  double dx = 2.0 * rho / size * t, dz = -1.0;
+  const double len = std::sqrt(dx * dx + dz * dz);
+  dx /= len, dz /= len;
+  const double oz = 4.0, b = oz * dz, disc = b * b - (oz * oz - 1.0);
+  if (disc <= 0) return -1;
+  const double tt = -b - std::sqrt(disc);
+  const double px = tt * dx, pz = oz + tt * dz;
+  return std::max(0.0, -(px * dx + pz * dz));
+}
+
+struct Geometry {
+  int size = 0;
+  double silhouette = 0;  // radius in pixels
+  std::vector<PixelGeometry> px;
+};
+
+const Geometry& geometry(int size) {
+  static std::mutex mutex;
+  static std::map<int, Geometry> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(size);
+  if (it != cache.end()) return it->second;
+  Geometry g;
+  g.size = size;
+  g.silhouette = 0.5 * size * std::tan(std::asin(0.25)) / std::tan(15.0 * M_PI / 180.0);
+  g.px.resize(std::size_t(size) * size);
+  const double h = 0.5 * size;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double cx = std::abs(x + 0.5 - h), cy = std::abs(y + 0.5 - h);
+      const double rho_min = std::hypot(std::max(cx - 0.5, 0.0), std::max(cy - 0.5, 0.0));
+      const double rho_max = std::hypot(cx + 0.5, cy + 0.5);
+      PixelGeometry& p = g.px[std::size_t(y) * size + x];
+      p.reachable = rho_min < g.silhouette + 1e-3;
+      p.full = rho_max < g.silhouette - 1e-3;
+      p.mu_centre = std::hypot(cx, cy) < g.silhouette ? mu_at_radius(std::hypot(cx, cy), size) : -1;
+      if (!p.reachable) continue;
+      // The analytic-coverage kernel shades a silhouette pixel no farther out than R - 0.01 px.
+      const double mu_hi = mu_at_radius(std::min(rho_min, g.silhouette - 0.02), size);
+      const double mu_lo = p.full ? mu_at_radius(rho_max, size) : 0.0;
+      p.i0 = std::clamp(int(std::floor(mu_lo * (albedo::kGrid - 1))), 0, albedo::kGrid - 1);
+      p.i1 = std::clamp(int(std::ceil(mu_hi * (albedo::kGrid - 1))), 0, albedo::kGrid - 1);
+    }
+  return cache.emplace(size, std::move(g)).first->second;
+}
+
+// ---- Findings, aggregated for the report -----------------------------------------------------
+
+// The worst (largest dev / tol) of one check over a group of images.
+struct Worst {
+  double dev = -1e300, tol = 1, ratio = -1e300;
+  std::string where;
+  long images = 0, failures = 0;
+  // `w` is the location: a string, or a callable making one (only called for a new worst).
+  template <class W>
+  void add(double d, double t, W&& w) {
+    const double r = t > 0 ? d / t : (d > 0 ? 1e300 : d);
+    if (r > ratio) {
+      ratio = r, dev = d, tol = t;
+      if constexpr (std::is_invocable_v<W>) where = w(); else where = w;
+    }
+  }
+  void merge(const Worst& o) {
+    if (o.ratio > ratio) ratio = o.ratio, dev = o.dev, tol = o.tol, where = o.where;
+    images += o.images;
+    failures += o.failures;
+  }
+  bool pass() const { return failures == 0; }
+};
+
+enum Check { kFinite, kBound, kReference, kMean, kNeighbour, kMonotone, kChecks };
+const char* kCheckNames[kChecks] = {"finite, >= 0", "bound", "reference", "reference (image mean)",
+                                    "neighbour", "monotone"};
+
+struct Report {
+  std::mutex mutex;
+  // (row, integrator) -> per check. Rows: input classes ("ior = 1e30"), setups, regions.
+  std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>> by_class, by_setup, by_region;
+  std::vector<std::string> class_order;
+  std::map<std::string, double> seconds;  // per TEST
+  long images = 0, renders = 0;
+  std::vector<std::string> notes;
+  std::map<std::string, double> exempt;  // continuity pairs where the physics predicts a change
+
+  std::set<std::string> failing;  // "check: input class: setup", every failure (no cap)
+  void add(std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& table,
+           const std::string& row, const std::string& integrator, Check c, const Worst& w) {
+    table[row][integrator][c].merge(w);
+  }
+};
+Report& report() {
+  static Report r;
+  return r;
+}
+
+struct CaseKey {
+  const Family* family;
+  std::size_t slot, value;
+  std::string klass() const {
+    return family->axis->name + " = " + family->axis->values[value].label;
+  }
+  std::string label() const {
+    return family->name + " / " + family->slots[slot].label + " / " + klass();
+  }
+};
+
+// Records one check's result for a case in every table it belongs to.
+void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w, bool silhouette_row,
+            const Worst* silhouette) {
+  Report& r = report();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  const std::string integ = setup.integrator();
+  const std::string klass = setup.size == 64 ? k.klass() : "size = " + std::to_string(setup.size);
+  if (std::find(r.class_order.begin(), r.class_order.end(), klass) == r.class_order.end())
+    r.class_order.push_back(klass);
+  r.add(r.by_class, klass, integ, c, w);
+  r.add(r.by_setup, setup.name(), integ, c, w);
+  if (w.failures) r.failing.insert(std::string(kCheckNames[c]) + ": " + klass + ": " + setup.name());
+  if (silhouette_row && silhouette) r.add(r.by_region, "silhouette pixels (N.V -> 0)", integ, c, *silhouette);
+  if (silhouette_row) {
+    Worst inner = w;  // everything else is recorded under "all pixels"
+    r.add(r.by_region, "all pixels", integ, c, inner);
+  }
+}
+
+// ---- Checks of one image ---------------------------------------------------------------------
+
+albedo::Grey grey_of(const compute::SwatchJob& j) {
+  albedo::Grey g;
+  g.base = std::clamp(double(j.material.base_color[0]), 0.0, 1.0);
+  g.metallic = std::clamp(double(j.material.metallic), 0.0, 1.0);
+  g.roughness = std::clamp(double(j.material.roughness), 0.0, 1.0);
+  // As the renderer: f0 of the ior in double, rounded to float, then min(f0 specularColor, 1).
+  g.f0 = std::min(double(float(api::dielectric_f0(j.ior))) * double(j.material.specular_color[0]), 1.0);
+  g.weight = std::clamp(double(j.material.specular), 0.0, 1.0);
+  return g;
+}
+
+double emissive_of(const compute::SwatchJob& j) {
+  return double(std::min(j.material.emissive[0] * j.material.emissive_strength, 1e30f));
+}
+
+struct ImageFindings {
+  Worst finite, bound, reference, mean;
+  Worst finite_sil, bound_sil, reference_sil;  // the same, silhouette pixels only
+  std::vector<std::string> failures;           // first few, for the test log
+};
+
+ImageFindings check_image(const RenderSetup& setup, const compute::SwatchJob& job,
+                          const compute::LinearImage& img, const std::string& label) {
+  ImageFindings f;
+  const Geometry& g = geometry(setup.size);
+  const bool mc = setup.monte_carlo();
+  const auto model = setup.model == api::Model::Physical ? albedo::Model::Physical : albedo::Model::Gltf;
+  const albedo::Grey m = grey_of(job);
+  const albedo::Envelope env = albedo::envelope(m, model);
+  const double e = emissive_of(job);
+  const double peak = setup.env->peak;
+  const double tol_e = e * (mc ? kTol.mc_emissive : kTol.split_emissive) / peak;
+  // Under white, base colour 1 with model=physical is exactly 1 whatever the other parameters.
+  const bool identity = model == albedo::Model::Physical && m.base == 1.0;
+  const double tol_ref_px = (mc ? kTol.mc_pixel : identity ? kTol.split_identity : kTol.split_lut) + tol_e;
+  const double tol_bound_px =
+      (mc ? kTol.mc_pixel : model == albedo::Model::Physical ? kTol.split_identity : kTol.split_lut) + tol_e;
+  double sum = 0, sum_lo = 0, sum_hi = 0;
+  long covered = 0, bad = 0, bad_sil = 0;
+  f.finite.images = f.bound.images = f.reference.images = 1;
+  auto fail = [&](const std::string& what) {
+    if (f.failures.size() < 4) f.failures.push_back(label + ": " + what);
+  };
+  for (int y = 0; y < setup.size; ++y)
+    for (int x = 0; x < setup.size; ++x) {
+      const PixelGeometry& p = g.px[std::size_t(y) * setup.size + x];
+      const float* v = &img.rgba[(std::size_t(y) * setup.size + x) * 4];
+      const bool sil = p.reachable && !p.full;
+      auto where = [&] { return "(" + std::to_string(x) + "," + std::to_string(y) + ")"; };
+      bool ok = true;
+      for (int c = 0; c < 4; ++c) ok = ok && std::isfinite(v[c]) && v[c] >= 0;
+      ok = ok && v[3] <= 1.0f;
+      if (!ok) {
+        ++bad;
+        if (sil) ++bad_sil;
+        fail("non-finite or negative at " + where() + ": " + fmt(v[0]) + " " + fmt(v[1]) + " " +
+             fmt(v[2]) + " " + fmt(v[3]));
+        continue;
+      }
+      const double a = v[3];
+      if (a == 0) {  // nothing covered: nothing may be drawn
+        const double lit = std::max({v[0], v[1], v[2]});
+        if (lit > 0) {
+          f.bound.add(1e30, tol_bound_px, where() + " light where nothing is covered");
+          fail("light where the sphere is not: " + where());
+        }
+        continue;
+      }
+      if (!p.reachable) {
+        fail("coverage " + fmt(a) + " outside the silhouette at " + where());
+        f.bound.add(1e30, tol_bound_px, where() + " coverage outside the silhouette");
+        continue;
+      }
+      // Un-premultiplied: the mean shading of the covered part (exact for the split sum; for
+      // Monte Carlo the mean of the a x 32 samples that hit, so its noise grows as 1/sqrt(hits):
+      // the per-pixel tolerance is scaled by sqrt(32 / hits), a silhouette pixel hit by one
+      // sample is a one-sample estimate).
+      const double c = std::max({v[0], v[1], v[2]}) / a;
+      const double noise = mc ? std::sqrt(32.0 / std::max(1.0, std::round(a * 32))) : 1.0;
+      const double tol_ref = tol_ref_px * noise, tol_bound = tol_bound_px * noise;
+      const double s = (c - e) / peak;  // albedo units
+      const auto [lo, hi] = env.range(p.i0, p.i1);
+      const double bound_hi = setup.env->furnace ? (model == albedo::Model::Physical ? 1.0 : hi) : env.max_hi;
+      auto w = [&] {
+        return where() + (p.mu_centre >= 0 ? " N.V " + fmt(p.mu_centre, "%.3f") : " (silhouette)");
+      };
+      const double dev_bound = s - bound_hi;
+      f.bound.add(dev_bound, tol_bound, w);
+      if (sil) f.bound_sil.add(dev_bound, tol_bound, w);
+      if (dev_bound > tol_bound) fail("bound: " + fmt(s) + " > " + fmt(bound_hi) + " + " + fmt(tol_bound) + " at " + w());
+      if (setup.env->furnace) {
+        const double dev_ref = std::max(lo - s, s - hi);
+        f.reference.add(dev_ref, tol_ref, w);
+        if (sil) f.reference_sil.add(dev_ref, tol_ref, w);
+        if (dev_ref > tol_ref)
+          fail("reference: " + fmt(s, "%.6g") + " outside [" + fmt(lo, "%.6g") + ", " + fmt(hi, "%.6g") + "] +- " +
+               fmt(tol_ref) + " at " + w());
+        if (p.full) sum += s, sum_lo += lo, sum_hi += hi, ++covered;
+      }
+    }
+  f.finite.add(double(bad), 0, bad ? "non-finite/negative values" : "");
+  f.finite_sil.add(double(bad_sil), 0, "");
+  f.finite_sil.images = 1;
+  f.bound_sil.images = f.bound_sil.ratio > -1e300 ? 1 : 0;
+  f.reference_sil.images = f.reference_sil.ratio > -1e300 ? 1 : 0;
+  if (setup.env->furnace && covered > 0) {
+    // The mean over the fully covered pixels: Monte Carlo noise averages out, a bias (or NaN
+    // pixels that the resolve turned to 0) does not.
+    const double mean = sum / covered, mlo = sum_lo / covered, mhi = sum_hi / covered;
+    const double dev = std::max(mlo - mean, mean - mhi);
+    const double tol = (mc ? kTol.mc_mean : tol_ref_px - tol_e) + tol_e;
+    f.mean.images = 1;
+    f.mean.add(dev, tol, "image mean " + fmt(mean, "%.5f") + " vs [" + fmt(mlo, "%.5f") + ", " + fmt(mhi, "%.5f") + "]");
+    if (dev > tol) fail("mean reference: " + fmt(mean, "%.6g") + " outside [" + fmt(mlo) + ", " + fmt(mhi) + "] +- " + fmt(tol));
+  }
+  for (Worst* w : {&f.finite, &f.bound, &f.reference, &f.mean, &f.bound_sil, &f.reference_sil, &f.finite_sil})
+    if (w->ratio > 1) w->failures = 1;
+  if (bad) f.finite.failures = 1;
+  if (bad_sil) f.finite_sil.failures = 1;
+  if (!setup.env->furnace) f.reference.images = 0;
+  return f;
+}
+
+// ---- Rendering a setup: rounds of jobs, one render call per round ----------------------------
+
+struct Rendered {
+  double render_seconds = 0;
+  std::vector<std::vector<std::vector<compute::LinearImage>>> linear;    // [family][slot][value]
+  std::vector<std::vector<std::vector<compute::DisplayImage>>> display;
+};
+
+// Round k renders value k of every family that has one, families ordered longest first, so
+// that a (family, slot) keeps the same job index in every round: the Monte Carlo kernel seeds
+// its sequences by pixel and job index, so neighbouring values of an axis see the same random
+// numbers and continuity / monotonicity compare like with like.
+Rendered render_setup(const RenderSetup& setup, std::vector<Family>& fams, std::vector<std::string>& errors,
+                      std::function<void(compute::SwatchJob&)> tweak = nullptr) {
+  std::stable_sort(fams.begin(), fams.end(), [](const Family& a, const Family& b) {
+    return a.axis->values.size() > b.axis->values.size();
+  });
+  Rendered out;
+  out.linear.resize(fams.size());
+  out.display.resize(fams.size());
+  std::size_t rounds = 0;
+  for (std::size_t f = 0; f < fams.size(); ++f) {
+    out.linear[f].resize(fams[f].slots.size());
+    out.display[f].resize(fams[f].slots.size());
+    rounds = std::max(rounds, fams[f].axis->values.size());
+  }
+  for (std::size_t k = 0; k < rounds; ++k) {
+    std::vector<compute::SwatchJob> jobs;
+    std::vector<std::pair<std::size_t, std::size_t>> where;
+    for (std::size_t f = 0; f < fams.size() && fams[f].axis->values.size() > k; ++f)
+      for (std::size_t s = 0; s < fams[f].slots.size(); ++s) {
+        compute::SwatchJob j = fams[f].slots[s].job;
+        fams[f].axis->set(j, fams[f].axis->values[k].v);
+        if (tweak) tweak(j);
+        jobs.push_back(j);
+        where.push_back({f, s});
+      }
+    const auto t_render = Clock::now();
+    auto r = shared_renderer().render({jobs, setup.settings()});
+    out.render_seconds += seconds_since(t_render);
+    {
+      std::lock_guard<std::mutex> lock(report().mutex);
+      ++report().renders;
+    }
+    if (!r) {
+      errors.push_back(setup.name() + " round " + std::to_string(k) + ": " + r.error().detail);
+      continue;
+    }
+    if (setup.monte_carlo() && !std::isfinite(r->std_error_rms)) {
+      // Find the first job with a NaN accumulator: a prefix of the round renders its jobs with
+      // the same indices and random numbers, so bisect on the prefix length.
+      std::size_t lo = 0, hi = jobs.size();  // invariant: prefix hi has it, prefix lo does not
+      while (hi - lo > 1) {
+        const std::size_t mid = (lo + hi) / 2;
+        auto rp = shared_renderer().render({{jobs.begin(), jobs.begin() + mid}, setup.settings()});
+        if (rp && !std::isfinite(rp->std_error_rms)) hi = mid; else lo = mid;
+      }
+      const auto [f, s] = where[hi - 1];
+      errors.push_back(setup.name() + ": NaN accumulated (std_error_rms " + fmt(r->std_error_rms) +
+                       "), first at " + fams[f].name + " / " + fams[f].slots[s].label + " / " +
+                       fams[f].axis->name + " = " + fams[f].axis->values[k].label);
+    }
+    if (setup.monte_carlo() && r->samples != 32)
+      errors.push_back(setup.name() + ": expected 32 samples, got " + std::to_string(r->samples));
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      const auto [f, s] = where[i];
+      out.linear[f][s].resize(fams[f].axis->values.size());
+      out.display[f][s].resize(fams[f].axis->values.size());
+      out.linear[f][s][k] = std::move(r->linear[i]);
+      out.display[f][s][k] = std::move(r->display[i]);
+    }
+  }
+  return out;
+}
+
+// ---- Continuity and monotonicity --------------------------------------------------------------
+
+struct Neighbours {
+  std::string axis;
+  double value, reference;  // `value` must render like `reference`
+  std::string klass;
+};
+const std::vector<Neighbours>& neighbour_pairs() {
+  static const std::vector<Neighbours> pairs = {
+      {"ior", 1 + 1e-7, 1, "continuity: ior 1+1e-7 ~ ior 1"},
+      {"ior", 1 + 1e-4, 1, "continuity: ior 1+1e-4 ~ ior 1"},
+      {"ior", 1e8, 0, "continuity: ior 1e8 ~ ior 0 (infinite mode)"},
+      {"roughness", 1e-6, 0, "continuity: roughness 1e-6 ~ roughness 0"},
+  };
+  return pairs;
+}
+
+std::size_t value_index(const Axis& a, double v) {
+  for (std::size_t i = 0; i < a.values.size(); ++i)
+    if (a.values[i].v == v) return i;
+  std::abort();
+}
+
+// Largest difference of the 8-bit display values (rgb and alpha), and of the linear values.
+std::pair<int, double> display_difference(const compute::DisplayImage& a, const compute::DisplayImage& b,
+                                          const compute::LinearImage& la, const compute::LinearImage& lb,
+                                          std::string& where) {
+  int worst = 0;
+  double worst_lin = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+    const int d = std::abs(int(a.rgba[i]) - int(b.rgba[i]));
+    if (d > worst) {
+      worst = d;
+      const std::size_t p = i / 4;
+      where = "(" + std::to_string(p % a.width) + "," + std::to_string(p / a.width) + ") byte " +
+              std::to_string(int(a.rgba[i])) + " vs " + std::to_string(int(b.rgba[i]));
+    }
+  }
+  for (std::size_t i = 0; i < la.rgba.size() && i < lb.rgba.size(); ++i)
+    worst_lin = std::max(worst_lin, double(std::abs(la.rgba[i] - lb.rgba[i])));
+  return {worst, worst_lin};
+}
+
+// ---- One whole setup -------------------------------------------------------------------------
+
+struct SetupTotals {
+  long images = 0, failures = 0;
+};
+
+void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
+  const auto t0 = Clock::now();
+  std::vector<Family> fams = families(tier, setup.size);
+  std::vector<std::string> errors;
+  Rendered r = render_setup(setup, fams, errors);
+  for (const std::string& e : errors) ADD_FAILURE() << e;
+  totals.failures += long(errors.size());
+  std::map<std::string, Worst> per_family_worst;  // for the log line
+  long images = 0, failed_images = 0;
+  std::vector<std::string> failure_log;
+
+  for (std::size_t f = 0; f < fams.size(); ++f)
+    for (std::size_t s = 0; s < fams[f].slots.size(); ++s)
+      for (std::size_t k = 0; k < fams[f].axis->values.size(); ++k) {
+        const CaseKey key{&fams[f], s, k};
+        const compute::LinearImage& img = r.linear[f][s][k];
+        if (img.rgba.empty()) continue;  // the render failed (reported above)
+        compute::SwatchJob job = fams[f].slots[s].job;
+        fams[f].axis->set(job, fams[f].axis->values[k].v);
+        ImageFindings fi = check_image(setup, job, img, setup.name() + " / " + key.label());
+        record(setup, key, kFinite, fi.finite, true, &fi.finite_sil);
+        record(setup, key, kBound, fi.bound, true, &fi.bound_sil);
+        if (setup.env->furnace) {
+          record(setup, key, kReference, fi.reference, true, &fi.reference_sil);
+          record(setup, key, kMean, fi.mean, false, nullptr);
+        }
+        ++images;
+        if (!fi.failures.empty()) {
+          ++failed_images;
+          for (const std::string& m : fi.failures)
+            if (failure_log.size() < 12) failure_log.push_back(m);
+        }
+      }
+
+  // Continuity: the same slot, the neighbouring value, the same job index.
+  for (const Neighbours& n : neighbour_pairs())
+    for (std::size_t f = 0; f < fams.size(); ++f) {
+      if (fams[f].axis->name != n.axis) continue;
+      const std::size_t ka = value_index(*fams[f].axis, n.value), kb = value_index(*fams[f].axis, n.reference);
+      for (std::size_t s = 0; s < fams[f].slots.size(); ++s) {
+        if (r.display[f][s].size() <= std::max(ka, kb) || r.display[f][s][ka].rgba.empty() ||
+            r.display[f][s][kb].rgba.empty())
+          continue;
+        // A pair is exempt where the physics itself predicts a visible change: f0 grows with
+        // specularColor (up to 1000 x) and the sun is 1e5, so ior 1+1e-4 vs 1 can differ by
+        // 2.5e-9 x 1000 x 1e5 = 0.25. Exempt: the effective f0 changes by more than 1e-4 of
+        // itself and by more than one display step at the steepest part of sRGB (3e-4 linear)
+        // at the environment's peak radiance.
+        {
+          compute::SwatchJob ja = fams[f].slots[s].job, jb = ja;
+          fams[f].axis->set(ja, n.value);
+          fams[f].axis->set(jb, n.reference);
+          const albedo::Grey ga = grey_of(ja), gb = grey_of(jb);
+          const double df0 = std::abs(ga.f0 - gb.f0) * ga.weight;
+          if (df0 * setup.env->peak > 3e-4 && df0 > 1e-4 * std::max(ga.f0, gb.f0) * ga.weight) {
+            std::lock_guard<std::mutex> lock(report().mutex);
+            report().exempt[n.klass + ": " + setup.env->name + ", " + fams[f].slots[s].label] =
+                df0 * setup.env->peak;
+            continue;
+          }
+        }
+        std::string where;
+        const auto [bytes, lin] = display_difference(r.display[f][s][ka], r.display[f][s][kb],
+                                                     r.linear[f][s][ka], r.linear[f][s][kb], where);
+        Worst w;
+        w.images = 1;
+        w.add(bytes, kTol.neighbour_bytes,
+              fams[f].name + " / " + fams[f].slots[s].label + " " + where + ", linear " + fmt(lin));
+        if (bytes > kTol.neighbour_bytes) {
+          w.failures = 1;
+          ++failed_images;
+          failure_log.push_back(setup.name() + " / " + n.klass + " / " + fams[f].slots[s].label + ": " +
+                                std::to_string(bytes) + " bytes at " + where);
+        }
+        Report& rep = report();
+        std::lock_guard<std::mutex> lock(rep.mutex);
+        if (std::find(rep.class_order.begin(), rep.class_order.end(), n.klass) == rep.class_order.end())
+          rep.class_order.push_back(n.klass);
+        rep.add(rep.by_class, n.klass, setup.integrator(), kNeighbour, w);
+        if (w.failures) rep.failing.insert("neighbour: " + n.klass + ": " + setup.name());
+        rep.add(rep.by_setup, setup.name(), setup.integrator(), kNeighbour, w);
+      }
+    }
+
+  // Monotonicity: a black dielectric's reflectance grows with ior (ior 0, the infinite mode,
+  // last), at the centre and along the radius to the silhouette, in every family sweeping ior.
+  const std::string mono_class = "monotone: black base colour, reflectance vs ior (centre to rim)";
+  for (std::size_t f = 0; f < fams.size(); ++f) {
+    const Axis& ax = *fams[f].axis;
+    if (ax.name != "ior") continue;
+    std::vector<std::size_t> order(ax.values.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    auto key = [&](std::size_t i) { return ax.values[i].v == 0 ? HUGE_VAL : ax.values[i].v; };
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+    for (std::size_t s = 0; s < fams[f].slots.size(); ++s) {
+      if (fams[f].slots[s].job.material.base_color[0] != 0) continue;
+      if (r.linear[f][s].size() != ax.values.size()) continue;
+      const int size = setup.size, y = size / 2;
+      Worst w;
+      w.images = 1;
+      const double tol = setup.monte_carlo() ? kTol.mc_monotone : kTol.split_monotone;
+      for (std::size_t i = 1; i < order.size(); ++i) {
+        const auto& prev = r.linear[f][s][order[i - 1]];
+        const auto& next = r.linear[f][s][order[i]];
+        if (prev.rgba.empty() || next.rgba.empty()) continue;
+        for (int x = size / 2; x < size; ++x) {
+          const float* a = &prev.rgba[(std::size_t(y) * size + x) * 4];
+          const float* b = &next.rgba[(std::size_t(y) * size + x) * 4];
+          if (a[3] <= 0 || b[3] <= 0) continue;
+          const double va = a[0] / a[3], vb = b[0] / b[3];
+          const double dev = (va - vb) / std::max({va, vb, 1e-30});  // relative decrease
+          w.add(dev, tol, fams[f].slots[s].label + " ior " + ax.values[order[i - 1]].label + " -> " +
+                              ax.values[order[i]].label + " at x " + std::to_string(x) + ": " +
+                              fmt(va, "%.7g") + " -> " + fmt(vb, "%.7g"));
+        }
+      }
+      if (w.ratio > 1) {
+        w.failures = 1;
+        ++failed_images;
+        failure_log.push_back(setup.name() + " / " + mono_class + ": " + w.where);
+      }
+      Report& rep = report();
+      std::lock_guard<std::mutex> lock(rep.mutex);
+      if (std::find(rep.class_order.begin(), rep.class_order.end(), mono_class) == rep.class_order.end())
+        rep.class_order.push_back(mono_class);
+      rep.add(rep.by_class, mono_class, setup.integrator(), kMonotone, w);
+      if (w.failures) rep.failing.insert("monotone: " + mono_class + ": " + setup.name());
+      rep.add(rep.by_setup, setup.name(), setup.integrator(), kMonotone, w);
+    }
+  }
+
+  for (const std::string& m : failure_log) ADD_FAILURE() << m;
+  totals.images += images;
+  totals.failures += failed_images;
+  {
+    std::lock_guard<std::mutex> lock(report().mutex);
+    report().images += images;
+  }
+  std::printf("[sweep] %-34s %4ld images, %3ld failing, %.1f s (render %.1f s)\n", setup.name().c_str(),
+              images, failed_images, seconds_since(t0), r.render_seconds);
+  std::fflush(stdout);
+}
+
+// ---- The report -------------------------------------------------------------------------------
+
+struct Fix {
+  std::string integrator;            // the report rows it applies to: "split sum", "Monte Carlo"
+  std::string scope;                 // where the sweep saw it
+  std::vector<std::string> classes;  // the input classes (report rows) it made pass
+  std::string file, before, after, why;
+};
+// Every instability the sweep found in the renderer, and what removed it. Kept in the source:
+// the report is generated, and this list is part of what it states. The classes are those
+// that failed with the fix reverted (the sweep run on the code before the fix).
+const std::vector<Fix>& fixes() {
+  static const std::vector<Fix> list = {
+      {"split sum", "split sum, model=physical, `sun 1e5`: radiance down to -1.1e-5 (negative) on smooth "
+       "dielectrics with f0 -> 1 and black dielectrics; the monotonicity in ior broke with it",
+        {"base colour = 0", "ior = 0 (infinite mode)", "ior = 1", "ior = 1+1e-4", "ior = 1+1e-7",
+         "ior = 1.0001", "ior = 1.33", "ior = 1.5", "ior = 10", "ior = 100", "ior = 1e30",
+         "ior = 1e4", "ior = 1e8", "ior = 2.42", "ior = 3", "ior = FLT_MAX", "metallic = 1",
+         "monotone: black base colour, reflectance vs ior (centre to rim)", "roughness = 0",
+         "roughness = 0.001", "roughness = 0.0099", "roughness = 0.012", "roughness = 0.045",
+         "roughness = 1e-06", "specularColor = 1000"},
+       "compute/shaders/swatch.comp (shade), compute/shaders/material.glsl (view_terms)",
+       "float e_ms = 1.0 - (A + B);",
+       "float e_ms = max(1.0 - (A + B), 0.0);",
+       "the lookup table's float sums leave A + B a few ulps above 1 near roughness 0, so the "
+       "multiple-scattering energy 1 - (A + B) was a tiny negative number that a 1e5 sun turned "
+       "into visibly negative radiance"},
+      {"split sum", "draft (split sum, spherical-harmonic irradiance), `white`: 0.984 at the equator to 1.022 "
+       "at the poles, a bound violation of the furnace (model=physical must be 1)",
+        {"base colour = 1", "emissive strength = 0", "emissive strength = 10000",
+         "ior = 0 (infinite mode)", "ior = 1", "ior = 1+1e-4", "ior = 1+1e-7", "ior = 1.0001",
+         "ior = 1.33", "ior = 1.5", "ior = 10", "ior = 100", "ior = 1e30", "ior = 1e4",
+         "ior = 1e8", "ior = 2.42", "ior = 3", "ior = FLT_MAX", "metallic = 0", "metallic = 1",
+         "roughness = 0", "roughness = 0.001", "roughness = 0.0099", "roughness = 0.012",
+         "roughness = 0.045", "roughness = 0.5", "roughness = 1", "roughness = 1e-06",
+         "specular = 0", "specular = 1", "specularColor = 0", "specularColor = 1",
+         "specularColor = 1000"},
+       "compute/environment.cpp (prefilter_environment, the SH projection)",
+       "sh[k] += p * Y_k(texel centre) * texel solid angle;  sh *= 4 pi / sum(solid angles)",
+       "sh[k] += p * Int_texel Y_k dOmega  (closed form per texel row and column)",
+       "the midpoint rule is off by O(dtheta^2): 2% on the 16 x 8 `white` map, so a uniform map "
+       "did not stay uniform; integrating each basis function exactly over each texel makes the "
+       "projection of a piecewise-constant map exact (uniform map: only the constant band)"},
+      {"Monte Carlo", "Monte Carlo, model=gltf, `white`: single pixels 0.38 above the bound / outside the "
+       "reference at f0 = 1 (ior 0, >= 100, specularColor 1000) with 32 samples: noise from a "
+       "cancellation, not a bias (the image means matched)",
+        {"ior = 0 (infinite mode)", "ior = 100", "ior = 1e30", "ior = 1e4", "ior = 1e8",
+         "ior = FLT_MAX", "specularColor = 1000"},
+       "compute/shaders/swatch_mc.comp (eval_bsdf, shade_mc)",
+       "control variate baseColor x irradiance; residual -specular max(F) baseColor/pi; "
+       "e_rest = w max3(f0 + 0.1 (1 - f0)) baseColor",
+       "control variate w_d baseColor x irradiance (w_d = the cosine-lobe mean of "
+       "1 - specular max(F), as model=physical); residual (w_d - 1 + specular max(F)) baseColor/pi; "
+       "e_rest = w (1 - max3(f0)) 0.1 baseColor",
+       "at f0 -> 1 the diffuse is 0, but was computed as 1 - 1 by Monte Carlo (the full diffuse "
+       "added exactly, then subtracted by sampling); the residual is now 0 there and small "
+       "elsewhere, and the technique selection follows its size"},
+  };
+  return list;
+}
+
+// Things the sweep noticed that needed no fix (stated in the report).
+const std::vector<std::string>& observations() {
+  static const std::vector<std::string> list = {
+      "NaN would be invisible in Monte Carlo images: the resolve (compute/vulkan_renderer.cpp) "
+      "writes max(0, mean), and std::max(0, NaN) is 0. The sweep therefore also requires a "
+      "finite RenderResult::std_error_rms (NaN whenever a pixel accumulated one; the prefix of "
+      "the round that first shows it is bisected to name the swatch). No NaN was found.",
+      "The GGX denominator 1 + (N.H)^2 (alpha^2 - 1) of the Monte Carlo kernel (eval_bsdf, "
+      "bsdf_pdf) cancels for alpha below ~2.4e-4 (roughness 0.0099 < r < 0.0155, just above the "
+      "mirror threshold) in float, and in the fp64 variant too (its half vector is float): D is "
+      "wrong near its peak. Harmless: the same D is in the BSDF technique's f and pdf, where it "
+      "cancels, and MIS gives that technique the weight there; roughness 0.012 meets the furnace "
+      "as closely as 0.045 (tables above). A stable form, if ever needed: (h.x^2 + h.y^2) + "
+      "h.z^2 alpha^2 in the tangent frame. Left alone.",
+      "Test side: the furnace reference first integrated the specular lobe on a grid in the "
+      "GGX half-vector CDF (as physics_test.cpp); at N.V 1e-4 that grid is 1.5% low even with "
+      "640^2 points, which showed up as a false bound violation at 2048 px. albedo.hpp "
+      "integrates over the distribution of visible normals (Heitz 2018) instead; 160^2 points "
+      "agree with 640^2 to 2e-4 at every N.V.",
+      "Monte Carlo silhouette pixels are means of the a x 32 samples that hit the sphere; their "
+      "per-pixel tolerance is the 32-sample tolerance x sqrt(32 / hits).",
+  };
+  return list;
+}
+
+std::string cell(const std::array<Worst, kChecks>* w, Check c) {
+  if (!w || (*w)[c].images == 0) return "-";
+  const Worst& x = (*w)[c];
+  if (c == kFinite)
+    return x.failures ? "**FAIL** (" + std::to_string(x.failures) + " images)" : "0 bad values";
+  std::string s = fmt(x.dev) + " (tol " + fmt(x.tol) + ")";
+  return x.failures ? "**FAIL** " + s : s;
+}
+
+void write_table(std::ostream& o, const std::string& first,
+                 const std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& t,
+                 const std::vector<std::string>& order, bool fix_column) {
+  o << "| " << first << " | integrator | images";
+  for (const char* c : kCheckNames) o << " | " << c;
+  o << " | result" << (fix_column ? " | fix |\n" : " |\n");
+  o << "|---|---|---";
+  for (int c = 0; c < kChecks; ++c) o << "|---";
+  o << "|---" << (fix_column ? "|---|\n" : "|\n");
+  for (const std::string& row : order) {
+    auto it = t.find(row);
+    if (it == t.end()) continue;
+    for (const auto& [integ, w] : it->second) {
+      long images = 0;
+      bool pass = true;
+      for (const Worst& x : w) images = std::max(images, x.images), pass = pass && x.pass();
+      o << "| " << row << " | " << integ << " | " << images;
+      for (int c = 0; c < kChecks; ++c) o << " | " << cell(&w, Check(c));
+      o << " | " << (pass ? "pass" : "**FAIL**");
+      if (fix_column) {
+        std::string f;
+        for (std::size_t i = 0; i < fixes().size(); ++i)
+          if (fixes()[i].integrator == integ &&
+              std::find(fixes()[i].classes.begin(), fixes()[i].classes.end(), row) != fixes()[i].classes.end())
+            f += (f.empty() ? "" : ", ") + ("F" + std::to_string(i + 1));
+        o << " | " << (f.empty() ? "none needed" : f);
+      }
+      o << " |\n";
+    }
+  }
+}
+
+void write_worst_list(std::ostream& o, const std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& t,
+                      const std::vector<std::string>& order) {
+  for (const std::string& row : order) {
+    auto it = t.find(row);
+    if (it == t.end()) continue;
+    for (const auto& [integ, w] : it->second)
+      for (int c = kBound; c < kChecks; ++c)
+        if (w[c].images && !w[c].where.empty())
+          o << "- " << row << ", " << integ << ", " << kCheckNames[c] << ": " << fmt(w[c].dev) << " at " << w[c].where << "\n";
+  }
+}
+
+void write_report(const std::string& path) {
+  Report& r = report();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  std::ofstream o(path);
+  o << "# Numerical stability sweep\n\n"
+    << "Generated by `SWATCHD_SWEEP_REPORT=docs/stability.md build/tests/test_compute "
+       "--gtest_filter='StabilitySweep*'` (source: `tests/compute/stability_sweep_test.cpp`, "
+       "reference integrals: `tests/compute/albedo.hpp`). Do not edit by hand.\n\n";
+  o << "Every image is rendered by the real renderer on lavapipe (64 x 64 unless stated, "
+       "background transparent so that alpha is the sphere's coverage) and checked pixel by pixel, "
+       "silhouette pixels included. " << r.images << " images in " << r.renders << " render calls";
+  double total = 0;
+  for (const auto& [name, s] : r.seconds) total += s;
+  o << ", " << fmt(total, "%.0f") << " s (";
+  bool first = true;
+  for (const auto& [name, s] : r.seconds) o << (first ? "" : ", ") << name << " " << fmt(s, "%.0f") << " s", first = false;
+  o << ").\n\n";
+  o << "## What is swept\n\n"
+    << "Axes (one row each in `axes()`; a new parameter joins the sweep by adding a row):\n\n";
+  for (const Axis& a : axes()) {
+    o << "- **" << a.name << "**: ";
+    for (std::size_t i = 0; i < a.values.size(); ++i) o << (i ? ", " : "") << a.values[i].label;
+    o << "\n";
+  }
+  o << "\nCases (`families()`): each axis one at a time from the base materials (split sum: "
+       "white dielectric roughness 0.5, white dielectric roughness 0, white metal roughness 0.5; "
+       "Monte Carlo: the first only), plus the crossings ior x roughness x metallic of a black "
+       "(base colour 0) dielectric or metal (split sum: every roughness, metallic 0 and 1; Monte "
+       "Carlo: roughness 0, 0.012, 0.5, metallic 0) and specularColor x ior (split sum: "
+       "specularColor 0, 1, 1000 on a black mirror and a white roughness 0.5 dielectric; Monte "
+       "Carlo: specularColor 1000 on the black mirror). Per Monte Carlo setup 94 swatches, per "
+       "split-sum setup 432.\n\n"
+    << "Setups: every preset (draft, preview: split sum; final, reference: Monte Carlo, each in "
+       "fp32 and fp64) x model (physical, gltf) x environment (`white`; `studio`; `sun 1e5`, a "
+       "1024 x 512 map generated by the test: black with a sun of radiance 1e5 covering the texels "
+       "within 0.4 degrees of one direction, passed as `custom_environment`). Sizes 16 and 2048 "
+       "once each (preview, both models, `white`, five materials). Monte Carlo runs 32 samples "
+       "per pixel (quality.samples = 24 rounds up to two batches of 16; target_error = 0): the "
+       "sweep checks stability, not convergence.\n\n";
+  o << "## Checks and tolerances\n\n"
+    << "- **finite, >= 0**: every linear value (rgb and alpha) of every pixel is finite and "
+       "non-negative, alpha <= 1; no light where coverage is 0. For Monte Carlo also "
+       "`std_error_rms` finite (the resolve's max(0, x) would turn a NaN pixel into black).\n"
+    << "- **bound** (albedo units: (value - emissive) / peak radiance of the environment; "
+       "rgb un-premultiplied by coverage, so a silhouette pixel is held to the same bound as the "
+       "centre): under `white`, model=physical <= 1, model=gltf <= the max of the literal BRDF's "
+       "directional albedo over the N.V range of the pixel; under `studio` and `sun 1e5`: <= the "
+       "material's largest albedo (1 for physical) at the environment's peak radiance. "
+       "Tolerance: split sum " << kTol.split_identity << " (physical) / " << kTol.split_lut
+    << " (gltf, the lookup table's sampling error); Monte Carlo " << kTol.mc_pixel
+    << " per pixel (32-sample noise, measured worst in the tables below).\n"
+    << "- **reference** (`white` only): the value lies in [min, max] of the furnace value the "
+       "test integrates itself (`albedo.hpp`: both models, any grey material) over the N.V range "
+       "of the pixel and the lookup-table roughness rows around the material's roughness. "
+       "Tolerance: split sum " << kTol.split_identity << " where the value is an identity "
+       "(physical, base colour 1: exactly 1), " << kTol.split_lut << " otherwise; Monte Carlo "
+    << kTol.mc_pixel << " per pixel and " << kTol.mc_mean << " for the mean over the covered pixels.\n"
+    << "- Emissive radiance E adds float rounding to both: E x " << fmt(kTol.split_emissive)
+    << " (split sum, one addition), E x " << fmt(kTol.mc_emissive) << " (Monte Carlo, a float sum of 32 samples).\n"
+    << "- **neighbour**: the pairs below render alike: the largest difference of the "
+       "renderer's own 8-bit sRGB display output (PBR Neutral, rgb and alpha) <= "
+    << kTol.neighbour_bytes << " (1/255). Neighbours share job indices, hence Monte Carlo random "
+       "numbers.\n"
+    << "- **monotone**: for every black base-colour slot of a family sweeping ior, the "
+       "un-premultiplied red value of every pixel from the centre to the silhouette along the "
+       "middle row never decreases from one ior to the next (ior 0, the infinite mode, last); "
+       "tolerance relative to the larger value: split sum " << kTol.split_monotone
+    << " (float rounding), Monte Carlo " << kTol.mc_monotone << ".\n\n"
+    << "Each cell: the worst deviation (largest deviation / tolerance; negative = headroom) and "
+       "its tolerance.\n\n";
+  o << "## By input class\n\n";
+  write_table(o, "input class", r.by_class, r.class_order, true);
+  o << "\n## Silhouette pixels\n\n";
+  write_table(o, "pixels", r.by_region, {"all pixels", "silhouette pixels (N.V -> 0)"}, false);
+  o << "\n## By setup\n\n";
+  std::vector<std::string> setups;
+  for (const auto& [name, _] : r.by_setup) setups.push_back(name);
+  write_table(o, "setup", r.by_setup, setups, false);
+  o << "\n## Where the worst deviations are\n\n";
+  write_worst_list(o, r.by_class, r.class_order);
+  o << "\n## Failures\n\n";
+  if (r.failing.empty()) o << "None: every check passed.\n";
+  for (const std::string& f : r.failing) o << "- " << f << "\n";
+  o << "\n## Fixes\n\n";
+  if (fixes().empty()) o << "The sweep found no instability: no fix was needed.\n";
+  for (std::size_t i = 0; i < fixes().size(); ++i) {
+    const Fix& f = fixes()[i];
+    o << "**F" << i + 1 << "** (" << f.integrator << "), `" << f.file << "`. Found: " << f.scope << ".\n\n"
+      << "- before: `" << f.before << "`\n- after: `" << f.after << "`\n- why: " << f.why << "\n"
+      << "- input classes it made pass: ";
+    for (std::size_t c = 0; c < f.classes.size(); ++c) o << (c ? "; " : "") << f.classes[c];
+    o << "\n\n";
+  }
+  if (!r.exempt.empty()) {
+    o << "\n## Continuity pairs exempt (the physics predicts a visible change)\n\n"
+      << "Change of effective f0 x peak radiance (linear), for every preset and model:\n\n";
+    for (const auto& [what, d] : r.exempt) o << "- " << what << ": " << fmt(d) << "\n";
+  }
+  o << "\n## Noticed, no fix needed\n\n";
+  for (const std::string& n : observations()) o << "- " << n << "\n";
+  for (const std::string& n : r.notes) o << "- " << n << "\n";
+}
+
+class ReportWriter : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const char* path = std::getenv("SWATCHD_SWEEP_REPORT");
+    if (!path || !*path || report().images == 0) return;
+    write_report(path);
+    std::printf("[sweep] report written to %s\n", path);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kReportWriter =
+    ::testing::AddGlobalTestEnvironment(new ReportWriter);
+
+void run_presets(const std::vector<std::string>& presets, const std::string& test_name) {
+  const auto t0 = Clock::now();
+  SetupTotals totals;
+  for (const Environment& env : environments())  // environment outermost: the prefilter cache
+    for (const std::string& preset : presets)
+      for (const api::Quality& q : variants(preset))
+        for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
+          RenderSetup s{preset, q, model, &env};
+          run_setup(s, s.monte_carlo() ? Tier::MonteCarlo : Tier::Full, totals);
+        }
+  std::lock_guard<std::mutex> lock(report().mutex);
+  report().seconds[test_name] = seconds_since(t0);
+  EXPECT_EQ(totals.failures, 0) << totals.images << " images";
+}
+
+}  // namespace
+
+// The split-sum presets (draft, preview), every case, plus sizes 16 and 2048 once each.
+TEST(StabilitySweep, SplitSumPresets) {
+  run_presets({"draft", "preview"}, "split sum");
+  const auto t0 = Clock::now();
+  SetupTotals totals;
+  for (int size : {16, 2048})
+    for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
+      RenderSetup s{"preview", *api::quality_preset("preview"), model, &environments()[0], size};
+      run_setup(s, Tier::Size, totals);
+    }
+  EXPECT_EQ(totals.failures, 0);
+  std::lock_guard<std::mutex> lock(report().mutex);
+  report().seconds["sizes 16, 2048"] = seconds_since(t0);
+}
+
+TEST(StabilitySweep, MonteCarloFinal) { run_presets({"final"}, "final"); }
+
+TEST(StabilitySweep, MonteCarloReference) { run_presets({"reference"}, "reference"); }
+
+}  // namespace swatchd::test
