@@ -210,6 +210,29 @@ bool take_limit_flag(const std::string& arg, const char* value, api::Limits& lim
   return true;
 }
 
+// Walks argv[2..]: --help prints `help`, limit flags set `limits`, and every other argument goes
+// to `other(arg, next, i)` (which may advance i past a value, and returns false to fail with
+// exit code 2). Returns the exit code to end with, or -1 when the command should go on.
+template <class Other>
+int walk_flags(int argc, char** argv, const std::string& help, api::Limits& limits, Other other) {
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (a == "--help" || a == "-h") {
+      std::cout << help;
+      return 0;
+    }
+    bool consumed = false;
+    if (!take_limit_flag(a, next, limits, consumed)) return 2;
+    if (consumed) {
+      ++i;
+      continue;
+    }
+    if (!other(a, next, i)) return 2;
+  }
+  return -1;
+}
+
 api::Expected<std::unique_ptr<compute::Renderer>> make_renderer() {
   compute::RendererConfig rc;
   if (const char* dev = std::getenv("SWATCHD_VK_DEVICE")) rc.device_substring = dev;
@@ -227,46 +250,36 @@ int run_render(int argc, char** argv) {
       "ior",     "material", "size",    "format",    "environment",       "background",
       "tonemap", "model",    "quality", "integrator", "samples",          "aa",
       "env_width", "prefilter_samples", "specular_levels", "precision", "seed", "lighting"};
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (a == "--help" || a == "-h") {
-      std::cout << render_help();
-      return 0;
-    }
-    bool consumed = false;
-    if (!take_limit_flag(a, next, config.limits, consumed)) return 2;
-    if (consumed) {
-      ++i;
-      continue;
-    }
+  const int flags = walk_flags(argc, argv, render_help(), config.limits,
+                               [&](const std::string& a, const char* next, int& i) {
     if (a == "--strict") {
       params.push_back({"strict", "true"});
-    } else if (a == "--out" || a == "--env-file" || a == "--env-dir") {
+      return true;
+    }
+    const bool takes_value =
+        a == "--out" || a == "--env-file" || a == "--env-dir" ||
+        (a.rfind("--", 0) == 0 &&
+         std::find(option_flags.begin(), option_flags.end(), a.substr(2)) != option_flags.end());
+    if (takes_value) {
       if (!next) {
         std::cerr << "swatchd: " << a << " needs a value\n";
-        return 2;
+        return false;
       }
       if (a == "--out") out_dir = next;
       else if (a == "--env-dir") config.environment_dir = next;
-      else env_file = next;
+      else if (a == "--env-file") env_file = next;
+      else params.push_back({a.substr(2), next});
       ++i;
-    } else if (a.rfind("--", 0) == 0 &&
-               std::find(option_flags.begin(), option_flags.end(), a.substr(2)) !=
-                   option_flags.end()) {
-      if (!next) {
-        std::cerr << "swatchd: " << a << " needs a value\n";
-        return 2;
-      }
-      params.push_back({a.substr(2), next});
-      ++i;
-    } else if (a.rfind("--", 0) == 0) {
-      std::cerr << "swatchd: unknown option " << a << "\n" << render_help();
-      return 2;
-    } else {
-      files.push_back(a);
+      return true;
     }
-  }
+    if (a.rfind("--", 0) == 0) {
+      std::cerr << "swatchd: unknown option " << a << "\n" << render_help();
+      return false;
+    }
+    files.push_back(a);
+    return true;
+  });
+  if (flags >= 0) return flags;
   if (files.empty()) {
     std::cerr << render_help();
     return 2;
@@ -348,22 +361,11 @@ int run_serve(int argc, char** argv) {
   if (const char* h = std::getenv("SWATCHD_HOST")) http.host = h;
   if (const char* p = std::getenv("SWATCHD_PORT")) http.port = std::atoi(p);
   if (const char* d = std::getenv("SWATCHD_ENV_DIR")) config.environment_dir = d;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (a == "--help" || a == "-h") {
-      std::cout << serve_help();
-      return 0;
-    }
-    bool consumed = false;
-    if (!take_limit_flag(a, next, config.limits, consumed)) return 2;
-    if (consumed) {
-      ++i;
-      continue;
-    }
+  const int flags = walk_flags(argc, argv, serve_help(), config.limits,
+                               [&](const std::string& a, const char* next, int& i) {
     if (!next) {
       std::cerr << "swatchd: unknown or incomplete option " << a << "\n" << serve_help();
-      return 2;
+      return false;
     }
     unsigned long long n = 0;
     if (a == "--host") http.host = next;
@@ -374,10 +376,12 @@ int run_serve(int argc, char** argv) {
       else http.max_queued = int(n);
     } else {
       std::cerr << "swatchd: unknown or bad option " << a << " " << next << "\n" << serve_help();
-      return 2;
+      return false;
     }
     ++i;
-  }
+    return true;
+  });
+  if (flags >= 0) return flags;
 
   // SIGINT/SIGTERM are taken by a thread with sigwait: a graceful stop, not async-signal code.
   sigset_t signals;
