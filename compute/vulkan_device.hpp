@@ -3,8 +3,13 @@
 // submission. Every Vulkan object is owned by a Vulkan-Hpp RAII handle.
 #pragma once
 
+// Designated initialisers for Vulkan-Hpp structs (also set for the target in CMakeLists.txt).
+#ifndef VULKAN_HPP_NO_CONSTRUCTORS
 #define VULKAN_HPP_NO_CONSTRUCTORS
+#endif
+#ifndef VULKAN_HPP_NO_SPACESHIP_OPERATOR
 #define VULKAN_HPP_NO_SPACESHIP_OPERATOR
+#endif
 #include <vulkan/vulkan_raii.hpp>
 
 #include <cstdint>
