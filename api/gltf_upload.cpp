@@ -45,6 +45,8 @@
 // buffer only meshes use is not needed at all (mesh_buffers_not_needed).
 #include "api/gltf_upload.hpp"
 
+#include "api/base64.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cfloat>
@@ -436,41 +438,6 @@ const std::string* find_resource(const Upload& upload, const UriInfo& info) {
     if (it != upload.resources.end()) return &it->second;
   }
   return nullptr;
-}
-
-// Strict base64 (RFC 4648 alphabet, optional '=' padding at the end only).
-std::optional<std::string> decode_base64(std::string_view in) {
-  std::size_t len = in.size();
-  std::size_t pad = 0;
-  while (len > 0 && in[len - 1] == '=' && pad < 2) {
-    --len;
-    ++pad;
-  }
-  if (pad > 0 && in.size() % 4 != 0) return std::nullopt;
-  if (len % 4 == 1) return std::nullopt;
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::string out;
-  out.reserve(len / 4 * 3 + 2);
-  std::uint32_t acc = 0;
-  int bits = 0;
-  for (std::size_t i = 0; i < len; ++i) {
-    const int v = value(in[i]);
-    if (v < 0) return std::nullopt;
-    acc = (acc << 6) | static_cast<std::uint32_t>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out += static_cast<char>((acc >> bits) & 0xffu);
-    }
-  }
-  return out;
 }
 
 // ---- GLB container (T3) ----------------------------------------------------------------------
@@ -956,7 +923,7 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
         bytes = glb.bin;
         break;
       case BufferInfo::Source::Data: {
-        auto decoded = decode_base64(std::string_view(b.uri).substr(b.uri_info.payload_offset));
+        auto decoded = base64_decode(std::string_view(b.uri).substr(b.uri_info.payload_offset));
         if (!decoded) return invalid(at(p, "uri"), "the data: uri holds invalid base64");
         b.decoded = std::move(*decoded);
         bytes = b.decoded;
@@ -1042,7 +1009,7 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       src.bytes = t.bytes;
       src.available = true;
     } else if (info.uri_info.is_data) {
-      auto decoded = decode_base64(std::string_view(info.uri).substr(info.uri_info.payload_offset));
+      auto decoded = base64_decode(std::string_view(info.uri).substr(info.uri_info.payload_offset));
       if (!decoded) return invalid(at(src.pointer, "uri"), "the data: uri holds invalid base64");
       if (decoded->empty()) return invalid(at(src.pointer, "uri"), "the data: uri holds no bytes");
       src.bytes = std::move(*decoded);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "api/base64.hpp"
 #include "server/image_io.hpp"
 
 namespace swatchd::server {
@@ -23,27 +24,6 @@ std::string format_number(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-std::string base64(const std::string& in) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 |
-                       (unsigned char)in[i + 2];
-    out += table[v >> 18], out += table[(v >> 12) & 63], out += table[(v >> 6) & 63],
-        out += table[v & 63];
-  }
-  if (i + 1 == in.size()) {
-    const unsigned v = (unsigned char)in[i] << 16;
-    out += table[v >> 18], out += table[(v >> 12) & 63], out += "==";
-  } else if (i + 2 == in.size()) {
-    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8;
-    out += table[v >> 18], out += table[(v >> 12) & 63], out += table[(v >> 6) & 63], out += '=';
-  }
-  return out;
 }
 
 float srgb_decode(float c) {
@@ -287,7 +267,7 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
                           {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
                           {"f0", s.f0},
                           {"warnings", warnings_json(s.warnings)},
-                          {"image", {{"media_type", image_type}, {"base64", base64(*image)}}}});
+                          {"image", {{"media_type", image_type}, {"base64", api::base64_encode(*image)}}}});
     }
     manifest["swatches"] = std::move(swatches);
     resp.body = manifest.dump();

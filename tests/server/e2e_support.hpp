@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "api/base64.hpp"
 #include "server/http_server.hpp"
 #include "server/image_io.hpp"
 #include "server/swatch_service.hpp"
@@ -98,29 +99,7 @@ inline bool contains(const std::vector<std::string>& list, const std::string& v)
 }
 
 inline std::string base64_decode(const std::string& in) {
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::string out;
-  int acc = 0, bits = -8;
-  for (char c : in) {
-    if (c == '=') break;
-    const int v = value(c);
-    if (v < 0) continue;
-    acc = (acc << 6) | v;
-    bits += 6;
-    if (bits >= 0) {
-      out.push_back(static_cast<char>((acc >> bits) & 0xff));
-      bits -= 8;
-    }
-    acc &= 0xffff;
-  }
-  return out;
+  return api::base64_decode(in).value_or(std::string());
 }
 
 // PNG / EXR bytes decoded by OIIO from memory, the IOProxy attached to the reader (what

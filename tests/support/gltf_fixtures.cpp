@@ -1,5 +1,7 @@
 #include "tests/support/gltf_fixtures.hpp"
 
+#include "api/base64.hpp"
+
 #include <array>
 #include <stdexcept>
 
@@ -273,30 +275,7 @@ api::Upload GltfBuilder::upload_glb() const {
 
 // ---- bytes -----------------------------------------------------------------------------------
 
-std::string base64_encode(const std::string& bytes) {
-  static const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const std::uint32_t v = (std::uint32_t(std::uint8_t(bytes[i])) << 16) |
-                            (std::uint32_t(std::uint8_t(bytes[i + 1])) << 8) |
-                            std::uint32_t(std::uint8_t(bytes[i + 2]));
-    out += alphabet[(v >> 18) & 63];
-    out += alphabet[(v >> 12) & 63];
-    out += alphabet[(v >> 6) & 63];
-    out += alphabet[v & 63];
-  }
-  const std::size_t rest = bytes.size() - i;
-  if (rest > 0) {
-    std::uint32_t v = std::uint32_t(std::uint8_t(bytes[i])) << 16;
-    if (rest == 2) v |= std::uint32_t(std::uint8_t(bytes[i + 1])) << 8;
-    out += alphabet[(v >> 18) & 63];
-    out += alphabet[(v >> 12) & 63];
-    out += rest == 2 ? alphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
+std::string base64_encode(const std::string& bytes) { return api::base64_encode(bytes); }
 
 std::string data_uri(const std::string& mime, const std::string& bytes) {
   return "data:" + mime + ";base64," + base64_encode(bytes);
