@@ -24,6 +24,7 @@
 
 #include "api/base64.hpp"
 #include "server/http_server.hpp"
+#include "tests/server/loopback_server.hpp"
 #include "server/image_io.hpp"
 #include "server/swatch_service.hpp"
 #include "tests/compute/render_fixture.hpp"
@@ -35,43 +36,15 @@ using nlohmann::json;
 // The real renderer, one per test binary (a Vulkan device costs ~1.5 s to create).
 inline compute::Renderer& real_renderer() { return test::shared_renderer(); }
 
-// A real HttpServer on 127.0.0.1, ephemeral port, served by a thread; stopped and joined by the
-// destructor. Cheap: the renderer is shared, only the service, the listener and its pool are new.
-class RealServer {
+// The real server over the real renderer. Cheap: the renderer is shared, only the service,
+// the listener and its pool are new.
+class RealServer : public testkit::LoopbackServer {
  public:
   explicit RealServer(server::HttpConfig http = {}, server::ServiceConfig service = {})
-      : service_(real_renderer(), std::move(service)), server_(service_, std::move(http)) {
-    if (!server_.bind_to_port("127.0.0.1", 0)) throw std::runtime_error("bind failed");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-    if (!server_.wait_until_ready()) {
-      server_.stop();
-      thread_.join();
-      throw std::runtime_error("server did not start");
-    }
-  }
-  ~RealServer() {
-    server_.stop();
-    if (thread_.joinable()) thread_.join();
-  }
-  RealServer(const RealServer&) = delete;
-  RealServer& operator=(const RealServer&) = delete;
-
-  int port() const { return server_.port(); }
-  server::HttpServer& http() { return server_; }
-  server::SwatchService& service() { return service_; }
-
+      : LoopbackServer(real_renderer(), std::move(http), std::move(service)) {}
   std::unique_ptr<httplib::Client> client(int read_timeout_s = 120) const {
-    auto c = std::make_unique<httplib::Client>("127.0.0.1", port());
-    c->set_read_timeout(read_timeout_s, 0);
-    c->set_write_timeout(30, 0);
-    c->set_connection_timeout(5, 0);
-    return c;
+    return LoopbackServer::client(read_timeout_s, 30);
   }
-
- private:
-  server::SwatchService service_;
-  server::HttpServer server_;
-  std::thread thread_;
 };
 
 // "a, b,c" -> {"a", "b", "c"}; "" -> {}.

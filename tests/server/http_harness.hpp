@@ -28,6 +28,7 @@
 #include <gtest/gtest.h>
 
 #include "fake_renderer.hpp"
+#include "loopback_server.hpp"
 #include "server/http_server.hpp"
 #include "server/swatch_service.hpp"
 
@@ -36,40 +37,20 @@ namespace swatchd::testkit {
 class RunningServer {
  public:
   explicit RunningServer(server::HttpConfig http = {}, server::ServiceConfig service = {})
-      : service_(renderer_, std::move(service)), server_(service_, std::move(http)) {
-    if (!server_.bind_to_port("127.0.0.1", 0)) throw std::runtime_error("bind failed");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-    if (!server_.wait_until_ready()) {
-      server_.stop();
-      thread_.join();
-      throw std::runtime_error("server did not start");
-    }
-  }
-  ~RunningServer() {
-    renderer_.unblock();
-    server_.stop();
-    if (thread_.joinable()) thread_.join();
-  }
-  RunningServer(const RunningServer&) = delete;
-  RunningServer& operator=(const RunningServer&) = delete;
+      : loop_(renderer_, std::move(http), std::move(service)) {}
+  ~RunningServer() { renderer_.unblock(); }  // before loop_ stops the server and joins
 
-  int port() const { return server_.port(); }
+  int port() const { return loop_.port(); }
   FakeRenderer& renderer() { return renderer_; }
-  server::HttpServer& http() { return server_; }
-  server::SwatchService& service() { return service_; }
-
+  server::HttpServer& http() { return loop_.http(); }
+  server::SwatchService& service() { return loop_.service(); }
   std::unique_ptr<httplib::Client> client(int read_timeout_s = 20) const {
-    auto c = std::make_unique<httplib::Client>("127.0.0.1", port());
-    c->set_read_timeout(read_timeout_s, 0);
-    c->set_connection_timeout(5, 0);
-    return c;
+    return loop_.client(read_timeout_s);
   }
 
  private:
-  FakeRenderer renderer_;
-  server::SwatchService service_;
-  server::HttpServer server_;
-  std::thread thread_;
+  FakeRenderer renderer_;  // declared first: constructed before, destroyed after the server
+  LoopbackServer loop_;
 };
 
 // A parsed raw HTTP/1.1 answer.
