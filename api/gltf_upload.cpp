@@ -570,14 +570,14 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     SWATCHD_TRY(read_factor(*pbr, "metallicFactor", p, 0.0, 1.0, out.metallic));
     SWATCHD_TRY(read_factor(*pbr, "roughnessFactor", p, 0.0, 1.0, out.roughness));
     SWATCHD_TRY(read_texture_info(*pbr, "baseColorTexture", p, texture_count, Scale::None,
-                                  out.base_color_texture));
+                                  out.texture(TextureSlot::BaseColor)));
     SWATCHD_TRY(read_texture_info(*pbr, "metallicRoughnessTexture", p, texture_count, Scale::None,
-                                  out.metallic_roughness_texture));
+                                  out.texture(TextureSlot::MetallicRoughness)));
   }
-  SWATCHD_TRY(read_texture_info(m, "normalTexture", base, texture_count, Scale::NormalScale, out.normal_texture));
+  SWATCHD_TRY(read_texture_info(m, "normalTexture", base, texture_count, Scale::NormalScale, out.texture(TextureSlot::Normal)));
   SWATCHD_TRY(read_texture_info(m, "occlusionTexture", base, texture_count, Scale::OcclusionStrength,
-                                out.occlusion_texture));
-  SWATCHD_TRY(read_texture_info(m, "emissiveTexture", base, texture_count, Scale::None, out.emissive_texture));
+                                out.texture(TextureSlot::Occlusion)));
+  SWATCHD_TRY(read_texture_info(m, "emissiveTexture", base, texture_count, Scale::None, out.texture(TextureSlot::Emissive)));
   SWATCHD_TRY(read_factor_array(m, "emissiveFactor", base, 0.0, 1.0, out.emissive));
 
   if (const json* mode = member(m, "alphaMode")) {
@@ -634,9 +634,9 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     SWATCHD_TRY(read_factor(*ext, "specularFactor", p, 0.0, 1.0, out.specular));
     SWATCHD_TRY(read_factor_array(*ext, "specularColorFactor", p, 0.0, HUGE_VAL, out.specular_color));
     SWATCHD_TRY(read_texture_info(*ext, "specularTexture", p, texture_count, Scale::None,
-                                  out.specular_texture));
+                                  out.texture(TextureSlot::Specular)));
     SWATCHD_TRY(read_texture_info(*ext, "specularColorTexture", p, texture_count, Scale::None,
-                                  out.specular_color_texture));
+                                  out.texture(TextureSlot::SpecularColor)));
   }
 
   out.unlit = member(*exts, kUnlit.data()) != nullptr;

@@ -21,7 +21,9 @@ enum class Layout { Sheet, Json };
 enum class Model { Physical, Gltf };
 
 struct Background {
-  enum class Kind { Checker, Environment, Transparent, Color };
+  // Pattern: a high-contrast coloured test card behind the sphere (judging refraction: which way
+  // is up, how far lines bend). Checker and Pattern are the plane z = -3 (see scene.glsl).
+  enum class Kind { Checker, Environment, Transparent, Color, Pattern };
   Kind kind = Kind::Checker;
   std::array<float, 3> srgb{0, 0, 0};  // Color: the display colour, 0..1 sRGB-encoded
 };

@@ -22,7 +22,22 @@ struct EnvironmentImage {
   std::string key;          // identifies the content for the prefilter cache (e.g. a hash)
 };
 
+// A decoded texture for the swatch shaders: 8-bit RGBA as stored in the image (sRGB-encoded or
+// linear data: the slot that samples it decides, api::texture_slot_is_srgb), level 0 only; the
+// renderer builds the mip chain. The sampler is glTF's (codes per the glTF spec: 9728 NEAREST,
+// 9729 LINEAR, 9984..9987 mipmap modes; wrap 33071 CLAMP_TO_EDGE, 33648 MIRRORED_REPEAT,
+// 10497 REPEAT).
+struct TextureImage {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgba;  // width * height * 4
+  int mag_filter = 9729, min_filter = 9987;
+  int wrap_s = 10497, wrap_t = 10497;
+  bool srgb = false;               // decoded for a colour slot: mips are averaged in linear light
+};
+
 struct SwatchJob {
+  // Texture slots index RenderBatch::textures (not glTF textures): the server resolves them,
+  // and a slot whose image is unavailable is cleared (texture = -1) with a warning.
   api::Material material;
   double ior = api::kDefaultIor;  // resolved; 0 = the infinite-IOR mode
 };
@@ -41,6 +56,7 @@ struct RenderSettings {
 
 struct RenderBatch {
   std::vector<SwatchJob> jobs;
+  std::vector<TextureImage> textures;  // what the jobs' texture slots index
   RenderSettings settings;
 };
 

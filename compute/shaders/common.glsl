@@ -16,8 +16,13 @@ struct GpuMaterial {
   vec4 emissive;       // rgb = emissiveFactor * emissive_strength
   vec4 specular;       // rgb = specularColorFactor, a = specularFactor
   vec4 params;         // x metallic, y roughness, z f0 of the IOR (exact, from double), w 1/ior (0: infinite)
-  uvec4 flags;         // x MATERIAL_* bits; y..w reserved (texture slots)
-  vec4 reserved[3];    // room for transmission / volume / clearcoat
+  uvec4 flags;         // x MATERIAL_* bits; y..w reserved
+  vec4 transmission;   // x transmission factor, y thickness (0: thin-walled), z dispersion, w ior (0: infinite)
+  vec4 attenuation;    // rgb extinction coefficient sigma = -ln(attenuationColor) / attenuationDistance (finite)
+  vec4 clearcoat;      // x factor, y roughness
+  vec4 iridescence;    // x factor, y film ior, z thickness min, w thickness max (nm)
+  vec4 sheen;          // rgb colour, a roughness
+  vec4 reserved[2];
 };
 
 // Where each prefiltered level of the environment sits in the texel buffer.

@@ -19,6 +19,7 @@ using namespace swatchd;
 using api::ErrorCode;
 using test::GltfBuilder;
 using test::Json;
+using api::TextureSlot;
 
 api::Limits limits() { return api::Limits{}; }
 
@@ -104,7 +105,7 @@ TEST(GltfUpload, LoadsTheSameMaterialsAndImageFromGlbDataUriAndMultipart) {
     EXPECT_EQ(r->materials[0].name, "red");
     EXPECT_EQ(r->materials[0].base_color, (std::array<float, 4>{1, 0, 0, 1}));
     EXPECT_DOUBLE_EQ(r->materials[0].ior, 1.33);
-    EXPECT_EQ(r->materials[1].base_color_texture.texture, 0);
+    EXPECT_EQ(r->materials[1].texture(TextureSlot::BaseColor).texture, 0);
     ASSERT_EQ(r->textures.size(), 1u);
     EXPECT_EQ(r->textures[0].image, 0);
     ASSERT_EQ(r->images.size(), 1u);
@@ -782,7 +783,7 @@ TEST(GltfUpload, AppliesGltfDefaultsWhenFieldsAreAbsent) {
   EXPECT_EQ(m.ior, 1.5);
   EXPECT_EQ(m.specular, 1.0f);
   EXPECT_EQ(m.specular_color, (std::array<float, 3>{1, 1, 1}));
-  EXPECT_FALSE(m.base_color_texture.present());
+  EXPECT_FALSE(m.texture(TextureSlot::BaseColor).present());
   EXPECT_TRUE(m.extensions.empty());
   EXPECT_FALSE(m.unlit);
   EXPECT_FALSE(m.spec_gloss);
@@ -826,14 +827,14 @@ TEST(GltfUpload, ReadsAllFactorsAndTextureSlots) {
   EXPECT_DOUBLE_EQ(m.ior, 1.76);
   EXPECT_FLOAT_EQ(m.specular, 0.5f);
   EXPECT_EQ(m.specular_color, (std::array<float, 3>{1, 2, 3}));
-  EXPECT_EQ(m.base_color_texture.texture, t);
-  EXPECT_EQ(m.base_color_texture.tex_coord, 1);
-  EXPECT_EQ(m.metallic_roughness_texture.texture, t);
-  EXPECT_FLOAT_EQ(m.normal_texture.scale, 0.5f);
-  EXPECT_FLOAT_EQ(m.occlusion_texture.scale, 0.25f);
-  EXPECT_EQ(m.emissive_texture.texture, t);
-  EXPECT_EQ(m.specular_texture.texture, t);
-  EXPECT_EQ(m.specular_color_texture.tex_coord, 2);
+  EXPECT_EQ(m.texture(TextureSlot::BaseColor).texture, t);
+  EXPECT_EQ(m.texture(TextureSlot::BaseColor).tex_coord, 1);
+  EXPECT_EQ(m.texture(TextureSlot::MetallicRoughness).texture, t);
+  EXPECT_FLOAT_EQ(m.texture(TextureSlot::Normal).scale, 0.5f);
+  EXPECT_FLOAT_EQ(m.texture(TextureSlot::Occlusion).scale, 0.25f);
+  EXPECT_EQ(m.texture(TextureSlot::Emissive).texture, t);
+  EXPECT_EQ(m.texture(TextureSlot::Specular).texture, t);
+  EXPECT_EQ(m.texture(TextureSlot::SpecularColor).tex_coord, 2);
   EXPECT_EQ(m.extensions, (std::vector<std::string>{"KHR_materials_emissive_strength", "KHR_materials_ior",
                                                      "KHR_materials_specular", "KHR_materials_transmission"}));
 }
