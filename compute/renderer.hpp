@@ -56,8 +56,8 @@ struct RenderSettings {
 
 struct RenderBatch {
   std::vector<SwatchJob> jobs;
-  std::vector<TextureImage> textures;  // what the jobs' texture slots index
   RenderSettings settings;
+  std::vector<TextureImage> textures;  // what the jobs' texture slots index
 };
 
 struct LinearImage {
