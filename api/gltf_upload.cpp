@@ -25,24 +25,52 @@
 // whose detail names the field, the value and the rule, and whose pointer is the JSON pointer of
 // the field (/materials/2/pbrMetallicRoughness/roughnessFactor). Values that are valid but too
 // large for the renderer's float (specularColorFactor 1e300) are rejected too, as they cannot be
-// represented. Only extensions whose values we read are validated (ior, specular,
-// emissive_strength); the other known material extensions are listed in Material::extensions.
+// represented; so is an attenuationDistance below FLT_MIN (it would become 0). Extensions read
+// and validated, with their schema rules:
+//   KHR_materials_emissive_strength  emissiveStrength >= 0
+//   KHR_materials_ior                ior = 0 or >= 1
+//   KHR_materials_specular           specularFactor [0,1], specularColorFactor >= 0 (x3), 2 textures
+//   KHR_materials_transmission       transmissionFactor [0,1], transmissionTexture
+//   KHR_materials_volume             thicknessFactor >= 0, thicknessTexture, attenuationDistance > 0
+//                                    (absent = +inf), attenuationColor [0,1] (x3); volume = true
+//   KHR_materials_dispersion         dispersion >= 0
+//   KHR_materials_clearcoat          clearcoatFactor [0,1], clearcoatRoughnessFactor [0,1], textures
+//                                    clearcoat / clearcoatRoughness / clearcoatNormal (with scale)
+//   KHR_materials_iridescence        iridescenceFactor [0,1], iridescenceIor >= 1, thickness minimum
+//                                    and maximum >= 0 (minimum > maximum is allowed: the spec only
+//                                    interpolates between them), 2 textures
+//   KHR_materials_sheen              sheenColorFactor [0,1] (x3), sheenRoughnessFactor [0,1], 2 textures
+//   KHR_texture_transform            on every textureInfo: offset number[2], rotation, scale number[2]
+//                                    (any finite float), texCoord integer >= 0 (kept apart from the
+//                                    textureInfo's texCoord: TextureTransform::tex_coord, -1 = none)
+// Samplers: magFilter, minFilter, wrapS, wrapT must be glTF's enum values (SamplerSpec).
+// Other material extensions are listed in Material::extensions with an extension_not_rendered
+// warning; other textureInfo extensions get that warning too.
 //
 // Spec conflicts that still render (per-material warnings, with the extension's pointer):
-//   - KHR_materials_ior / KHR_materials_specular with KHR_materials_unlit: unlit wins, the IOR /
-//     specular values are kept but have no effect (ior_with_unlit, specular_with_unlit).
-//   - ... with KHR_materials_pbrSpecularGlossiness (ior_with_spec_gloss, specular_with_spec_gloss).
+//   - KHR_materials_ior / specular / dispersion with KHR_materials_unlit: unlit wins, the values
+//     are kept but have no effect (ior_with_unlit, specular_with_unlit, dispersion_with_unlit).
+//   - ... with KHR_materials_pbrSpecularGlossiness (ior_with_spec_gloss, specular_with_spec_gloss,
+//     dispersion_with_spec_gloss).
 //   - KHR_materials_pbrSpecularGlossiness itself is not supported: the swatch shows the
-//     material's pbrMetallicRoughness fallback (spec_gloss_not_supported). When it is *required*
-//     we still render that fallback, with an asset warning (spec_gloss_required_fallback), rather
-//     than refusing: the upload is usable and strict=true turns the warning into a 422.
+//     material's pbrMetallicRoughness fallback (spec_gloss_not_supported).
+//   - KHR_materials_dispersion without KHR_materials_volume (dispersion_without_volume): the
+//     spec builds dispersion on the volume; Material::dispersion is set to 0.
+//   - ior = 0 on a volumetric material (volume with thicknessFactor > 0; ior_zero_with_volume):
+//     KHR_materials_specular calls the ior = 0 conversion incompatible with volumes; rendered as
+//     written. (Transmission on a metal, metallic = 1, is valid and not warned about: the metal
+//     simply hides it.)
 //
-// extensionsRequired: see kLookExtensions / kIgnorableExtensions below; anything else is
-// UnsupportedExtension.
+// extensionsRequired: kLookExtensions are drawn; kIgnorableExtensions (meshes, instancing,
+// lights, animation, variants, metadata) only add an asset warning required_extension_ignored
+// naming the extension and why; anything else - KHR_materials_pbrSpecularGlossiness,
+// KHR_materials_anisotropy, KHR_materials_diffuse_transmission, KHR_texture_basisu,
+// EXT_texture_webp, unknown names - is UnsupportedExtension (422) naming it.
 //
 // Missing resources are warnings, never errors: an image whose file (or buffer) is not in the
-// upload is available=false (the renderer decides whether a requested material needs it), and a
-// buffer only meshes use is not needed at all (mesh_buffers_not_needed).
+// upload is available=false (image_missing / image_buffer_missing / image_format_unsupported),
+// every material slot sampling it is cleared with texture_missing (drop_unavailable_textures),
+// and a buffer only meshes use is not needed at all (mesh_buffers_not_needed).
 #include "api/gltf_upload.hpp"
 
 #include "api/base64.hpp"
@@ -78,28 +106,52 @@ int json_depth_view(std::string_view text, int limit);
 
 // ---- extension policy ------------------------------------------------------------------------
 
-// Extensions that change how a material looks and that the swatch renders (or whose absence it
-// tolerates as documented in the renderer): allowed in extensionsRequired.
-// Only what the renderer draws today: a required extension it does not draw is refused, as
-// glTF 2.0 section 3.12 says. Grow this list as the renderer grows.
+// Extensions that change how a material looks and that the swatch renders: allowed in
+// extensionsRequired. A required extension the renderer does not draw is refused, as glTF 2.0
+// section 3.12 says. Grow this list as the renderer grows.
 constexpr std::string_view kLookExtensions[] = {
-    "KHR_materials_ior",
-    "KHR_materials_specular",
-    "KHR_materials_unlit",
-    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",          "KHR_materials_specular",   "KHR_materials_unlit",
+    "KHR_materials_emissive_strength", "KHR_materials_transmission", "KHR_materials_volume",
+    "KHR_materials_dispersion",   "KHR_materials_clearcoat",  "KHR_materials_iridescence",
+    "KHR_materials_sheen",        "KHR_texture_transform",
 };
-// Extensions that only concern what a sphere swatch ignores (geometry, scene, metadata):
-// required or not, they are an asset warning.
-constexpr std::string_view kIgnorableExtensions[] = {
-    "KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_mesh_quantization",
-    "EXT_mesh_gpu_instancing",    "KHR_lights_punctual",     "KHR_materials_variants",
-    "KHR_xmp_json_ld",            "KHR_animation_pointer",
+// Extensions that only concern what a sphere swatch never processes (meshes, instancing, lights,
+// animation, variant mappings, metadata): when required they are an asset warning
+// (required_extension_ignored), never a refusal. Each with the reason given in the warning.
+struct IgnorableExtension {
+  std::string_view name;
+  std::string_view why;
 };
+constexpr IgnorableExtension kIgnorableExtensions[] = {
+    {"KHR_draco_mesh_compression", "it compresses mesh data, and a swatch never reads meshes"},
+    {"EXT_meshopt_compression", "it compresses mesh and animation data, and a swatch never reads them"},
+    {"KHR_mesh_quantization", "it encodes mesh attributes, and a swatch never reads meshes"},
+    {"EXT_mesh_gpu_instancing", "it instances meshes, and a swatch never reads meshes"},
+    {"KHR_lights_punctual", "it adds scene lights, and a swatch is lit by its own environment"},
+    {"KHR_materials_variants",
+     "it maps alternative materials onto mesh primitives, and every material is swatched anyway"},
+    {"KHR_animation_pointer", "it animates properties, and a swatch shows the static values"},
+    {"KHR_xmp_json_ld", "it carries metadata only"},
+    {"KHR_xmp", "it carries metadata only"},
+};
+const IgnorableExtension* find_ignorable(std::string_view name) {
+  for (const auto& e : kIgnorableExtensions) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
 constexpr std::string_view kSpecGloss = "KHR_materials_pbrSpecularGlossiness";
 constexpr std::string_view kUnlit = "KHR_materials_unlit";
 constexpr std::string_view kIor = "KHR_materials_ior";
 constexpr std::string_view kSpecular = "KHR_materials_specular";
 constexpr std::string_view kEmissiveStrength = "KHR_materials_emissive_strength";
+constexpr std::string_view kTransmission = "KHR_materials_transmission";
+constexpr std::string_view kVolume = "KHR_materials_volume";
+constexpr std::string_view kDispersion = "KHR_materials_dispersion";
+constexpr std::string_view kClearcoat = "KHR_materials_clearcoat";
+constexpr std::string_view kIridescence = "KHR_materials_iridescence";
+constexpr std::string_view kSheen = "KHR_materials_sheen";
+constexpr std::string_view kTextureTransform = "KHR_texture_transform";
 
 template <std::size_t N>
 bool contains(const std::string_view (&list)[N], std::string_view name) {
@@ -531,8 +583,25 @@ Expected<GlbParts> parse_glb(const std::string& glb) {
 // (strength: [0, 1]).
 enum class Scale { None, NormalScale, OcclusionStrength };
 
+// KHR_texture_transform on one textureInfo (schema: offset number[2], rotation number, scale
+// number[2], texCoord integer >= 0; no range on the others, so any finite value that fits a float).
+Err read_texture_transform(const json& tt, const std::string& pointer, TextureTransform& out) {
+  SWATCHD_TRY(require_object(tt, pointer, kTextureTransform));
+  out = TextureTransform{};
+  out.present = true;
+  SWATCHD_TRY(read_factor_array(tt, "offset", pointer, -HUGE_VAL, HUGE_VAL, out.offset));
+  SWATCHD_TRY(read_factor(tt, "rotation", pointer, -HUGE_VAL, HUGE_VAL, out.rotation));
+  SWATCHD_TRY(read_factor_array(tt, "scale", pointer, -HUGE_VAL, HUGE_VAL, out.scale));
+  if (const json* tc = member(tt, "texCoord")) {
+    std::uint64_t u = 0;
+    SWATCHD_TRY(as_uint(*tc, at(pointer, "texCoord"), "texCoord", INT32_MAX, u));
+    out.tex_coord = static_cast<int>(u);
+  }
+  return std::nullopt;
+}
+
 Err read_texture_info(const json& obj, const char* key, const std::string& base,
-                      std::size_t texture_count, Scale scale, TextureRef& out) {
+                      std::size_t texture_count, Scale scale, TextureRef& out, Warnings& warnings) {
   const json* v = member(obj, key);
   if (v == nullptr) return std::nullopt;
   const std::string pointer = at(base, key);
@@ -550,6 +619,41 @@ Err read_texture_info(const json& obj, const char* key, const std::string& base,
   } else if (scale == Scale::OcclusionStrength) {
     SWATCHD_TRY(read_factor(*v, "strength", pointer, 0.0, 1.0, out.scale));
   }
+  if (const json* exts = member(*v, "extensions")) {
+    const std::string e = at(pointer, "extensions");
+    SWATCHD_TRY(require_object(*exts, e, "extensions"));
+    for (const auto& [name, value] : exts->items()) {
+      if (name == kTextureTransform) {
+        SWATCHD_TRY(read_texture_transform(value, at(e, name), out.transform));
+        continue;
+      }
+      warnings.push_back({"extension_not_rendered",
+                          sanitize_text(name, 64) + " on " + key +
+                              " is not rendered: the texture is sampled without it",
+                          at(e, name)});
+    }
+  }
+  return std::nullopt;
+}
+
+// Optional number with an exclusive minimum of 0 (attenuationDistance), kept in double; it must
+// still be a normal float (the renderer's precision), so (0, FLT_MIN) and (FLT_MAX, inf) are
+// refused too, never rounded to 0 or infinity.
+Err read_positive_distance(const json& obj, const char* key, const std::string& base, double& out) {
+  const json* v = member(obj, key);
+  if (v == nullptr) return std::nullopt;
+  const std::string pointer = at(base, key);
+  double d = 0;
+  SWATCHD_TRY(as_number(*v, pointer, key, d));
+  if (!(d > 0.0)) {
+    return invalid(pointer, std::string(key) + " = " + show(*v) +
+                                " must be > 0 (exclusive minimum 0; omit it for an infinite distance)");
+  }
+  if (d < FLT_MIN || d > FLT_MAX) {
+    return invalid(pointer, std::string(key) + " = " + show(*v) + " does not fit a float (it must be in [" +
+                                bound(FLT_MIN) + ", " + bound(FLT_MAX) + "])");
+  }
+  out = d;
   return std::nullopt;
 }
 
@@ -558,6 +662,11 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   out = Material{};
   out.index = static_cast<int>(index);
   SWATCHD_TRY(require_object(m, base, "material"));
+  Warnings& w = out.warnings;
+  auto tex = [&](const json& obj, const char* key, const std::string& p, TextureSlot slot,
+                 Scale scale = Scale::None) {
+    return read_texture_info(obj, key, p, texture_count, scale, out.texture(slot), w);
+  };
 
   if (const json* name = member(m, "name")) {
     if (!name->is_string()) return invalid(at(base, "name"), "name = " + show(*name) + " is not a string");
@@ -569,15 +678,12 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     SWATCHD_TRY(read_factor_array(*pbr, "baseColorFactor", p, 0.0, 1.0, out.base_color));
     SWATCHD_TRY(read_factor(*pbr, "metallicFactor", p, 0.0, 1.0, out.metallic));
     SWATCHD_TRY(read_factor(*pbr, "roughnessFactor", p, 0.0, 1.0, out.roughness));
-    SWATCHD_TRY(read_texture_info(*pbr, "baseColorTexture", p, texture_count, Scale::None,
-                                  out.texture(TextureSlot::BaseColor)));
-    SWATCHD_TRY(read_texture_info(*pbr, "metallicRoughnessTexture", p, texture_count, Scale::None,
-                                  out.texture(TextureSlot::MetallicRoughness)));
+    SWATCHD_TRY(tex(*pbr, "baseColorTexture", p, TextureSlot::BaseColor));
+    SWATCHD_TRY(tex(*pbr, "metallicRoughnessTexture", p, TextureSlot::MetallicRoughness));
   }
-  SWATCHD_TRY(read_texture_info(m, "normalTexture", base, texture_count, Scale::NormalScale, out.texture(TextureSlot::Normal)));
-  SWATCHD_TRY(read_texture_info(m, "occlusionTexture", base, texture_count, Scale::OcclusionStrength,
-                                out.texture(TextureSlot::Occlusion)));
-  SWATCHD_TRY(read_texture_info(m, "emissiveTexture", base, texture_count, Scale::None, out.texture(TextureSlot::Emissive)));
+  SWATCHD_TRY(tex(m, "normalTexture", base, TextureSlot::Normal, Scale::NormalScale));
+  SWATCHD_TRY(tex(m, "occlusionTexture", base, TextureSlot::Occlusion, Scale::OcclusionStrength));
+  SWATCHD_TRY(tex(m, "emissiveTexture", base, TextureSlot::Emissive));
   SWATCHD_TRY(read_factor_array(m, "emissiveFactor", base, 0.0, 1.0, out.emissive));
 
   if (const json* mode = member(m, "alphaMode")) {
@@ -606,17 +712,17 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   }
   std::sort(out.extensions.begin(), out.extensions.end());
   for (const auto& name : out.extensions) {
-    if (contains(kLookExtensions, name) || name == "KHR_materials_pbrSpecularGlossiness") continue;
-    out.warnings.push_back({"extension_not_rendered",
-                            name + " is not rendered yet: the swatch shows the material without it",
-                            at(e, name)});
+    if (contains(kLookExtensions, name) || name == kSpecGloss) continue;
+    w.push_back({"extension_not_rendered",
+                 name + " is not rendered yet: the swatch shows the material without it", at(e, name)});
   }
+  auto ext_of = [&](std::string_view name) { return member(*exts, std::string(name).c_str()); };
 
-  if (const json* ext = member(*exts, kEmissiveStrength.data())) {
+  if (const json* ext = ext_of(kEmissiveStrength)) {
     SWATCHD_TRY(read_factor(*ext, "emissiveStrength", at(e, kEmissiveStrength), 0.0, HUGE_VAL,
                             out.emissive_strength));
   }
-  if (const json* ext = member(*exts, kIor.data())) {
+  if (const json* ext = ext_of(kIor)) {
     if (const json* ior = member(*ext, "ior")) {
       const std::string p = at(at(e, kIor), "ior");
       double d = 0;
@@ -629,23 +735,64 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
       out.ior = d;
     }
   }
-  if (const json* ext = member(*exts, kSpecular.data())) {
+  if (const json* ext = ext_of(kSpecular)) {
     const std::string p = at(e, kSpecular);
     SWATCHD_TRY(read_factor(*ext, "specularFactor", p, 0.0, 1.0, out.specular));
     SWATCHD_TRY(read_factor_array(*ext, "specularColorFactor", p, 0.0, HUGE_VAL, out.specular_color));
-    SWATCHD_TRY(read_texture_info(*ext, "specularTexture", p, texture_count, Scale::None,
-                                  out.texture(TextureSlot::Specular)));
-    SWATCHD_TRY(read_texture_info(*ext, "specularColorTexture", p, texture_count, Scale::None,
-                                  out.texture(TextureSlot::SpecularColor)));
+    SWATCHD_TRY(tex(*ext, "specularTexture", p, TextureSlot::Specular));
+    SWATCHD_TRY(tex(*ext, "specularColorTexture", p, TextureSlot::SpecularColor));
+  }
+  if (const json* ext = ext_of(kTransmission)) {
+    const std::string p = at(e, kTransmission);
+    SWATCHD_TRY(read_factor(*ext, "transmissionFactor", p, 0.0, 1.0, out.transmission));
+    SWATCHD_TRY(tex(*ext, "transmissionTexture", p, TextureSlot::Transmission));
+  }
+  if (const json* ext = ext_of(kVolume)) {
+    const std::string p = at(e, kVolume);
+    out.volume = true;
+    SWATCHD_TRY(read_factor(*ext, "thicknessFactor", p, 0.0, HUGE_VAL, out.thickness));
+    SWATCHD_TRY(tex(*ext, "thicknessTexture", p, TextureSlot::Thickness));
+    SWATCHD_TRY(read_positive_distance(*ext, "attenuationDistance", p, out.attenuation_distance));
+    SWATCHD_TRY(read_factor_array(*ext, "attenuationColor", p, 0.0, 1.0, out.attenuation_color));
+  }
+  if (const json* ext = ext_of(kDispersion)) {
+    SWATCHD_TRY(read_factor(*ext, "dispersion", at(e, kDispersion), 0.0, HUGE_VAL, out.dispersion));
+  }
+  if (const json* ext = ext_of(kClearcoat)) {
+    const std::string p = at(e, kClearcoat);
+    SWATCHD_TRY(read_factor(*ext, "clearcoatFactor", p, 0.0, 1.0, out.clearcoat));
+    SWATCHD_TRY(tex(*ext, "clearcoatTexture", p, TextureSlot::Clearcoat));
+    SWATCHD_TRY(read_factor(*ext, "clearcoatRoughnessFactor", p, 0.0, 1.0, out.clearcoat_roughness));
+    SWATCHD_TRY(tex(*ext, "clearcoatRoughnessTexture", p, TextureSlot::ClearcoatRoughness));
+    SWATCHD_TRY(tex(*ext, "clearcoatNormalTexture", p, TextureSlot::ClearcoatNormal, Scale::NormalScale));
+  }
+  if (const json* ext = ext_of(kIridescence)) {
+    const std::string p = at(e, kIridescence);
+    SWATCHD_TRY(read_factor(*ext, "iridescenceFactor", p, 0.0, 1.0, out.iridescence));
+    SWATCHD_TRY(tex(*ext, "iridescenceTexture", p, TextureSlot::Iridescence));
+    SWATCHD_TRY(read_factor(*ext, "iridescenceIor", p, 1.0, HUGE_VAL, out.iridescence_ior));
+    SWATCHD_TRY(read_factor(*ext, "iridescenceThicknessMinimum", p, 0.0, HUGE_VAL,
+                            out.iridescence_thickness_min));
+    SWATCHD_TRY(read_factor(*ext, "iridescenceThicknessMaximum", p, 0.0, HUGE_VAL,
+                            out.iridescence_thickness_max));
+    SWATCHD_TRY(tex(*ext, "iridescenceThicknessTexture", p, TextureSlot::IridescenceThickness));
+  }
+  if (const json* ext = ext_of(kSheen)) {
+    const std::string p = at(e, kSheen);
+    SWATCHD_TRY(read_factor_array(*ext, "sheenColorFactor", p, 0.0, 1.0, out.sheen_color));
+    SWATCHD_TRY(tex(*ext, "sheenColorTexture", p, TextureSlot::SheenColor));
+    SWATCHD_TRY(read_factor(*ext, "sheenRoughnessFactor", p, 0.0, 1.0, out.sheen_roughness));
+    SWATCHD_TRY(tex(*ext, "sheenRoughnessTexture", p, TextureSlot::SheenRoughness));
   }
 
-  out.unlit = member(*exts, kUnlit.data()) != nullptr;
-  out.spec_gloss = member(*exts, kSpecGloss.data()) != nullptr;
-  const bool has_ior = member(*exts, kIor.data()) != nullptr;
-  const bool has_specular = member(*exts, kSpecular.data()) != nullptr;
+  // Spec conflicts that still render.
+  out.unlit = ext_of(kUnlit) != nullptr;
+  out.spec_gloss = ext_of(kSpecGloss) != nullptr;
+  const bool has_ior = ext_of(kIor) != nullptr;
+  const bool has_specular = ext_of(kSpecular) != nullptr;
+  const bool has_dispersion = ext_of(kDispersion) != nullptr;
   auto warn = [&](const char* code, std::string_view ext, std::string detail) {
-    out.warnings.push_back(Warning{code, "material " + std::to_string(index) + ": " + std::move(detail),
-                                   at(e, ext)});
+    w.push_back(Warning{code, "material " + std::to_string(index) + ": " + std::move(detail), at(e, ext)});
   };
   if (out.unlit) {
     if (has_ior) {
@@ -657,6 +804,11 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
       warn("specular_with_unlit", kSpecular,
            "KHR_materials_specular has no effect on a KHR_materials_unlit material; the swatch shows "
            "the unlit base colour");
+    }
+    if (has_dispersion) {
+      warn("dispersion_with_unlit", kDispersion,
+           "KHR_materials_dispersion must not be used with KHR_materials_unlit; the swatch shows the "
+           "unlit base colour");
     }
     if (out.spec_gloss) {
       warn("unlit_with_spec_gloss", kSpecGloss,
@@ -674,6 +826,11 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
            "KHR_materials_specular must not be used with KHR_materials_pbrSpecularGlossiness; the "
            "swatch renders the pbrMetallicRoughness fallback with it");
     }
+    if (has_dispersion) {
+      warn("dispersion_with_spec_gloss", kDispersion,
+           "KHR_materials_dispersion must not be used with KHR_materials_pbrSpecularGlossiness; the "
+           "swatch renders the pbrMetallicRoughness fallback with it");
+    }
     if (!out.unlit) {
       warn("spec_gloss_not_supported", kSpecGloss,
            std::string("KHR_materials_pbrSpecularGlossiness is not supported; the swatch shows the "
@@ -681,6 +838,97 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
                (member(m, "pbrMetallicRoughness") ? "fallback" : "defaults (the material has no fallback)"));
     }
   }
+  if (has_dispersion && !out.volume) {
+    const json* d = member(*ext_of(kDispersion), "dispersion");
+    const std::string dispersion_shown = d != nullptr ? show(*d) : "0 (the default)";
+    warn("dispersion_without_volume", kDispersion,
+         "KHR_materials_dispersion without KHR_materials_volume: dispersion only applies to volumes, "
+         "so dispersion = " + dispersion_shown + " is ignored (rendered as 0)");
+    out.dispersion = 0.0f;
+  }
+  if (out.ior == kInfiniteIorMode && out.volume && out.thickness > 0.0f) {
+    warn("ior_zero_with_volume", kIor,
+         "ior = 0 (the infinite-IOR mode) on a volumetric material (KHR_materials_volume thicknessFactor "
+         "> 0): KHR_materials_specular calls the two incompatible, as the IOR also sets the refraction; "
+         "the swatch renders the ior = 0 mode (Fresnel exactly 1) as written");
+  }
+  return std::nullopt;
+}
+
+// The JSON pointer of a material's textureInfo for a slot (where the texture was named).
+std::string slot_pointer(int material, TextureSlot slot) {
+  const std::string m = at("/materials", static_cast<std::size_t>(material));
+  const std::string e = at(m, "extensions");
+  const char* name = texture_slot_name(slot);
+  switch (slot) {
+    case TextureSlot::BaseColor:
+    case TextureSlot::MetallicRoughness: return at(at(m, "pbrMetallicRoughness"), name);
+    case TextureSlot::Normal:
+    case TextureSlot::Occlusion:
+    case TextureSlot::Emissive: return at(m, name);
+    case TextureSlot::Specular:
+    case TextureSlot::SpecularColor: return at(at(e, kSpecular), name);
+    case TextureSlot::Transmission: return at(at(e, kTransmission), name);
+    case TextureSlot::Thickness: return at(at(e, kVolume), name);
+    case TextureSlot::Clearcoat:
+    case TextureSlot::ClearcoatRoughness:
+    case TextureSlot::ClearcoatNormal: return at(at(e, kClearcoat), name);
+    case TextureSlot::Iridescence:
+    case TextureSlot::IridescenceThickness: return at(at(e, kIridescence), name);
+    case TextureSlot::SheenColor:
+    case TextureSlot::SheenRoughness: return at(at(e, kSheen), name);
+    case TextureSlot::Count: break;
+  }
+  return m;
+}
+
+// ---- samplers --------------------------------------------------------------------------------
+
+struct EnumValue {
+  int value;
+  const char* name;
+};
+constexpr EnumValue kMagFilters[] = {{SamplerSpec::kNearest, "NEAREST"}, {SamplerSpec::kLinear, "LINEAR"}};
+constexpr EnumValue kMinFilters[] = {{SamplerSpec::kNearest, "NEAREST"},
+                                     {SamplerSpec::kLinear, "LINEAR"},
+                                     {SamplerSpec::kNearestMipmapNearest, "NEAREST_MIPMAP_NEAREST"},
+                                     {SamplerSpec::kLinearMipmapNearest, "LINEAR_MIPMAP_NEAREST"},
+                                     {SamplerSpec::kNearestMipmapLinear, "NEAREST_MIPMAP_LINEAR"},
+                                     {SamplerSpec::kLinearMipmapLinear, "LINEAR_MIPMAP_LINEAR"}};
+constexpr EnumValue kWraps[] = {{SamplerSpec::kClampToEdge, "CLAMP_TO_EDGE"},
+                                {SamplerSpec::kMirroredRepeat, "MIRRORED_REPEAT"},
+                                {SamplerSpec::kRepeat, "REPEAT"}};
+
+template <std::size_t N>
+Err read_enum(const json& obj, const char* key, const std::string& base, const EnumValue (&allowed)[N],
+              int& out) {
+  const json* v = member(obj, key);
+  if (v == nullptr) return std::nullopt;
+  const std::string pointer = at(base, key);
+  std::string list;
+  for (const auto& a : allowed) {
+    list += (list.empty() ? "" : ", ") + std::to_string(a.value) + " (" + a.name + ")";
+  }
+  std::uint64_t u = 0;
+  if (as_uint(*v, pointer, key, INT32_MAX, u)) {
+    return invalid(pointer, std::string(key) + " = " + show(*v) + " is not one of " + list);
+  }
+  for (const auto& a : allowed) {
+    if (static_cast<std::uint64_t>(a.value) == u) {
+      out = a.value;
+      return std::nullopt;
+    }
+  }
+  return invalid(pointer, std::string(key) + " = " + show(*v) + " is not one of " + list);
+}
+
+Err extract_sampler(const json& s, std::size_t index, SamplerSpec& out) {
+  const std::string p = at("/samplers", index);
+  out = SamplerSpec{};
+  SWATCHD_TRY(read_enum(s, "magFilter", p, kMagFilters, out.mag_filter));
+  SWATCHD_TRY(read_enum(s, "minFilter", p, kMinFilters, out.min_filter));
+  SWATCHD_TRY(read_enum(s, "wrapS", p, kWraps, out.wrap_s));
+  SWATCHD_TRY(read_enum(s, "wrapT", p, kWraps, out.wrap_t));
   return std::nullopt;
 }
 
@@ -775,24 +1023,20 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     const std::string name = (*required)[i].get<std::string>();
     const std::string p = at("/extensionsRequired", i);
     if (contains(kLookExtensions, name)) continue;
-    if (contains(kIgnorableExtensions, name)) {
+    if (const IgnorableExtension* ig = find_ignorable(name)) {
       out.warnings.push_back(Warning{"required_extension_ignored",
-                                     "extensionsRequired names " + sanitize_text(name, 64) +
-                                         ", which only concerns what a swatch does not use; ignored",
+                                     "extensionsRequired names " + std::string(ig->name) +
+                                         ", which a swatch ignores: " + std::string(ig->why),
                                      p});
-      continue;
-    }
-    if (name == kSpecGloss) {
-      out.warnings.push_back(Warning{
-          "spec_gloss_required_fallback",
-          "extensionsRequired names KHR_materials_pbrSpecularGlossiness, which is not supported; "
-          "the swatches show each material's pbrMetallicRoughness fallback",
-          p});
       continue;
     }
     return make_error(ErrorCode::UnsupportedExtension,
                       "extensionsRequired names " + sanitize_text(name, 64) +
-                          ", which changes how a material looks and is not supported",
+                          ", which changes how a material looks and is not supported" +
+                          (name == kSpecGloss ? " (the swatch would show only the pbrMetallicRoughness "
+                                                "fallback; convert the asset with KHR_materials_specular "
+                                                "and KHR_materials_ior = 0, or do not require it)"
+                                              : ""),
                       {}, p);
   }
 
@@ -877,7 +1121,11 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     buf[static_cast<std::size_t>(img[i].buffer)].needed = true;
   }
 
-  // Textures and samplers.
+  // Samplers and textures.
+  out.samplers.resize(count_of(samplers));
+  for (std::size_t i = 0; i < out.samplers.size(); ++i) {
+    SWATCHD_TRY(extract_sampler((*samplers)[i], i, out.samplers[i]));
+  }
   for (std::size_t i = 0; i < count_of(textures); ++i) {
     const json& t = (*textures)[i];
     const std::string p = at("/textures", i);
@@ -1042,10 +1290,42 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
                                      src.pointer});
     }
   }
+  drop_unavailable_textures(out);
   return out;
 }
 
 }  // namespace
+
+void drop_unavailable_textures(Asset& asset) {
+  for (Material& m : asset.materials) {
+    for (int s = 0; s < kTextureSlotCount; ++s) {
+      const auto slot = static_cast<TextureSlot>(s);
+      TextureRef& ref = m.texture(slot);
+      if (!ref.present()) continue;
+      const auto t = static_cast<std::size_t>(ref.texture);
+      std::string why;
+      if (t >= asset.textures.size()) {
+        why = "texture " + std::to_string(t) + " does not exist";
+      } else if (const int image = asset.textures[t].image; image < 0) {
+        why = "texture " + std::to_string(t) + " (/textures/" + std::to_string(t) +
+              ") has no PNG or JPEG source image";
+      } else if (static_cast<std::size_t>(image) >= asset.images.size()) {
+        why = "texture " + std::to_string(t) + " names image " + std::to_string(image) + ", which does not exist";
+      } else if (const ImageSource& src = asset.images[static_cast<std::size_t>(image)]; !src.available) {
+        why = "texture " + std::to_string(t) + " samples image " + std::to_string(image) + " (" +
+              src.pointer + "), which is unavailable (see the asset warnings)";
+      } else {
+        continue;
+      }
+      const std::string name = texture_slot_name(slot);
+      m.warnings.push_back(Warning{"texture_missing",
+                                   "material " + std::to_string(m.index) + ": " + name + ": " + why +
+                                       "; the slot is rendered without its texture",
+                                   slot_pointer(m.index, slot)});
+      ref.texture = -1;
+    }
+  }
+}
 
 Upload::Kind sniff_upload_kind(const std::string& bytes) {
   return bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0 ? Upload::Kind::Glb

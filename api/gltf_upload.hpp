@@ -42,18 +42,41 @@ struct ImageSource {
 
 struct TextureSource {
   int image = -1;    // index into Asset::images, -1 = none
-  int sampler = -1;  // index into glTF samplers, -1 = default
+  int sampler = -1;  // index into Asset::samplers, -1 = the default SamplerSpec{}
+};
+
+// A glTF sampler, validated: every field is one of the glTF 2.0 enum values (WebGL constants).
+// glTF leaves the filters "undefined" when absent; ours are LINEAR / LINEAR_MIPMAP_LINEAR then.
+struct SamplerSpec {
+  static constexpr int kNearest = 9728, kLinear = 9729;
+  static constexpr int kNearestMipmapNearest = 9984, kLinearMipmapNearest = 9985,
+                       kNearestMipmapLinear = 9986, kLinearMipmapLinear = 9987;
+  static constexpr int kClampToEdge = 33071, kMirroredRepeat = 33648, kRepeat = 10497;
+
+  int mag_filter = kLinear;             // NEAREST or LINEAR
+  int min_filter = kLinearMipmapLinear; // NEAREST, LINEAR or one of the four *_MIPMAP_*
+  int wrap_s = kRepeat;                 // CLAMP_TO_EDGE, MIRRORED_REPEAT or REPEAT
+  int wrap_t = kRepeat;
 };
 
 struct Asset {
   std::vector<Material> materials;  // every material of the upload, in glTF order
   std::vector<TextureSource> textures;
+  std::vector<SamplerSpec> samplers;  // glTF samplers, in order
   std::vector<ImageSource> images;
-  Warnings warnings;                // asset-level (missing mesh buffers, ignored extensions)
+  Warnings warnings;                // asset-level (missing images and buffers, ignored
+                                    // required extensions)
 };
 
 // Parses, validates and extracts. Errors carry the JSON pointer of the offending field.
+// Ends with drop_unavailable_textures.
 Expected<Asset> load_gltf(const Upload& upload, const Limits& limits);
+
+// Every material texture slot whose texture has no available image (no source, image missing
+// from the upload, not PNG/JPEG, buffer missing) is cleared (texture = -1, the slot's factor
+// alone applies) with a material warning "texture_missing" naming the slot and the image.
+// Idempotent; call it again after marking more images unavailable (e.g. failed decodes).
+void drop_unavailable_textures(Asset& asset);
 
 // Nesting depth of a JSON text ([ and { outside strings), stopping early once over `limit`.
 // Returns the depth found (at most limit + 1).

@@ -72,6 +72,14 @@ Expected<SwatchPlan> plan_swatches(const Asset& asset, const SwatchOptions& opti
                               "the material is KHR_materials_unlit: its swatch does not depend on "
                               "the IOR asked for",
                               "/materials/" + std::to_string(m.index)});
+      // The material's own ior = 0 is warned about in m.warnings already.
+      if (!choice.from_material && choice.value == kInfiniteIorMode && m.ior != kInfiniteIorMode &&
+          m.volume && m.thickness > 0.0f)
+        s.warnings.push_back({"ior_zero_with_volume",
+                              "ior = 0 (the infinite-IOR mode) asked for a volumetric material "
+                              "(KHR_materials_volume thicknessFactor > 0): KHR_materials_specular "
+                              "calls the two incompatible; rendered as asked",
+                              "/materials/" + std::to_string(m.index)});
       plan.swatches.push_back(std::move(s));
     }
   }

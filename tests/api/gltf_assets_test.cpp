@@ -82,8 +82,10 @@ TEST(GltfAssets, EverySampleModelLoadsOrFailsWithAnApiError) {
       EXPECT_FALSE(r->materials.empty());
       for (const auto& m : r->materials) EXPECT_TRUE(api::is_valid_ior(m.ior));
     } else if (r.error().code == api::ErrorCode::UnsupportedExtension) {
-      // Valid glTF that requires an extension the renderer does not draw yet: refused, as
-      // glTF 2.0 section 3.12 says (IridescenceSuzanne.glb requires iridescence).
+      // Valid glTF that requires an extension the renderer does not draw: refused, as glTF 2.0
+      // section 3.12 says (SpecGlossVsMetalRough.gltf requires pbrSpecularGlossiness).
+      EXPECT_NE(r.error().detail.find("KHR_materials_pbrSpecularGlossiness"), std::string::npos)
+          << r.error().detail;
       ++refused;
     } else {
       ADD_FAILURE() << api::code_name(r.error().code) << ": " << r.error().detail << " at "
@@ -91,11 +93,12 @@ TEST(GltfAssets, EverySampleModelLoadsOrFailsWithAnApiError) {
     }
   }
   EXPECT_EQ(loaded + refused, static_cast<int>(files.size()));
-  EXPECT_LE(refused, 1) << "only IridescenceSuzanne.glb requires an extension not rendered yet";
+  EXPECT_LE(refused, 1) << "only SpecGlossVsMetalRough.gltf requires an extension not rendered";
 }
 
 TEST(GltfAssets, SampleModelsWithoutTheirSidecarsStillLoad) {
-  // The same .gltf files uploaded alone: buffers / images missing are warnings, never errors.
+  // The same .gltf files uploaded alone: buffers / images missing are warnings, never errors, and
+  // every texture slot sampling a missing image is dropped with texture_missing.
   REQUIRE_ASSETS(dir);
   for (const auto& file : model_files(dir)) {
     if (file.extension() != ".gltf") continue;
@@ -103,7 +106,16 @@ TEST(GltfAssets, SampleModelsWithoutTheirSidecarsStillLoad) {
     api::Upload up;
     up.document = test::read_file(file.string());
     auto r = api::load_gltf(up, api::Limits{});
+    if (!r.ok() && r.error().code == ErrorCode::UnsupportedExtension) continue;  // as above
     ASSERT_TRUE(r.ok()) << r.error().detail;
+    for (const auto& m : r->materials) {
+      for (const auto& t : m.textures) {
+        if (!t.present()) continue;
+        const int image = r->textures.at(static_cast<std::size_t>(t.texture)).image;
+        ASSERT_GE(image, 0);
+        EXPECT_TRUE(r->images.at(static_cast<std::size_t>(image)).available) << m.name;
+      }
+    }
   }
 }
 
@@ -155,18 +167,101 @@ TEST(GltfAssets, UnlitTestMaterialsAreUnlit) {
   for (const auto& m : r->materials) EXPECT_TRUE(m.unlit) << m.name;
 }
 
-TEST(GltfAssets, SpecGlossVsMetalRoughRendersFallbacksWithWarnings) {
+TEST(GltfAssets, SpecGlossVsMetalRoughIsRefusedAsItRequiresSpecGloss) {
   REQUIRE_ASSETS(dir);
   auto r = api::load_gltf(upload_for(dir / "SpecGlossVsMetalRough/glTF/SpecGlossVsMetalRough.gltf"),
                           api::Limits{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::UnsupportedExtension);
+  EXPECT_EQ(r.error().pointer, "/extensionsRequired/0");
+  EXPECT_NE(r.error().detail.find("KHR_materials_pbrSpecularGlossiness"), std::string::npos);
+}
+
+TEST(GltfAssets, BoxTexturedSpecGlossUsesNotRequiresAndRendersTheFallback) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "BoxTextured/glTF-pbrSpecularGlossiness/BoxTextured.gltf"),
+                          api::Limits{});
   ASSERT_TRUE(r.ok()) << r.error().detail;
-  bool required_warning = false, missing_image = false;
-  for (const auto& w : r->warnings) {
-    required_warning |= w.code == "spec_gloss_required_fallback";
-    missing_image |= w.code == "image_missing";
+  ASSERT_FALSE(r->materials.empty());
+  EXPECT_TRUE(r->materials[0].spec_gloss);
+  bool warned = false;
+  for (const auto& w : r->materials[0].warnings) warned |= w.code == "spec_gloss_not_supported";
+  EXPECT_TRUE(warned);
+}
+
+TEST(GltfAssets, AttenuationTestReadsTransmissionAndVolume) {
+  REQUIRE_ASSETS(dir);
+  for (const char* file : {"AttenuationTest/glTF/AttenuationTest.gltf",
+                           "AttenuationTest/glTF-Binary/AttenuationTest.glb"}) {
+    SCOPED_TRACE(file);
+    auto r = api::load_gltf(upload_for(dir / file), api::Limits{});
+    ASSERT_TRUE(r.ok()) << r.error().detail;
+    const api::Material* m = by_name(*r, "R2_ThicknessFac_1.5");
+    ASSERT_NE(m, nullptr);
+    EXPECT_TRUE(m->volume);
+    EXPECT_FLOAT_EQ(m->transmission, 1.0f);
+    EXPECT_FLOAT_EQ(m->thickness, 1.5f);
+    EXPECT_EQ(m->attenuation_distance, 1.0);
+    EXPECT_EQ(m->attenuation_color, (std::array<float, 3>{0.1f, 0.5f, 0.9f}));
+    EXPECT_TRUE(m->warnings.empty()) << m->warnings[0].code;
+    ASSERT_EQ(r->samplers.size(), 1u);
+    EXPECT_EQ(r->samplers[0].mag_filter, api::SamplerSpec::kLinear);
+    EXPECT_EQ(r->samplers[0].min_filter, api::SamplerSpec::kLinearMipmapLinear);
+    EXPECT_EQ(r->samplers[0].wrap_s, api::SamplerSpec::kRepeat);
   }
-  EXPECT_TRUE(required_warning);
-  EXPECT_TRUE(missing_image);  // the large WaterBottle textures are not in the shared assets
+}
+
+TEST(GltfAssets, ClearCoatTestReadsTheCoat) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "ClearCoatTest/glTF-Binary/ClearCoatTest.glb"), api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  const api::Material* m = by_name(*r, "Simple_Coated");
+  ASSERT_NE(m, nullptr);
+  EXPECT_FLOAT_EQ(m->clearcoat, 1.0f);
+  EXPECT_FLOAT_EQ(m->clearcoat_roughness, 0.03f);
+  int with_coat_normal = 0;
+  for (const auto& mm : r->materials) with_coat_normal += mm.texture(api::TextureSlot::ClearcoatNormal).present();
+  EXPECT_GT(with_coat_normal, 0);
+}
+
+TEST(GltfAssets, IridescenceModelsReadTheFilm) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "IridescenceSuzanne/glTF-Binary/IridescenceSuzanne.glb"),
+                          api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;  // requires KHR_materials_iridescence: now drawn
+  ASSERT_EQ(r->materials.size(), 3u);
+  const api::Material& film = r->materials[2];
+  EXPECT_FLOAT_EQ(film.iridescence, 1.0f);
+  EXPECT_FLOAT_EQ(film.iridescence_ior, 1.8f);
+  EXPECT_FLOAT_EQ(film.iridescence_thickness_min, 200.0f);
+  EXPECT_FLOAT_EQ(film.iridescence_thickness_max, 600.0f);
+  EXPECT_TRUE(film.texture(api::TextureSlot::IridescenceThickness).present());
+  EXPECT_FLOAT_EQ(r->materials[0].iridescence_thickness_min, 100.0f);  // default
+
+  auto spheres = api::load_gltf(
+      upload_for(dir / "IridescenceDielectricSpheres/glTF/IridescenceDielectricSpheres.gltf"), api::Limits{});
+  ASSERT_TRUE(spheres.ok()) << spheres.error().detail;
+  EXPECT_FLOAT_EQ(spheres->materials.at(1).iridescence_ior, 1.17f);
+  EXPECT_FLOAT_EQ(spheres->materials.at(1).iridescence_thickness_max, 100.0f);
+}
+
+TEST(GltfAssets, TextureTransformTestReadsEveryTransform) {
+  REQUIRE_ASSETS(dir);
+  auto r = api::load_gltf(upload_for(dir / "TextureTransformTest/glTF/TextureTransformTest.gltf"),
+                          api::Limits{});
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  const api::Material* offset = by_name(*r, "Offset U");
+  ASSERT_NE(offset, nullptr);
+  const auto& t = offset->texture(api::TextureSlot::BaseColor).transform;
+  EXPECT_TRUE(t.present);
+  EXPECT_EQ(t.offset, (std::array<float, 2>{0.5f, 0.0f}));
+  EXPECT_EQ(t.scale, (std::array<float, 2>{1.0f, 1.0f}));
+  const api::Material* rot = by_name(*r, "Rotation");
+  ASSERT_NE(rot, nullptr);
+  EXPECT_FLOAT_EQ(rot->texture(api::TextureSlot::BaseColor).transform.rotation, 0.39269908169872414f);
+  ASSERT_FALSE(r->samplers.empty());
+  EXPECT_EQ(r->samplers[0].wrap_s, api::SamplerSpec::kClampToEdge);
+  EXPECT_EQ(r->samplers[0].min_filter, api::SamplerSpec::kLinear);
 }
 
 fs::path validator(const fs::path& dir) { return dir / "glTF-Validator-tests" / "test"; }
@@ -190,6 +285,32 @@ TEST(GltfAssets, ValidatorIorValidLoadsWithZeroTwoAndDefault) {
   for (const auto& m : r->materials) iors.push_back(m.ior);
   std::sort(iors.begin(), iors.end());
   EXPECT_EQ(iors, (std::vector<double>{0.0, 1.5, 2.0}));
+}
+
+TEST(GltfAssets, ValidatorClearcoatAndTextureTransformValidFilesLoad) {
+  REQUIRE_ASSETS(dir);
+  auto cc = api::load_gltf(upload_for(validator(dir) / "ext/KHR_materials_clearcoat/data/material/valid.gltf"),
+                           api::Limits{});
+  ASSERT_TRUE(cc.ok()) << cc.error().detail;
+  const api::Material& m = cc->materials.at(0);
+  EXPECT_FLOAT_EQ(m.clearcoat, 0.5f);
+  EXPECT_FLOAT_EQ(m.clearcoat_roughness, 1.0f);
+  EXPECT_FLOAT_EQ(m.texture(api::TextureSlot::ClearcoatNormal).scale, 1.5f);
+  // Its textures have no source image: the slots are dropped with texture_missing.
+  EXPECT_FALSE(m.texture(api::TextureSlot::ClearcoatNormal).present());
+  bool missing = false;
+  for (const auto& w : m.warnings) missing |= w.code == "texture_missing";
+  EXPECT_TRUE(missing);
+
+  auto tt = api::load_gltf(upload_for(validator(dir) / "ext/KHR_texture_transform/data/textureInfo/valid.gltf"),
+                           api::Limits{});
+  ASSERT_TRUE(tt.ok()) << tt.error().detail;
+  const auto& t = tt->materials.at(0).texture(api::TextureSlot::Emissive).transform;
+  EXPECT_TRUE(t.present);
+  EXPECT_EQ(t.offset, (std::array<float, 2>{0.0f, 1.0f}));
+  EXPECT_FLOAT_EQ(t.rotation, 1.57079632679f);
+  EXPECT_EQ(t.scale, (std::array<float, 2>{0.5f, 0.5f}));
+  EXPECT_EQ(t.tex_coord, 1);
 }
 
 TEST(GltfAssets, ValidatorOutOfRangeFactorsAreRejected) {

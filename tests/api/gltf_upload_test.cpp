@@ -892,7 +892,10 @@ TEST(GltfUpload, WarnsThatSpecGlossIsRenderedAsTheMetalRoughFallback) {
 // ---- extensionsRequired ----------------------------------------------------------------------
 
 TEST(GltfUpload, RejectsRequiredExtensionThatChangesTheLook) {
-  for (const char* ext : {"KHR_texture_basisu", "EXT_texture_webp", "KHR_materials_anisotropy", "VENDOR_x"}) {
+  for (const char* ext : {"KHR_texture_basisu", "EXT_texture_webp", "KHR_materials_anisotropy",
+                          "KHR_materials_diffuse_transmission", "KHR_materials_pbrSpecularGlossiness",
+                          "VENDOR_x"}) {
+    SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();
     b.require_extension("KHR_materials_ior").require_extension(ext);
@@ -904,28 +907,28 @@ TEST(GltfUpload, RejectsRequiredExtensionThatChangesTheLook) {
   }
 }
 
-TEST(GltfUpload, RefusesRequiredExtensionsItDoesNotRenderYet) {
+TEST(GltfUpload, AcceptsRequiredExtensionsTheRendererNowDraws) {
   for (const char* ext : {"KHR_texture_transform", "KHR_materials_transmission", "KHR_materials_volume",
                           "KHR_materials_dispersion", "KHR_materials_clearcoat",
                           "KHR_materials_iridescence", "KHR_materials_sheen"}) {
+    SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();
     b.require_extension(ext);
     auto r = load(b.upload_gltf());
-    ASSERT_FALSE(r.ok()) << ext;
-    EXPECT_EQ(r.error().code, api::ErrorCode::UnsupportedExtension);
-    EXPECT_NE(r.error().detail.find(ext), std::string::npos);
+    ASSERT_TRUE(r.ok()) << r.error().detail;
+    EXPECT_TRUE(r->warnings.empty());
   }
 }
 
-TEST(GltfUpload, WarnsAboutUsedExtensionsItDoesNotRenderYet) {
+TEST(GltfUpload, WarnsAboutUsedExtensionsItDoesNotRender) {
   GltfBuilder b;
-  b.material().extension("KHR_materials_clearcoat", {{"clearcoatFactor", 1.0}});
+  b.material().extension("KHR_materials_anisotropy", {{"anisotropyStrength", 1.0}});
   auto r = load(b.upload_gltf());
   ASSERT_TRUE(r.ok()) << r.error().detail;
   ASSERT_EQ(r->materials[0].warnings.size(), 1u);
   EXPECT_EQ(r->materials[0].warnings[0].code, "extension_not_rendered");
-  EXPECT_EQ(r->materials[0].warnings[0].pointer, "/materials/0/extensions/KHR_materials_clearcoat");
+  EXPECT_EQ(r->materials[0].warnings[0].pointer, "/materials/0/extensions/KHR_materials_anisotropy");
 }
 
 TEST(GltfUpload, AcceptsRequiredExtensionsItRendersOrIgnores) {
@@ -949,14 +952,24 @@ TEST(GltfUpload, AcceptsRequiredExtensionsItRendersOrIgnores) {
   EXPECT_EQ(r2->warnings[0].pointer, "/extensionsRequired/0");
 }
 
-TEST(GltfUpload, RendersRequiredSpecGlossAsFallbackWithAWarning) {
+TEST(GltfUpload, RefusesRequiredSpecGlossNamingTheFallbackItWouldShow) {
   GltfBuilder b;
   b.material().spec_gloss();
   b.require_extension("KHR_materials_pbrSpecularGlossiness");
   auto r = load(b.upload_gltf());
-  ASSERT_TRUE(r.ok()) << r.error().detail;
-  EXPECT_TRUE(has_warning(r->warnings, "spec_gloss_required_fallback"));
-  EXPECT_TRUE(r->materials[0].spec_gloss);
+  EXPECT_ERROR(r, ErrorCode::UnsupportedExtension);
+  EXPECT_EQ(r.error().pointer, "/extensionsRequired/0");
+  EXPECT_NE(r.error().detail.find("KHR_materials_pbrSpecularGlossiness"), std::string::npos);
+  EXPECT_NE(r.error().detail.find("fallback"), std::string::npos) << r.error().detail;
+
+  // Used but not required: the fallback renders, with a warning.
+  GltfBuilder c;
+  c.material().spec_gloss();
+  c.use_extension("KHR_materials_pbrSpecularGlossiness");
+  auto r2 = load(c.upload_gltf());
+  ASSERT_TRUE(r2.ok()) << r2.error().detail;
+  EXPECT_TRUE(r2->materials[0].spec_gloss);
+  EXPECT_TRUE(has_warning(r2->materials[0].warnings, "spec_gloss_not_supported"));
 }
 
 // ---- robustness ------------------------------------------------------------------------------
