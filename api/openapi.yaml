@@ -6,8 +6,23 @@ info:
   description: |
     Upload a glTF asset; get, for each material, a sphere swatch per IOR value, rendered with
     Vulkan compute (lavapipe on CPU). The material model is glTF 2.0 metallic-roughness with
-    KHR_materials_ior and KHR_materials_specular. Every error is application/problem+json
-    (RFC 9457) with a stable `code`.
+    KHR_materials_ior, KHR_materials_specular, KHR_materials_emissive_strength,
+    KHR_materials_unlit, KHR_materials_transmission, KHR_materials_volume,
+    KHR_materials_dispersion, KHR_materials_clearcoat, KHR_materials_iridescence,
+    KHR_materials_sheen and KHR_texture_transform; these may appear in `extensionsRequired`.
+    Every value they carry is validated against the extension's schema and refused (422
+    `invalid_gltf`, with the JSON `pointer` of the field), never clamped. Required extensions
+    that change the look and are not drawn (KHR_materials_pbrSpecularGlossiness,
+    KHR_materials_anisotropy, KHR_materials_diffuse_transmission, KHR_texture_basisu,
+    EXT_texture_webp, unknown ones) are 422 `unsupported_extension`; required extensions that
+    only concern meshes, instancing, lights, animation, material variants or metadata
+    (KHR_draco_mesh_compression, EXT_meshopt_compression, KHR_mesh_quantization,
+    EXT_mesh_gpu_instancing, KHR_lights_punctual, KHR_materials_variants, KHR_animation_pointer,
+    KHR_xmp_json_ld, KHR_xmp) are ignored with the warning `required_extension_ignored`.
+    Spec conflicts that still render are warnings with stable codes (`ior_with_unlit`,
+    `dispersion_without_volume`, `ior_zero_with_volume`, ...), and a texture whose image is not in
+    the upload is dropped from its material with `texture_missing`. Every error is
+    application/problem+json (RFC 9457) with a stable `code`.
   license:
     name: see README
 servers:
@@ -43,9 +58,17 @@ paths:
         - name: background
           in: query
           description: |
-            `checker` (a neutral checkerboard plane behind the sphere), `environment`,
-            `transparent` (alpha 0), or `#rrggbb` (a display colour, exact in the PNG; write # as %23).
-          schema: {type: string, default: checker, example: "%23ffffff"}
+            `checker` (a neutral checkerboard plane behind the sphere), `pattern` (a high-contrast
+            coloured test card on the same plane, for judging refraction: which way is up, how far
+            lines bend), `environment`, `transparent` (alpha 0), or `#rrggbb` (a display colour,
+            exact in the PNG; write # as %23).
+          schema:
+            type: string
+            default: checker
+            anyOf:
+              - enum: [checker, pattern, environment, transparent]
+              - pattern: "^#[0-9A-Fa-f]{6}$"
+            example: "%23ffffff"
         - name: tonemap
           in: query
           description: Display transform before the piecewise sRGB encoding (PNG only).
@@ -68,7 +91,10 @@ paths:
           schema: {type: string, enum: [physical, gltf], default: physical}
         - name: strict
           in: query
-          description: Turn every warning into a 422.
+          description: |
+            `true` turns every warning (asset warnings and each swatch's material warnings, e.g.
+            `required_extension_ignored`, `dispersion_without_volume`, `texture_missing`,
+            `image_missing`) into a 422 `strict_warning` naming their codes.
           schema: {type: string, enum: ["true", "false"], default: "false"}
         - name: quality
           in: query

@@ -160,6 +160,7 @@ Expected<Background> parse_background(const std::string& text) {
   if (text == "checker") b.kind = Background::Kind::Checker;
   else if (text == "environment") b.kind = Background::Kind::Environment;
   else if (text == "transparent") b.kind = Background::Kind::Transparent;
+  else if (text == "pattern") b.kind = Background::Kind::Pattern;
   else if (text.size() == 7 && text[0] == '#') {
     b.kind = Background::Kind::Color;
     for (int i = 0; i < 3; ++i) {
@@ -170,7 +171,7 @@ Expected<Background> parse_background(const std::string& text) {
     }
   } else {
     return invalid("background", quote(text) +
-                                     " is not one of checker, environment, transparent or "
+                                     " is not one of checker, pattern, environment, transparent or "
                                      "#rrggbb (in a URL, write # as %23)");
   }
   return b;
@@ -348,6 +349,7 @@ std::string to_string(const Background& b) {
     case Background::Kind::Checker: return "checker";
     case Background::Kind::Environment: return "environment";
     case Background::Kind::Transparent: return "transparent";
+    case Background::Kind::Pattern: return "pattern";
     case Background::Kind::Color: {
       char buf[8];
       std::snprintf(buf, sizeof buf, "#%02x%02x%02x", int(std::lround(b.srgb[0] * 255)),

@@ -82,6 +82,17 @@ TEST(Options, BackgroundAcceptsKeywordsAndHexColours) {
   expect_error({{"background", "pink"}}, ErrorCode::InvalidOption, "background", "checker");
 }
 
+TEST(Options, BackgroundPatternParsesAndPrints) {
+  auto o = parse({{"background", "pattern"}});
+  ASSERT_TRUE(o.ok()) << o.error().detail;
+  EXPECT_EQ(o->background.kind, Background::Kind::Pattern);
+  EXPECT_EQ(to_string(o->background), "pattern");
+  for (const char* kw : {"checker", "environment", "transparent", "pattern"})
+    EXPECT_EQ(to_string(parse({{"background", kw}})->background), kw);
+  EXPECT_EQ(to_string(parse({{"background", "#ff8000"}})->background), "#ff8000");
+  expect_error({{"background", "Pattern"}}, ErrorCode::InvalidOption, "background", "pattern");
+}
+
 TEST(Options, UnknownAndRepeatedParametersAreErrors) {
   expect_error({{"iors", "1.5"}}, ErrorCode::InvalidOption, "iors", "unknown parameter");
   expect_error({{"ior", "1.5"}, {"ior", "2"}}, ErrorCode::MalformedOption, "ior", "more than once");
