@@ -1,0 +1,418 @@
+#include "server/texture_decode.hpp"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+
+namespace swatchd::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr int kMagLinear = 9729, kMinLinearMipmapLinear = 9987, kRepeat = 10497;
+
+struct SamplerCodes {
+  int mag = kMagLinear, min = kMinLinearMipmapLinear, wrap_s = kRepeat, wrap_t = kRepeat;
+  auto tie() const { return std::tie(mag, min, wrap_s, wrap_t); }
+};
+
+int valid_filter(int f, bool mag) {
+  if (f == 9728 || f == 9729) return f;
+  if (!mag && f >= 9984 && f <= 9987) return f;
+  return mag ? kMagLinear : kMinLinearMipmapLinear;
+}
+int valid_wrap(int w) { return w == 33071 || w == 33648 || w == 10497 ? w : kRepeat; }
+
+// glTF: "When undefined, a sampler with repeat wrapping and auto filtering SHOULD be used";
+// auto = LINEAR magnification, LINEAR_MIPMAP_LINEAR minification (trilinear).
+template <class AssetT>
+SamplerCodes sampler_codes(const AssetT& asset, int index) {
+  SamplerCodes s;
+  // TODO(api): api::Asset::samplers (std::vector<api::SamplerSpec>) is being added by the api/
+  // change. Until it is in every tree this compiles either way: without it every texture uses
+  // the default sampler. Once it has landed, replace this `if constexpr (...)` line and its
+  // braces by the block's body.
+  if constexpr (requires { asset.samplers.at(0).mag_filter + asset.samplers.at(0).min_filter +
+                           asset.samplers.at(0).wrap_s + asset.samplers.at(0).wrap_t; }) {
+    if (index >= 0 && std::size_t(index) < asset.samplers.size()) {
+      const auto& sp = asset.samplers[std::size_t(index)];
+      s.mag = sp.mag_filter, s.min = sp.min_filter, s.wrap_s = sp.wrap_s, s.wrap_t = sp.wrap_t;
+    }
+  }
+  s.mag = valid_filter(s.mag, true), s.min = valid_filter(s.min, false);
+  s.wrap_s = valid_wrap(s.wrap_s), s.wrap_t = valid_wrap(s.wrap_t);
+  return s;
+}
+
+// One stored texture: an image with a sampler in a colour space.
+struct UseKey {
+  int image = -1;
+  SamplerCodes sampler;
+  bool srgb = false;
+  bool operator<(const UseKey& o) const {
+    return std::tuple(image, sampler.tie(), srgb) < std::tuple(o.image, o.sampler.tie(), o.srgb);
+  }
+};
+
+struct SlotUse {
+  std::size_t job = 0;
+  int slot = 0;
+  int gltf_texture = -1;
+  UseKey key;
+};
+
+struct ImageFailure {
+  std::string code, reason;
+};
+
+std::uint32_t be32(const std::string& s, std::size_t at) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data() + at);
+  return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) |
+         std::uint32_t(p[3]);
+}
+
+const std::array<float, 256>& srgb_table() {
+  static const std::array<float, 256> t = [] {
+    std::array<float, 256> out{};
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      out[std::size_t(i)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    return out;
+  }();
+  return t;
+}
+
+std::uint8_t encode_srgb8(float v) {
+  static const std::array<float, 255> thresholds = [] {
+    std::array<float, 255> out{};
+    for (int k = 0; k < 255; ++k) {
+      const double c = (k + 0.5) / 255.0;
+      out[std::size_t(k)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    return out;
+  }();
+  if (!(v > 0.0f)) return 0;
+  return std::uint8_t(std::upper_bound(thresholds.begin(), thresholds.end(), v) -
+                      thresholds.begin());
+}
+
+std::uint8_t encode_unorm8(float v) {
+  if (!(v > 0.0f)) return 0;
+  if (v >= 1.0f) return 255;
+  return std::uint8_t(std::lround(v * 255.0f));
+}
+
+// Exact-area box weights of one axis, n -> m (m <= n).
+struct Taps {
+  int first = 0;
+  std::vector<float> w;
+};
+std::vector<Taps> box_taps(int n, int m) {
+  std::vector<Taps> out(static_cast<std::size_t>(m));
+  const double ratio = double(n) / double(m);
+  for (int i = 0; i < m; ++i) {
+    const double a = i * ratio, b = (i + 1) * ratio;
+    const int j0 = int(std::floor(a)), j1 = std::min(n, int(std::ceil(b)));
+    out[std::size_t(i)].first = j0;
+    for (int j = j0; j < j1; ++j)
+      out[std::size_t(i)].w.push_back(
+          float(std::max(std::min(b, double(j + 1)) - std::max(a, double(j)), 0.0) / ratio));
+  }
+  return out;
+}
+
+std::size_t mip_texels(int w, int h) {
+  std::size_t n = 0;
+  for (int k = 0; k < 15; ++k) {
+    const int lw = std::max(1, w >> k), lh = std::max(1, h >> k);
+    n += std::size_t(lw) * std::size_t(lh);
+    if (lw == 1 && lh == 1) break;
+  }
+  return n;
+}
+
+std::string material_label(const api::Material& m) {
+  return "material " + std::to_string(m.index) + (m.name.empty() ? "" : " \"" + m.name + "\"");
+}
+
+}  // namespace
+
+void fit_within(int w, int h, int side, int& nw, int& nh) {
+  nw = w, nh = h;
+  side = std::max(side, 1);
+  if (w <= side && h <= side) return;
+  const double f = double(side) / double(std::max(w, h));
+  nw = std::clamp(int(std::lround(w * f)), 1, side);
+  nh = std::clamp(int(std::lround(h * f)), 1, side);
+}
+
+std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba, int w, int h,
+                                          int nw, int nh, bool srgb) {
+  const auto& lut = srgb_table();
+  const auto tx = box_taps(w, nw), ty = box_taps(h, nh);
+  std::vector<float> rows(std::size_t(nw) * h * 4, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < nw; ++x) {
+      const Taps& t = tx[std::size_t(x)];
+      float* dst = &rows[(std::size_t(y) * nw + x) * 4];
+      for (std::size_t k = 0; k < t.w.size(); ++k) {
+        const std::uint8_t* p = &rgba[(std::size_t(y) * w + std::size_t(t.first) + k) * 4];
+        for (int c = 0; c < 4; ++c)
+          dst[c] += t.w[k] * (srgb && c < 3 ? lut[p[c]] : p[c] * (1.0f / 255.0f));
+      }
+    }
+  std::vector<std::uint8_t> out(std::size_t(nw) * nh * 4);
+  std::vector<float> acc(std::size_t(nw) * 4);
+  for (int y = 0; y < nh; ++y) {
+    std::fill(acc.begin(), acc.end(), 0.0f);
+    const Taps& t = ty[std::size_t(y)];
+    for (std::size_t k = 0; k < t.w.size(); ++k) {
+      const float* row = &rows[(std::size_t(t.first) + k) * nw * 4];
+      for (std::size_t i = 0; i < acc.size(); ++i) acc[i] += t.w[k] * row[i];
+    }
+    for (std::size_t i = 0; i < acc.size(); ++i)
+      out[std::size_t(y) * nw * 4 + i] =
+          srgb && i % 4 < 3 ? encode_srgb8(acc[i]) : encode_unorm8(acc[i]);
+  }
+  return out;
+}
+
+DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pixels,
+                                    int max_side) {
+  DecodedTexture out;
+  const auto fail = [&](const char* code, std::string why) {
+    out.ok = false;
+    out.code = code;
+    out.reason = std::move(why);
+    out.rgba.clear();
+    return out;
+  };
+  const auto size_text = [](long long w, long long h) {
+    return std::to_string(w) + "x" + std::to_string(h);
+  };
+  const auto over = [&](long long w, long long h) {
+    return w > max_side || h > max_side ||
+           static_cast<unsigned long long>(w) * static_cast<unsigned long long>(h) > max_pixels;
+  };
+  const std::string limit_text = "the limit is " + std::to_string(max_pixels) + " pixels and " +
+                                 std::to_string(max_side) + " per side";
+  const bool png = bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
+  const bool jpeg = bytes.size() >= 3 && std::memcmp(bytes.data(), "\xFF\xD8\xFF", 3) == 0;
+  if (!png && !jpeg) return fail("texture_undecodable", "neither PNG nor JPEG (by magic bytes)");
+  if (png) {  // the declared size, before the decoder sees a byte
+    if (bytes.size() < 24 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0)
+      return fail("texture_undecodable", "PNG without an IHDR chunk");
+    const long long w = be32(bytes, 16), h = be32(bytes, 20);
+    if (w == 0 || h == 0) return fail("texture_undecodable", "PNG declares a zero size");
+    out.declared_width = int(std::min<long long>(w, 1ll << 30));
+    out.declared_height = int(std::min<long long>(h, 1ll << 30));
+    if (over(w, h))
+      return fail("texture_too_large", "PNG declares " + size_text(w, h) + "; " + limit_text);
+  }
+  const char* name = png ? "texture.png" : "texture.jpg";
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // straight alpha, as stored
+  config.attribute("limits:channels", 8);
+  config.attribute("limits:imagesize_MB", int(std::min<std::size_t>(
+                                              max_pixels * 8 / (1u << 20) + 1, 1u << 20)));
+  auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
+  if (!in) {
+    (void)OIIO::geterror();
+    return fail("texture_undecodable", std::string("no ") + (png ? "PNG" : "JPEG") + " decoder");
+  }
+  // OIIO 2.4: create(..., do_open=false, ..., proxy) does not attach the proxy; open() would
+  // read a file named `name` from the working directory.
+  if (!in->set_ioproxy(&proxy)) return fail("texture_undecodable", "the decoder takes no IOProxy");
+  OIIO::ImageSpec spec;
+  if (!in->open(name, spec, config))
+    return fail("texture_undecodable", "the header could not be read (" +
+                                           in->geterror().substr(0, 120) + ")");
+  if (spec.width < 1 || spec.height < 1 || spec.depth > 1 || spec.nchannels < 1)
+    return fail("texture_undecodable", "not a 2D image (" + size_text(spec.width, spec.height) +
+                                           ", " + std::to_string(spec.nchannels) + " channels)");
+  out.declared_width = spec.width, out.declared_height = spec.height;
+  if (over(spec.width, spec.height))
+    return fail("texture_too_large",
+                "declares " + size_text(spec.width, spec.height) + "; " + limit_text);
+  const int nch = spec.nchannels;
+  const std::size_t n = std::size_t(spec.width) * std::size_t(spec.height);
+  std::vector<std::uint8_t> raw(n * std::size_t(nch));
+  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data()))
+    return fail("texture_undecodable",
+                "the pixels could not be decoded (" + in->geterror().substr(0, 120) + ")");
+  in->close();
+  out.width = spec.width, out.height = spec.height;
+  out.rgba.resize(n * 4);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* s = &raw[i * std::size_t(nch)];
+    std::uint8_t* d = &out.rgba[i * 4];
+    if (nch == 1) d[0] = d[1] = d[2] = s[0], d[3] = 255;
+    else if (nch == 2) d[0] = d[1] = d[2] = s[0], d[3] = s[1];
+    else if (nch == 3) d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = 255;
+    else d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = s[3];
+  }
+  out.ok = true;
+  return out;
+}
+
+api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
+                                                  std::vector<compute::SwatchJob>& jobs,
+                                                  const api::Limits& limits,
+                                                  const TextureDecodeOptions& options) {
+  const auto t0 = Clock::now();
+  TextureResolution res;
+  res.job_warnings.resize(jobs.size());
+  res.side_limit = std::max(options.max_side, 1);
+
+  const auto warn = [&](std::size_t job, int slot, const std::string& code,
+                        const std::string& what, const std::string& pointer) {
+    const api::Material& m = jobs[job].material;
+    api::Warning w{code,
+                   material_label(m) + ": " + api::texture_slot_name(api::TextureSlot(slot)) +
+                       " " + what,
+                   pointer};
+    res.job_warnings[job].push_back(w);
+    jobs[job].material.warnings.push_back(std::move(w));
+  };
+  const auto clear_slot = [&](std::size_t job, int slot, const std::string& code,
+                              const std::string& what, const std::string& pointer) {
+    jobs[job].material.textures[std::size_t(slot)].texture = -1;
+    warn(job, slot, code, what + "; the slot is ignored (its factor alone applies)", pointer);
+  };
+
+  // 1. What the jobs sample; references that cannot resolve are cleared now.
+  std::vector<SlotUse> uses;
+  std::vector<int> image_order;  // first-use order, each image once
+  for (std::size_t j = 0; j < jobs.size(); ++j)
+    for (int s = 0; s < api::kTextureSlotCount; ++s) {
+      const api::TextureRef& ref = jobs[j].material.textures[std::size_t(s)];
+      if (!ref.present()) continue;
+      const std::string tex_ptr = "/textures/" + std::to_string(ref.texture);
+      if (std::size_t(ref.texture) >= asset.textures.size()) {
+        clear_slot(j, s, "texture_missing",
+                   "uses texture " + std::to_string(ref.texture) + ", which does not exist", tex_ptr);
+        continue;
+      }
+      const api::TextureSource& src = asset.textures[std::size_t(ref.texture)];
+      if (src.image < 0 || std::size_t(src.image) >= asset.images.size()) {
+        clear_slot(j, s, "texture_missing",
+                   "uses texture " + std::to_string(ref.texture) +
+                       ", which has no PNG or JPEG source image",
+                   tex_ptr);
+        continue;
+      }
+      const api::ImageSource& img = asset.images[std::size_t(src.image)];
+      if (!img.available) {
+        clear_slot(j, s, "texture_missing",
+                   "uses image " + img.pointer +
+                       ", which is unavailable (not in the upload, or neither PNG nor JPEG)",
+                   img.pointer);
+        continue;
+      }
+      UseKey key{src.image, sampler_codes(asset, src.sampler),
+                 api::texture_slot_is_srgb(api::TextureSlot(s))};
+      uses.push_back({j, s, ref.texture, key});
+      if (std::find(image_order.begin(), image_order.end(), src.image) == image_order.end())
+        image_order.push_back(src.image);
+    }
+
+  // 2. Decode each image once, then one TextureImage per (image, sampler, colour space).
+  std::map<UseKey, int> stored;                  // -> index into res.textures
+  std::map<int, ImageFailure> failed;            // image -> why
+  for (const int image : image_order) {
+    const api::ImageSource& img = asset.images[std::size_t(image)];
+    const std::size_t remaining =
+        limits.max_total_pixels > res.decoded_pixels ? limits.max_total_pixels - res.decoded_pixels : 0;
+    DecodedTexture d = decode_texture_rgba8(img.bytes, std::min(limits.max_image_pixels, remaining),
+                                            options.max_declared_side);
+    if (!d.ok) {
+      const unsigned long long declared =
+          static_cast<unsigned long long>(d.declared_width) * d.declared_height;
+      if (d.code == "texture_too_large" && declared <= limits.max_image_pixels &&
+          d.declared_width <= options.max_declared_side &&
+          d.declared_height <= options.max_declared_side) {  // within the per-image limit
+        d.code = "texture_budget_exceeded";
+        d.reason = "decoding its " + std::to_string(d.declared_width) + "x" +
+                   std::to_string(d.declared_height) + " pixels would take the request over " +
+                   std::to_string(limits.max_total_pixels) + " decoded pixels";
+      }
+      failed[image] = {d.code, d.reason};
+      continue;
+    }
+    ++res.images_decoded;
+    res.decoded_pixels += std::size_t(d.width) * std::size_t(d.height);
+    res.decoded_bytes += d.rgba.size();
+    for (const SlotUse& u : uses) {
+      if (u.key.image != image || stored.count(u.key)) continue;
+      compute::TextureImage t;
+      fit_within(d.width, d.height, res.side_limit, t.width, t.height);
+      t.rgba = (t.width == d.width && t.height == d.height)
+                   ? d.rgba
+                   : downscale_rgba8(d.rgba, d.width, d.height, t.width, t.height, u.key.srgb);
+      t.mag_filter = u.key.sampler.mag, t.min_filter = u.key.sampler.min;
+      t.wrap_s = u.key.sampler.wrap_s, t.wrap_t = u.key.sampler.wrap_t;
+      t.srgb = u.key.srgb;
+      stored[u.key] = int(res.textures.size());
+      res.textures.push_back(std::move(t));
+    }
+  }
+
+  // 3. The texel budget of the batch (with mip chains): halve the side limit until it fits.
+  const auto texel_bytes = [&](int side) {
+    std::size_t total = 0;
+    for (const auto& t : res.textures) {
+      int w, h;
+      fit_within(t.width, t.height, side, w, h);
+      total += mip_texels(w, h) * 4;
+    }
+    return total;
+  };
+  std::vector<bool> reduced(res.textures.size(), false);
+  if (texel_bytes(res.side_limit) > options.max_texel_bytes) {
+    while (res.side_limit > 16 && texel_bytes(res.side_limit) > options.max_texel_bytes)
+      res.side_limit /= 2;
+    for (std::size_t i = 0; i < res.textures.size(); ++i) {
+      auto& t = res.textures[i];
+      int w, h;
+      fit_within(t.width, t.height, res.side_limit, w, h);
+      if (w == t.width && h == t.height) continue;
+      t.rgba = downscale_rgba8(t.rgba, t.width, t.height, w, h, t.srgb);
+      t.width = w, t.height = h;
+      reduced[i] = true;
+    }
+  }
+
+  // 4. Rewrite the slots to batch indices.
+  for (const SlotUse& u : uses) {
+    const api::ImageSource& img = asset.images[std::size_t(u.key.image)];
+    if (auto f = failed.find(u.key.image); f != failed.end()) {
+      clear_slot(u.job, u.slot, f->second.code, "uses image " + img.pointer + ": " + f->second.reason,
+                 img.pointer);
+      continue;
+    }
+    const int index = stored.at(u.key);
+    jobs[u.job].material.textures[std::size_t(u.slot)].texture = index;
+    if (reduced[std::size_t(index)])
+      warn(u.job, u.slot, "texture_downscaled",
+           "uses image " + img.pointer + ", stored at " +
+               std::to_string(res.textures[std::size_t(index)].width) + "x" +
+               std::to_string(res.textures[std::size_t(index)].height) +
+               " to keep the batch's textures within " + std::to_string(options.max_texel_bytes) +
+               " bytes",
+           img.pointer);
+  }
+  for (const auto& t : res.textures) res.texture_bytes += t.rgba.size();
+  res.decode_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace swatchd::server
