@@ -10,6 +10,8 @@ const std::vector<Quality>& quality_presets() {
     draft.prefilter_samples = 64;
     draft.specular_levels = 4;
     draft.lighting = Lighting::Draft;
+    draft.bounces = 16;
+    draft.transmission_samples = 4;
 
     Quality preview;  // the defaults of Quality
 
@@ -17,6 +19,7 @@ const std::vector<Quality>& quality_presets() {
     final_q.preset = "final";
     final_q.integrator = Integrator::MonteCarlo;
     final_q.samples = 1024;
+    final_q.bounces = 64;
 
     Quality reference;
     reference.preset = "reference";
@@ -25,6 +28,7 @@ const std::vector<Quality>& quality_presets() {
     reference.precision = Precision::Fp64;
     reference.target_error = 0.003;
     reference.irradiance_width = 128;
+    reference.bounces = 128;
     return std::vector<Quality>{draft, preview, final_q, reference};
   }();
   return presets;
@@ -53,6 +57,8 @@ nlohmann::json quality_json(const Quality& q) {
           {"irradiance_width", q.irradiance_width},
           {"precision", q.precision == Precision::Fp32 ? "fp32" : "fp64"},
           {"target_error", q.target_error},
+          {"bounces", q.bounces},
+          {"transmission_samples", q.transmission_samples},
           {"seed", q.seed}};
 }
 

@@ -52,6 +52,7 @@ struct RenderSettings {
   std::string environment = "studio";  // a built-in name, or the key of `custom_environment`
   std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
   api::Quality quality;       // integrator, samples, anti-aliasing, environment, precision
+  bool want_truncation = false;  // split sum: return RenderResult::truncation per pixel
 };
 
 struct RenderBatch {
@@ -76,6 +77,15 @@ struct RenderResult {
   double render_ms = 0, tonemap_ms = 0, prepare_ms = 0;
   int dispatches = 0;
   int samples = 1;              // Monte Carlo samples per pixel taken (1 for split sum)
+  // The shader variants (compute/features.hpp feature keys, "" = plain) the batch used, in
+  // sorted order, and how many kernels this render had to compile (0: all were cached).
+  std::vector<std::string> variants;
+  int variants_compiled = 0;
+  // Split sum, transmissive materials: the radiance a white furnace would lose to the truncated
+  // interior bounces (transmission.glsl), the largest pixel of each job (0 for opaque ones,
+  // and for Monte Carlo, which does not measure it), and per pixel when want_truncation.
+  std::vector<float> truncation_max;
+  std::vector<std::vector<float>> truncation;
   // Monte Carlo (2+ batches): standard error of the pixel means relative to max(mean, 0.05),
   // root mean square over the pixels (what target_error bounds) and the largest.
   double std_error_rms = 0, std_error_max = 0;

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "compute/environment.hpp"
+#include "compute/features.hpp"
 #include "compute/gpu_types.hpp"
 #include "compute/renderer.hpp"
 #include "compute/vulkan_device.hpp"
@@ -16,6 +17,10 @@ namespace swatchd::compute {
 namespace {
 
 constexpr int kLutSize = 65;          // grid points per axis: roughness 0.25, 0.5 ... fall on it
+constexpr int kSheenLutSize = 32;     // sheen albedo: N.V x sheen roughness in [0.07, 1]
+// llvmpipe ends a loop nest after 65,535 iterations of its inner loops in all (README): the
+// sample, anti-aliasing and interior-bounce loops together stay below this.
+constexpr std::uint64_t kLoopNestBudget = 60000;
 constexpr int kLutSamples = 2048;
 constexpr std::size_t kMaxDispatchBytes = 64u << 20;  // per output buffer (lavapipe: 128 MiB range)
 constexpr std::size_t kEnvironmentCacheSize = 8;
@@ -26,11 +31,12 @@ constexpr std::uint32_t kMonteCarloMaxPerDispatch = 1024;
 
 struct SwatchPush {
   std::int32_t size, job_base, background, aa_grid;
+  std::int32_t transmission_samples, bounces, pad0, pad1;
 };
 struct MonteCarloPush {
   std::int32_t size, job_base, background;
   std::uint32_t seed, first_sample, sample_count, batch;
-  std::int32_t pad0;
+  std::int32_t bounces;
 };
 constexpr std::uint32_t kBatch = 64;  // samples per randomised-QMC batch (a power of two)
 struct TonemapPush {
@@ -71,6 +77,28 @@ GpuMaterial to_gpu(const SwatchJob& job) {
   g.params[3] = job.ior == api::kInfiniteIorMode ? 0.0f : float(1.0 / job.ior);
   g.flags[0] = (job.ior == api::kInfiniteIorMode ? kMaterialIorInfinite : 0u) |
                (m.unlit ? kMaterialUnlit : 0u);
+  g.transmission = {finite_or(m.transmission, 0, 1), finite_or(m.thickness, 0, 1e30f),
+                    finite_or(m.dispersion, 0, 1e30f),
+                    job.ior == api::kInfiniteIorMode ? 0.0f : float(std::min(job.ior, 1e30))};
+  // Beer-Lambert: sigma = -ln(c) / d, in double, finite (c = 0 absorbs everything: 1e30 per
+  // unit length; d = +inf absorbs nothing), so sigma * chord is never inf * 0.
+  for (int i = 0; i < 3; ++i) {
+    const double c = std::clamp(double(m.attenuation_color[i]), 0.0, 1.0);
+    const double d = m.attenuation_distance;
+    double sigma = 0;
+    if (!(d > 0)) sigma = 0;
+    else if (c <= 0) sigma = 1e30;
+    else if (std::isfinite(d)) sigma = -std::log(c) / d;
+    g.attenuation[i] = float(std::min(sigma, 1e30));
+  }
+  g.clearcoat = {finite_or(m.clearcoat, 0, 1), finite_or(m.clearcoat_roughness, 0, 1), 0, 0};
+  // iridescence.w is the film thickness the shader uses: the maximum, unless a thickness texture
+  // mixes min..max per texel (the extension's rule).
+  g.iridescence = {finite_or(m.iridescence, 0, 1), finite_or(m.iridescence_ior, 1, 1e30f),
+                   finite_or(m.iridescence_thickness_min, 0, 1e30f),
+                   finite_or(m.iridescence_thickness_max, 0, 1e30f)};
+  g.sheen = {finite_or(m.sheen_color[0], 0, 1), finite_or(m.sheen_color[1], 0, 1),
+             finite_or(m.sheen_color[2], 0, 1), finite_or(m.sheen_roughness, 0, 1)};
   return g;
 }
 
@@ -87,14 +115,16 @@ int background_code(const api::Background& b) {
   switch (b.kind) {
     case api::Background::Kind::Checker: return 0;
     case api::Background::Kind::Environment: return 1;
+    case api::Background::Kind::Pattern: return 3;
     default: return 2;  // transparent or a colour: a matte composited after tone mapping
   }
 }
 
 // A contiguous run of jobs rendered by one dispatch, with its buffers.
 struct Chunk {
-  std::size_t first = 0, count = 0;
-  std::unique_ptr<Buffer> linear, display, accumulator, moments, batch_sum;
+  std::size_t first = 0, count = 0;  // positions in the variant-sorted job order
+  Defines features;                  // the variant of every job in the chunk
+  std::unique_ptr<Buffer> linear, display, accumulator, moments, batch_sum, truncation;
 };
 
 class VulkanRenderer final : public Renderer {
@@ -135,10 +165,18 @@ class VulkanRenderer final : public Renderer {
 
     const std::size_t n = batch.jobs.size();
     const std::size_t pixels = std::size_t(s.size) * s.size;
+    // Group the jobs by variant (stable: request order within a variant); order[i] is the job
+    // at sorted position i.
+    std::vector<Defines> features(n);
+    for (std::size_t i = 0; i < n; ++i) features[i] = feature_defines(batch.jobs[i]);
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return features[a] < features[b]; });
     auto materials = device_->create_buffer(n * sizeof(GpuMaterial));
     if (!materials) return materials.error();
     for (std::size_t i = 0; i < n; ++i)
-      (*materials)->as<GpuMaterial>()[i] = to_gpu(batch.jobs[i]);
+      (*materials)->as<GpuMaterial>()[i] = to_gpu(batch.jobs[order[i]]);
 
     // As few chunks as the buffer range and workgroup-count limits allow.
     const DeviceInfo& info = device_->info();
@@ -147,13 +185,22 @@ class VulkanRenderer final : public Renderer {
     const std::size_t per_chunk = std::max<std::size_t>(
         1, std::min<std::size_t>({range / (pixels * bytes_per_pixel), info.max_workgroup_count_z, n}));
     std::vector<Chunk> chunks;
-    for (std::size_t first = 0; first < n; first += per_chunk) {
+    for (std::size_t first = 0; first < n;) {
       Chunk c;
       c.first = first;
-      c.count = std::min(per_chunk, n - first);
+      c.features = features[order[first]];
+      c.count = 1;
+      while (c.count < per_chunk && first + c.count < n && features[order[first + c.count]] == c.features)
+        ++c.count;
+      first += c.count;
       auto linear = device_->create_buffer(c.count * pixels * 16);
       if (!linear) return linear.error();
       c.linear = std::move(*linear);
+      if (!monte_carlo) {
+        auto truncation = device_->create_buffer(c.count * pixels * sizeof(float));
+        if (!truncation) return truncation.error();
+        c.truncation = std::move(*truncation);
+      }
       if (s.want_display) {
         auto display = device_->create_buffer(c.count * pixels * 4);
         if (!display) return display.error();
@@ -163,12 +210,19 @@ class VulkanRenderer final : public Renderer {
     }
 
     RenderResult result;
+    for (const Chunk& c : chunks) {
+      const std::string key = feature_key(c.features);
+      if (std::find(result.variants.begin(), result.variants.end(), key) == result.variants.end())
+        result.variants.push_back(key);
+    }
+    const std::size_t kernels_before = device_->compiled_kernels();
     result.prepare_ms = ms_since(t_prepare);
     const auto t_render = std::chrono::steady_clock::now();
     auto status = monte_carlo ? render_monte_carlo(s, **materials, *env, pixels, chunks, result)
                               : render_split_sum(s, **materials, *env, chunks, result);
     if (!status) return status.error();
     result.render_ms = ms_since(t_render);
+    result.variants_compiled = int(device_->compiled_kernels() - kernels_before);
 
     if (s.want_display) {
       auto tonemap = device_->kernel("tonemap.comp", {}, 2, sizeof(TonemapPush));
@@ -195,19 +249,30 @@ class VulkanRenderer final : public Renderer {
       result.dispatches += int(pass.size());
     }
 
+    // Back to job order.
+    if (s.want_linear) result.linear.resize(n);
+    if (s.want_display) result.display.resize(n);
+    result.truncation_max.assign(n, 0.0f);
+    if (s.want_truncation && !monte_carlo) result.truncation.resize(n);
     for (const Chunk& c : chunks) {
       for (std::size_t j = 0; j < c.count; ++j) {
+        const std::size_t job = order[c.first + j];
+        if (c.truncation) {
+          const float* t = c.truncation->as<float>() + j * pixels;
+          result.truncation_max[job] = *std::max_element(t, t + pixels);
+          if (s.want_truncation) result.truncation[job].assign(t, t + pixels);
+        }
         if (s.want_linear) {
-          LinearImage li{s.size, s.size, {}};
+          LinearImage& li = result.linear[job];
+          li = {s.size, s.size, {}};
           const float* src = c.linear->as<float>() + j * pixels * 4;
           li.rgba.assign(src, src + pixels * 4);
-          result.linear.push_back(std::move(li));
         }
         if (s.want_display) {
-          DisplayImage di{s.size, s.size, {}};
+          DisplayImage& di = result.display[job];
+          di = {s.size, s.size, {}};
           const std::uint8_t* d = c.display->as<std::uint8_t>() + j * pixels * 4;
           di.rgba.assign(d, d + pixels * 4);
-          result.display.push_back(std::move(di));
         }
       }
     }
@@ -217,26 +282,39 @@ class VulkanRenderer final : public Renderer {
  private:
   explicit VulkanRenderer(std::unique_ptr<Device> device) : device_(std::move(device)) {}
 
-  Defines model_defines(const RenderSettings& s) const {
-    return {{s.model == api::Model::Physical ? "MODEL_PHYSICAL" : "MODEL_GLTF", "1"},
-            {"LUT_SIZE", std::to_string(kLutSize)}};
+  // The defines of one variant: the model, the table sizes, and the chunk's feature set.
+  Defines variant_defines(const RenderSettings& s, const Chunk& c) const {
+    Defines d = c.features;
+    d[s.model == api::Model::Physical ? "MODEL_PHYSICAL" : "MODEL_GLTF"] = "1";
+    d["LUT_SIZE"] = std::to_string(kLutSize);
+    d["SHEEN_LUT_SIZE"] = std::to_string(kSheenLutSize);
+    return d;
   }
 
   api::Status render_split_sum(const RenderSettings& s, const Buffer& materials,
                                const PrefilteredEnvironment& env, std::vector<Chunk>& chunks,
                                RenderResult& result) {
-    Defines defines = model_defines(s);
-    if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
-    auto kernel = device_->kernel("swatch.comp", defines, 5, sizeof(SwatchPush));
-    if (!kernel) return kernel.error();
     std::vector<Dispatch> pass;
     const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);
-    for (const Chunk& c : chunks)
+    const int aa = std::clamp(s.quality.aa, 1, 8);
+    const int bounces = std::clamp(s.quality.bounces, 1, 256);
+    // Paths per rough transmissive point: a power of two <= 64, within the loop-nest budget.
+    int paths = 1;
+    while (paths < 64 && paths * 2 <= s.quality.transmission_samples &&
+           std::uint64_t(paths) * 2 * aa * aa * bounces <= kLoopNestBudget)
+      paths *= 2;
+    for (const Chunk& c : chunks) {
+      Defines defines = variant_defines(s, c);
+      if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
+      auto kernel = device_->kernel("swatch.comp", defines, 7, sizeof(SwatchPush));
+      if (!kernel) return kernel.error();
       pass.push_back({*kernel,
-                      {&materials, c.linear.get(), env.texels.get(), env.layout.get(), lut_.get()},
-                      push_bytes(SwatchPush{s.size, int(c.first), background_code(s.background),
-                                            std::clamp(s.quality.aa, 1, 8)}),
+                      {&materials, c.linear.get(), env.texels.get(), env.layout.get(), lut_.get(),
+                       sheen_lut_.get(), c.truncation.get()},
+                      push_bytes(SwatchPush{s.size, int(c.first), background_code(s.background), aa,
+                                            paths, bounces, 0, 0}),
                       groups, groups, std::uint32_t(c.count)});
+    }
     result.dispatches += int(pass.size());
     return device_->run(pass);
   }
@@ -247,10 +325,17 @@ class VulkanRenderer final : public Renderer {
                                  const PrefilteredEnvironment& env, std::size_t pixels,
                                  std::vector<Chunk>& chunks, RenderResult& result) {
     const bool fp64 = s.quality.precision == api::Precision::Fp64;
-    Defines defines = model_defines(s);
-    if (fp64) defines["PRECISION_FP64"] = "1";
-    auto kernel = device_->kernel("swatch_mc.comp", defines, 8, sizeof(MonteCarloPush));
-    if (!kernel) return kernel.error();
+    std::vector<const Kernel*> kernels;
+    for (const Chunk& c : chunks) {
+      Defines defines = variant_defines(s, c);
+      if (fp64) defines["PRECISION_FP64"] = "1";
+      auto kernel = device_->kernel("swatch_mc.comp", defines, 9, sizeof(MonteCarloPush));
+      if (!kernel) return kernel.error();
+      kernels.push_back(*kernel);
+    }
+    const int bounces = std::clamp(s.quality.bounces, 1, 256);
+    const std::uint32_t max_per_dispatch =
+        std::uint32_t(std::min<std::uint64_t>(kMonteCarloMaxPerDispatch, kLoopNestBudget / bounces));
     const std::size_t real_bytes = fp64 ? 8 : 4;
     for (Chunk& c : chunks) {
       auto acc = device_->create_buffer(c.count * pixels * 4 * real_bytes);
@@ -279,17 +364,20 @@ class VulkanRenderer final : public Renderer {
       std::uint64_t work = 0;
       for (const Chunk& c : chunks) work = std::max<std::uint64_t>(work, std::uint64_t(c.count) * pixels);
       std::uint32_t step = 1;
-      while (step * 2 <= kMonteCarloMaxPerDispatch && std::uint64_t(step) * 2 * work <= kMonteCarloWorkPerDispatch &&
+      while (step * 2 <= max_per_dispatch && std::uint64_t(step) * 2 * work <= kMonteCarloWorkPerDispatch &&
              step * 2 <= total - done)
         step *= 2;
       if (step > batch) step = step / batch * batch;
-      for (const Chunk& c : chunks)
-        round.push_back({*kernel,
+      for (std::size_t k = 0; k < chunks.size(); ++k) {
+        const Chunk& c = chunks[k];
+        round.push_back({kernels[k],
                          {&materials, c.accumulator.get(), c.moments.get(), env.texels.get(),
-                          env.layout.get(), lut_.get(), env.cdf.get(), c.batch_sum.get()},
+                          env.layout.get(), lut_.get(), env.cdf.get(), c.batch_sum.get(),
+                          sheen_lut_.get()},
                          push_bytes(MonteCarloPush{s.size, int(c.first), background_code(s.background),
-                                                   s.quality.seed, done, step, batch, 0}),
+                                                   s.quality.seed, done, step, batch, bounces}),
                          groups, groups, std::uint32_t(c.count)});
+      }
       if (auto st = device_->run(round); !st) return st;
       result.dispatches += int(round.size());
       done += step;
@@ -368,6 +456,41 @@ class VulkanRenderer final : public Renderer {
       }
       for (int i = 0; i < kLutSize; ++i) t[(j * kLutSize + i) * 4 + 3] = float(std::min(2 * e_avg, 1.0));
     }
+    return build_sheen_lut();
+  }
+
+  // Directional albedo of the sheen lobe (Charlie D, Ashikhmin V, no Fresnel), on the CPU:
+  // E(mu, r) = Int f(v, l) (n.l) dl by a midpoint rule over (cos theta_l, phi), 128 x 64 cells
+  // (the lobe is smooth for r >= 0.07, layers.glsl's floor). r spans [0.07, 1].
+  api::Status build_sheen_lut() {
+    auto lut = device_->create_buffer(std::size_t(kSheenLutSize) * kSheenLutSize * sizeof(float));
+    if (!lut) return lut.error();
+    sheen_lut_ = std::move(*lut);
+    float* out = sheen_lut_->as<float>();
+    constexpr int kTheta = 128, kPhi = 64;
+    for (int j = 0; j < kSheenLutSize; ++j) {
+      const double r = 0.07 + 0.93 * j / (kSheenLutSize - 1);
+      const double inv_alpha = 1.0 / (r * r);
+      for (int i = 0; i < kSheenLutSize; ++i) {
+        const double mu_v = std::max(double(i) / (kSheenLutSize - 1), 1e-4);
+        const double vx = std::sqrt(1 - mu_v * mu_v), vz = mu_v;
+        double e = 0;
+        for (int a = 0; a < kTheta; ++a) {
+          const double mu_l = (a + 0.5) / kTheta;
+          const double sl = std::sqrt(1 - mu_l * mu_l);
+          for (int b = 0; b < kPhi; ++b) {
+            const double phi = 2 * M_PI * (b + 0.5) / kPhi;
+            double hx = vx + sl * std::cos(phi), hy = sl * std::sin(phi), hz = vz + mu_l;
+            const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
+            const double nh = hz / len;
+            const double d = (2 + inv_alpha) * std::pow(std::max(1 - nh * nh, 0.0), 0.5 * inv_alpha) / (2 * M_PI);
+            const double v = 1 / (4 * (mu_l + mu_v - mu_l * mu_v));
+            e += d * v * mu_l;  // dl = d(mu_l) d(phi)
+          }
+        }
+        out[j * kSheenLutSize + i] = float(e * (1.0 / kTheta) * (2 * M_PI / kPhi));
+      }
+    }
     return api::ok_status();
   }
 
@@ -403,7 +526,7 @@ class VulkanRenderer final : public Renderer {
   }
 
   std::unique_ptr<Device> device_;
-  std::unique_ptr<Buffer> lut_;
+  std::unique_ptr<Buffer> lut_, sheen_lut_;
   std::mutex env_mutex_;
   std::list<std::pair<std::string, std::shared_ptr<PrefilteredEnvironment>>> env_cache_;
   std::map<std::string, std::shared_ptr<const EnvironmentImage>> builtin_images_;

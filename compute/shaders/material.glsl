@@ -14,6 +14,7 @@
 #ifndef SWATCHD_MATERIAL_GLSL
 #define SWATCHD_MATERIAL_GLSL
 #include "brdf.glsl"
+#include "iridescence.glsl"
 
 // (A, B, Dd, E_avg) at N.V = mu and roughness, bilinear between grid points.
 vec4 lut_lookup(float mu, float roughness) {
@@ -46,6 +47,9 @@ struct ViewTerms {
   vec3 ms_dielectric; // F_ms of each lobe (physical), 0 for gltf
   vec3 ms_metal;
   float diffuse_weight;  // physical: 1 - max(e_dielectric) (gltf: per direction, see below)
+  float transmission;    // share of the dielectric base that is transmitted, not diffuse
+  float iridescence;     // film factor (0 when the film is absent or 0 nm thick)
+  vec3 f_film_dielectric, f_film_metal;  // the film's Fresnel at mu_v on each base
 };
 
 ViewTerms view_terms(GpuMaterial m, float mu_v) {
@@ -60,6 +64,22 @@ ViewTerms view_terms(GpuMaterial m, float mu_v) {
   float A = t.lut.x, B = t.lut.y;
   vec3 ss_d = t.weight * (t.f0 * A + B);  // f0' = specular f0, f90' = specular
   vec3 ss_m = t.base * A + B;             // f0 = baseColor, f90 = 1
+  t.transmission = 0.0;
+#if defined(FEATURE_TRANSMISSION)
+  t.transmission = m.params.w > 0.0 ? clamp(m.transmission.x, 0.0, 1.0) : 0.0;  // ior 0: nothing enters
+#endif
+  t.iridescence = 0.0;
+  t.f_film_dielectric = t.f0;
+  t.f_film_metal = t.base;
+#if defined(FEATURE_IRIDESCENCE)
+  // The film replaces the base's Fresnel over the whole lobe (evaluated at N.V, as for the
+  // split sum's Fresnel); iridescence.w is the film thickness at this point (nm).
+  t.iridescence = m.iridescence.w > 0.0 ? clamp(m.iridescence.x, 0.0, 1.0) : 0.0;
+  t.f_film_dielectric = iridescence_fresnel(mu_v, m.iridescence.y, m.iridescence.w, t.f0);
+  t.f_film_metal = iridescence_fresnel(mu_v, m.iridescence.y, m.iridescence.w, t.base);
+  ss_d = mix(ss_d, t.weight * t.f_film_dielectric * (A + B), t.iridescence);
+  ss_m = mix(ss_m, t.f_film_metal * (A + B), t.iridescence);
+#endif
 #if defined(MODEL_PHYSICAL)
   float e_ms = max(1.0 - (A + B), 0.0);  // A + B can round a few ulps above 1 (see swatch.comp)
   t.ms_dielectric = multiple_scattering_fresnel(t.weight * (t.f0 + (1.0 - t.f0) / 21.0), t.lut.w);

@@ -30,8 +30,14 @@ bool hit_unit_sphere(vec3 o, vec3 d, out vec3 p) {
   return t > 0.0;
 }
 
-// Box-filtered checkerboard (analytic integral of the square wave over the footprint w).
+// Box-filtered checkerboard (analytic integral of the square wave over the footprint w). Below
+// a footprint of 1e-3 squares the difference of two fract()s of ~1e1 cancels to float noise,
+// so a point sample is taken instead (the rays leaving a refracting ball have no footprint).
 float filtered_checker(vec2 p, vec2 w) {
+  if (max(w.x, w.y) < 1e-3) {
+    vec2 c = floor(p);
+    return mod(c.x + c.y, 2.0) != 0.0 ? 1.0 : 0.0;
+  }
   vec2 i = 2.0 * (abs(fract((p - 0.5 * w) * 0.5) - 0.5) - abs(fract((p + 0.5 * w) * 0.5) - 0.5)) / w;
   return 0.5 - 0.5 * i.x * i.y;
 }
@@ -42,8 +48,22 @@ vec3 checker_backdrop(vec3 o, vec3 d, float spread) {
   if (d.z >= -1e-6) return CHECKER_DARK;
   float t = (CHECKER_Z - o.z) / d.z;
   vec2 q = (o + t * d).xy / CHECKER_SQUARE;
-  float w = max(spread * t / CHECKER_SQUARE, 1e-4);
+  float w = spread * t / CHECKER_SQUARE;
   return mix(CHECKER_DARK, CHECKER_LIGHT, filtered_checker(q, vec2(w)));
+}
+
+// The `pattern` backdrop: the checker's squares tinted by quadrant of the plane (red top-left,
+// green top-right, blue bottom-left, yellow bottom-right, as seen from the camera), so that an
+// inverted or mirrored image through a refracting ball is obvious.
+vec3 pattern_backdrop(vec3 o, vec3 d, float spread) {
+  if (d.z >= -1e-6) return CHECKER_DARK;
+  float t = (CHECKER_Z - o.z) / d.z;
+  vec3 hit = o + t * d;
+  vec2 q = hit.xy / CHECKER_SQUARE;
+  float w = spread * t / CHECKER_SQUARE;
+  vec3 tint = hit.y >= 0.0 ? (hit.x < 0.0 ? vec3(0.80, 0.10, 0.08) : vec3(0.10, 0.60, 0.12))
+                           : (hit.x < 0.0 ? vec3(0.08, 0.16, 0.80) : vec3(0.85, 0.72, 0.08));
+  return mix(vec3(0.02), tint, filtered_checker(q, vec2(w)));
 }
 
 #endif

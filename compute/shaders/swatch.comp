@@ -1,13 +1,21 @@
 #version 460
 // Renders every swatch of a batch in one dispatch: x, y = pixel, z = swatch (job).
-// Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF, LUT_SIZE, and
-// LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()).
+// Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF, LUT_SIZE,
+// LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), and the material's
+// feature set (compute/features.cpp): FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
+// FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, TEXTURE_<slot>. Code for a feature the
+// batch's materials lack is not compiled in.
+//
+// Transmission is traced through the ball (transmission.glsl): deterministic when smooth, and
+// `transmission_samples` stratified paths per shading point when rough.
 //
 // Integration: split sum. Specular = prefiltered radiance(R, roughness) x E_spec(mu), with
 // E_spec = f0 A + f90 B from the GGX lookup table; diffuse = irradiance/pi x baseColor x weight.
 // The two layering models are defined in material.glsl.
 #include "common.glsl"
 #include "scene.glsl"
+#include "sampling.glsl"
+#include "random.glsl"
 
 #if !defined(MODEL_PHYSICAL) && !defined(MODEL_GLTF)
 #error "define MODEL_PHYSICAL or MODEL_GLTF"
@@ -19,22 +27,66 @@ layout(std430, binding = 1) writeonly buffer Output { vec4 pixels[]; };
 layout(std430, binding = 2) readonly buffer EnvTexels { vec4 env_texels[]; };
 layout(std430, binding = 3) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
 layout(std430, binding = 4) readonly buffer Lut { vec4 lut[]; };
-
-const int BACKGROUND_CHECKER = 0;
-const int BACKGROUND_ENVIRONMENT = 1;
-const int BACKGROUND_MATTE = 2;  // transparent or a colour: composited after tone mapping
+layout(std430, binding = 5) readonly buffer SheenLut { float sheen_lut[]; };
+// Per pixel: the radiance a white furnace would lose to the truncated interior bounces (the
+// weight still inside after the last chord, times the share that entered), max over rgb.
+layout(std430, binding = 6) writeonly buffer Truncation { float truncated[]; };
+float g_truncated = 0.0;  // set by shade() for the pixel being shaded
 
 layout(push_constant) uniform Push {
   int size;
   int job_base;    // first material of this dispatch
   int background;
   int aa_grid;     // 1: analytic coverage; n >= 2: silhouette pixels take n^2 samples (<= 8)
+  int transmission_samples;  // paths per shading point through a rough transmissive ball (2^k <= 64)
+  int bounces;               // interior chords traced
+  int pad0, pad1;
 } pc;
 
 #include "environment.glsl"
+#include "backdrop.glsl"
 #include "material.glsl"
+#include "layers.glsl"
 
-vec3 shade(GpuMaterial m, vec3 n, vec3 v) {
+vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
+#include "transmission.glsl"
+
+#if defined(FEATURE_TRANSMISSION)
+// The mean of what light entering at p brings (transmission.glsl), over the shading point's
+// paths: one when smooth (the path is deterministic), transmission_samples when rough. With
+// dispersion, each of R, G, B follows its own index (the spec's three-IOR approximation).
+vec3 transmitted_light(GpuMaterial m, vec3 p, vec3 n, vec3 v, uint job, uvec2 pixel, float alpha) {
+  float ior = m.transmission.w;
+  int count = alpha > 0.0 ? clamp(pc.transmission_samples, 1, 64) : 1;
+  vec3 sum = vec3(0.0), lost_sum = vec3(0.0);
+  vec3 lost;
+  vec3 sigma = vec3(0.0);
+#if defined(FEATURE_VOLUME)
+  sigma = m.attenuation.rgb;
+#endif
+  for (int i = 0; i < count; ++i) {
+    Sampler rng = sampler_start(0x5eedu, pixel, job, 0u, uint(i), uint(count));
+#if defined(FEATURE_DISPERSION)
+    float h = (ior - 1.0) * 0.025 * m.transmission.z;
+    Sampler rng_g = rng, rng_b = rng;  // the same microfacet normals for every band
+    sum.r += trace_through_sphere(p, n, v, max(ior - h, 1.0), alpha, sigma, pc.bounces, rng, lost).r;
+    lost_sum.r += lost.r;
+    sum.g += trace_through_sphere(p, n, v, ior, alpha, sigma, pc.bounces, rng_g, lost).g;
+    lost_sum.g += lost.g;
+    sum.b += trace_through_sphere(p, n, v, ior + h, alpha, sigma, pc.bounces, rng_b, lost).b;
+    lost_sum.b += lost.b;
+#else
+    sum += trace_through_sphere(p, n, v, ior, alpha, sigma, pc.bounces, rng, lost);
+    lost_sum += lost;
+#endif
+  }
+  g_truncated = max3(lost_sum) / float(count);
+  return sum / float(count);
+}
+#endif
+
+vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
+  vec3 n = normalize(p);
   if ((m.flags.x & MATERIAL_UNLIT) != 0u) return m.base_color.rgb;
   // N.V is kept >= 1e-4 at the silhouette: the lookup table is defined there, and no term
   // divides by it.
@@ -49,22 +101,56 @@ vec3 shade(GpuMaterial m, vec3 n, vec3 v) {
   vec3 radiance = env_specular(reflect(-v, n), t.roughness);
   vec3 irradiance = env_irradiance(n);
 #endif
+  // The dielectric base: diffuse, or (transmission) the light that comes through the ball.
+  vec3 base_light = irradiance;
+#if defined(FEATURE_TRANSMISSION)
+  if (t.transmission > 0.0)
+  {
+    base_light = mix(irradiance, transmitted_light(m, n, n, v, job, pixel, t.alpha), t.transmission);
+    g_truncated *= t.diffuse_weight * max3(t.base) * t.transmission * (1.0 - t.metallic);
+  }
+#endif
+  vec3 base = t.diffuse_weight * t.base * base_light;
+#if defined(FEATURE_SHEEN)
+  // Sheen over the base: a Charlie lobe, lit by the irradiance (a broad, grazing lobe); the base
+  // keeps 1 - max(sheenColor) E_sheen(N.V) (the extension's albedo scaling).
+  float sheen_r = sheen_roughness_clamped(m.sheen.a);
+  float e_sheen = sheen_albedo(mu, sheen_r);
+  base = base * (1.0 - max3(m.sheen.rgb) * e_sheen) + m.sheen.rgb * e_sheen * irradiance;
+#endif
   // Single scattering is lit by the prefiltered lobe; the multiple-scattering lobe, broad and
   // cosine-like, by the irradiance.
   // max(0, .): the table's float sums leave A + B a few ulps above 1 near roughness 0, and a
   // negative energy here made radiance < 0 under a bright sun.
   float e_ms = max(1.0 - (A + B), 0.0);
-  vec3 dielectric = t.weight * (t.f0 * A + B) * radiance +
-                    (t.ms_dielectric * e_ms + t.diffuse_weight * t.base) * irradiance;
-  vec3 metal = (t.base * A + B) * radiance + t.ms_metal * e_ms * irradiance;
-  return mix(dielectric, metal, t.metallic) + m.emissive.rgb;
+  vec3 e_d = t.weight * (t.f0 * A + B), e_m = t.base * A + B;
+#if defined(FEATURE_IRIDESCENCE)
+  e_d = mix(e_d, t.weight * t.f_film_dielectric * (A + B), t.iridescence);
+  e_m = mix(e_m, t.f_film_metal * (A + B), t.iridescence);
+#endif
+  vec3 dielectric = e_d * radiance + t.ms_dielectric * e_ms * irradiance + base;
+  vec3 metal = e_m * radiance + t.ms_metal * e_ms * irradiance;
+  vec3 color = mix(dielectric, metal, t.metallic) + m.emissive.rgb;
+#if defined(FEATURE_CLEARCOAT)
+  // The coat on top (IOR 1.5, its own roughness, the geometry normal): everything below,
+  // emission included, loses what the coat reflects.
+  float cc = clamp(m.clearcoat.x, 0.0, 1.0), cc_r = clamp(m.clearcoat.y, 0.0, 1.0);
+#if defined(LIGHTING_DRAFT)
+  vec3 cc_radiance = env_specular_nearest(reflect(-v, n), cc_r);
+#else
+  vec3 cc_radiance = env_specular(reflect(-v, n), cc_r);
+#endif
+  color = color * (1.0 - clearcoat_attenuation(mu, cc, cc_r)) + cc * clearcoat_albedo(mu, cc_r) * cc_radiance;
+#endif
+  return color;
 }
 
 void main() {
   uvec3 id = gl_GlobalInvocationID;
   int size = pc.size;
   if (id.x >= uint(size) || id.y >= uint(size)) return;
-  GpuMaterial m = materials[pc.job_base + int(id.z)];
+  uint job = uint(pc.job_base) + id.z;
+  GpuMaterial m = materials[job];
 
   float fsize = float(size);
   float silhouette_px = 0.5 * fsize * TAN_SILHOUETTE / TAN_HALF_FOV;
@@ -73,7 +159,7 @@ void main() {
   float dist = length(centre - half_size);
 
   vec3 sphere = vec3(0.0);
-  vec3 backdrop = vec3(0.0);
+  vec3 behind = vec3(0.0);
   float covered = 0.0;  // fraction of the pixel the sphere covers
   if (pc.aa_grid <= 1) {
     // Analytic coverage: the silhouette is locally a straight edge across the pixel, so a box
@@ -86,17 +172,16 @@ void main() {
       float r_in = covered >= 1.0 ? dist : min(0.5 * (dist - 0.5 + silhouette_px), silhouette_px - 0.01);
       vec3 d = camera_ray(half_size + radial * r_in, fsize);
       vec3 p;
-      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, normalize(p), -d);
+      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy);
       else covered = 0.0;  // float rounding grazed the edge: count the pixel as background
     }
     if (covered < 1.0) {
       float r_out = covered <= 0.0 ? dist : 0.5 * (silhouette_px + dist + 0.5);
       vec3 d = camera_ray(half_size + radial * r_out, fsize);
-      if (pc.background == BACKGROUND_CHECKER) backdrop = checker_backdrop(CAMERA_POS, d, spread);
-      else if (pc.background == BACKGROUND_ENVIRONMENT) backdrop = env_radiance(d);
+      behind = backdrop(pc.background, CAMERA_POS, d, spread);
     }
     sphere *= covered;
-    backdrop *= 1.0 - covered;
+    behind *= 1.0 - covered;
   } else {
     // Supersampling: pixels within one pixel of the silhouette take aa_grid^2 samples.
     int grid = abs(dist - silhouette_px) < 1.0 ? min(pc.aa_grid, 8) : 1;
@@ -108,17 +193,16 @@ void main() {
         vec3 d = camera_ray(s, fsize);
         vec3 p;
         if (hit_unit_sphere(CAMERA_POS, d, p)) {
-          sphere += shade(m, normalize(p), -d) * inv;
+          sphere += shade(m, p, -d, job, id.xy) * inv;
           covered += inv;
-        } else if (pc.background == BACKGROUND_CHECKER) {
-          backdrop += checker_backdrop(CAMERA_POS, d, spread) * inv;
-        } else if (pc.background == BACKGROUND_ENVIRONMENT) {
-          backdrop += env_radiance(d) * inv;
+        } else {
+          behind += backdrop(pc.background, CAMERA_POS, d, spread) * inv;
         }
       }
     }
   }
+  truncated[int(id.z) * size * size + int(id.y) * size + int(id.x)] = g_truncated * covered;
   vec4 result = pc.background == BACKGROUND_MATTE ? vec4(sphere, covered)
-                                                  : vec4(sphere + backdrop, 1.0);
+                                                  : vec4(sphere + behind, 1.0);
   pixels[int(id.z) * size * size + int(id.y) * size + int(id.x)] = result;
 }

@@ -12,7 +12,11 @@
 // Samples come in batches of BATCH (randomised quasi-Monte Carlo, random.glsl); a batch may span
 // several bounded dispatches (progressive). Per pixel: `batch_sum` holds the open batch; each
 // closed batch adds its mean to `accumulator` and its luminance squared to `moments`; the host
-// divides by the batch count, and the spread of batch means is the standard error. Variant defines: MODEL_PHYSICAL / MODEL_GLTF, LUT_SIZE, PRECISION_FP64 (the BRDF
+// divides by the batch count, and the spread of batch means is the standard error.
+// Transmission: each sample follows one path through the ball (transmission.glsl), at one
+// wavelength when the material disperses (spectral: lambda stratified over 380..730 nm, weighted
+// by spectral_rgb). The clear coat is lit from the prefiltered environment (as in swatch.comp).
+// Variant defines: the feature set (see swatch.comp), MODEL_PHYSICAL / MODEL_GLTF, LUT_SIZE, PRECISION_FP64 (the BRDF
 // arithmetic, MIS weights and accumulation in double; directions and environment lookups stay
 // float, since GLSL has no double transcendentals).
 #include "common.glsl"
@@ -39,10 +43,8 @@ layout(std430, binding = 3) readonly buffer EnvTexels { vec4 env_texels[]; };
 layout(std430, binding = 4) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
 layout(std430, binding = 5) readonly buffer Lut { vec4 lut[]; };
 layout(std430, binding = 6) readonly buffer EnvCdf { float env_cdf[]; };
+layout(std430, binding = 8) readonly buffer SheenLut { float sheen_lut[]; };
 
-const int BACKGROUND_CHECKER = 0;
-const int BACKGROUND_ENVIRONMENT = 1;
-const int BACKGROUND_MATTE = 2;
 const float MIRROR_ALPHA = 1e-4;
 
 layout(push_constant) uniform Push {
@@ -53,11 +55,16 @@ layout(push_constant) uniform Push {
   uint first_sample;  // a multiple of sample_count; sample_count divides BATCH or is a multiple
   uint sample_count;  // this dispatch; <= 1024
   uint batch;         // samples per batch (a power of two)
-  int pad0;
+  int bounces;        // interior chords traced through a transmissive ball
 } pc;
 
 #include "environment.glsl"
+#include "backdrop.glsl"
 #include "material.glsl"
+#include "layers.glsl"
+
+vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
+#include "transmission.glsl"
 
 // ---- environment importance sampling (piecewise-constant pdf over level-0 texels) ----------
 
@@ -110,7 +117,8 @@ real schlick_w(real c) {
 }
 
 // f(V, L) without the delta mirror lobe when `mirror`; tangent frame, z = normal.
-real3 eval_bsdf(ViewTerms t, vec3 v, vec3 l, bool mirror) {
+// `base_scale` is what the sheen leaves of the base (1 without sheen).
+real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale) {
   real mu_v = max(real(v.z), 1e-4), mu_l = real(l.z);
   vec3 h = normalize(v + l);
   real v_dot_h = clamp(real(dot(v, h)), 0.0, 1.0);
@@ -118,6 +126,10 @@ real3 eval_bsdf(ViewTerms t, vec3 v, vec3 l, bool mirror) {
   real3 f0 = real3(t.f0), base = real3(t.base);
   real3 f_d = real(t.weight) * (f0 + (1.0 - f0) * s);
   real3 f_m = base + (1.0 - base) * s;
+#if defined(FEATURE_IRIDESCENCE)
+  f_d = mix(f_d, real(t.weight) * real3(t.f_film_dielectric), real(t.iridescence));
+  f_m = mix(f_m, real3(t.f_film_metal), real(t.iridescence));
+#endif
   real spec = 0.0;
   if (!mirror) {
     real a2 = real(t.alpha) * real(t.alpha);
@@ -145,10 +157,18 @@ real3 eval_bsdf(ViewTerms t, vec3 v, vec3 l, bool mirror) {
   // Diffuse = w_d baseColor/pi (the control variate, w_d its cosine-lobe mean) + this residual.
   // Not baseColor/pi - specular max(F) baseColor/pi: at f0 -> 1 that is 1 - 1 by Monte Carlo.
   real3 dielectric = f_d * spec + (real(t.diffuse_weight) - 1.0 +
-                                   min(real(t.weight) * max(fu.x, max(fu.y, fu.z)), 1.0)) * diffuse;
+                                   min(real(t.weight) * max(fu.x, max(fu.y, fu.z)), 1.0)) *
+                                      real(base_scale * (1.0 - t.transmission)) * diffuse;
   real3 metal = f_m * spec;
 #endif
-  return mix(dielectric, metal, real(t.metallic));
+  real3 result = mix(dielectric, metal, real(t.metallic));
+#if defined(FEATURE_SHEEN)
+  if (mu_l > 0.0) {
+    float r = sheen_roughness_clamped(m.sheen.a);
+    result += real3(m.sheen.rgb) * real(charlie_d(h.z, r) * ashikhmin_v(float(mu_l), float(mu_v)));
+  }
+#endif
+  return result;
 }
 
 // Density of the BSDF sampling technique: p_spec VNDF + (1 - p_spec) cosine.
@@ -188,7 +208,31 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
   bool mirror = t.alpha < MIRROR_ALPHA;
   real3 result = real3(m.emissive.rgb);
   // The diffuse base of the dielectric part, integrated exactly (the control variate).
-  result += real3((1.0 - t.metallic) * t.diffuse_weight * t.base * env_irradiance(n));
+  float base_scale = 1.0;
+#if defined(FEATURE_SHEEN)
+  base_scale = 1.0 - max3(m.sheen.rgb) * sheen_albedo(mu_v, sheen_roughness_clamped(m.sheen.a));
+#endif
+  vec3 base_light = env_irradiance(n);
+#if defined(FEATURE_TRANSMISSION)
+  if (t.transmission > 0.0) {
+    // One path through the ball per sample (at one wavelength when dispersive).
+    float ior = m.transmission.w;
+    vec3 band = vec3(1.0);
+#if defined(FEATURE_DISPERSION)
+    float lambda = 380.0 + 350.0 * sample_2d(rng).x;
+    ior = ior_at_wavelength(ior, m.transmission.z, lambda);
+    band = spectral_rgb(lambda);
+#endif
+    vec3 sigma = vec3(0.0);
+#if defined(FEATURE_VOLUME)
+    sigma = m.attenuation.rgb;
+#endif
+    vec3 lost;
+    vec3 through = band * trace_through_sphere(n, n, v_world, ior, t.alpha, sigma, pc.bounces, rng, lost);
+    base_light = mix(base_light, through, t.transmission);
+  }
+#endif
+  result += real3((1.0 - t.metallic) * t.diffuse_weight * base_scale * t.base * base_light);
 
   vec3 e_spec = mix(t.weight * (t.f0 * t.lut.x + t.lut.y), t.base * t.lut.x + t.lut.y, t.metallic);
 #if defined(MODEL_PHYSICAL)
@@ -199,7 +243,12 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
   if (mirror) {
     // The delta lobe, exactly: F at H = N, G2/G1 = 1, lit along the mirror direction.
     float s = schlick_weight(mu_v);
-    vec3 f = mix(t.weight * (t.f0 + (1.0 - t.f0) * s), t.base + (1.0 - t.base) * s, t.metallic);
+    vec3 f_d = t.weight * (t.f0 + (1.0 - t.f0) * s), f_m = t.base + (1.0 - t.base) * s;
+#if defined(FEATURE_IRIDESCENCE)
+    f_d = mix(f_d, t.weight * t.f_film_dielectric, t.iridescence);
+    f_m = mix(f_m, t.f_film_metal, t.iridescence);
+#endif
+    vec3 f = mix(f_d, f_m, t.metallic);
     result += real3(f * env_radiance(reflect(-v_world, n)));
   }
   real p_spec = 0.0;
@@ -219,7 +268,7 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
       real pdf_e = real(env_pdf_uv(uv));
       if (pdf_b > 0.0)
-        result += eval_bsdf(t, v, l, mirror) * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) *
+        result += eval_bsdf(t, m, v, l, mirror, base_scale) * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) *
                   (mis_weight(pdf_b, pdf_e) / pdf_b);
     }
   }
@@ -231,10 +280,17 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
     real pdf_e = real(pdf_e_f);
     if (l.z > 0.0 && pdf_e > 0.0) {
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
-      result += eval_bsdf(t, v, l, mirror) * real(l.z) * real3(env_radiance(lw)) *
+      result += eval_bsdf(t, m, v, l, mirror, base_scale) * real(l.z) * real3(env_radiance(lw)) *
                 (mis_weight(pdf_e, pdf_b) / pdf_e);
     }
   }
+#if defined(FEATURE_CLEARCOAT)
+  // The coat on top, lit from the prefiltered environment (exact for a smooth coat: level 0 is
+  // the unfiltered map); everything below, emission included, loses what it reflects.
+  float cc = clamp(m.clearcoat.x, 0.0, 1.0), cc_r = clamp(m.clearcoat.y, 0.0, 1.0);
+  result = result * real(1.0 - clearcoat_attenuation(mu_v, cc, cc_r)) +
+           real3(cc * clearcoat_albedo(mu_v, cc_r) * env_specular(reflect(-v_world, n), cc_r));
+#endif
   return result;
 }
 
@@ -258,10 +314,8 @@ void main() {
     vec3 p;
     if (hit_unit_sphere(CAMERA_POS, d, p)) {
       sum += real4(shade_mc(m, normalize(p), -d, rng), 1.0);
-    } else if (pc.background == BACKGROUND_CHECKER) {
-      sum.rgb += real3(checker_backdrop(CAMERA_POS, d, spread));
-    } else if (pc.background == BACKGROUND_ENVIRONMENT) {
-      sum.rgb += real3(env_radiance(d));
+    } else {
+      sum.rgb += real3(backdrop(pc.background, CAMERA_POS, d, spread));
     }
     if ((k + 1u) % batch_size == 0u) {  // a batch closes: fold its mean into the moments
       real4 mean = (batch_sum[index] + sum) / real(batch_size);

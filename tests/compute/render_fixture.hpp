@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <memory>
 
 #include "compute/renderer.hpp"
@@ -68,10 +71,29 @@ inline Rgba pixel(const compute::LinearImage& img, int x, int y) {
   return {p[0], p[1], p[2], p[3]};
 }
 
+// SWATCHD_TEST_DUMP=DIR: write each rendered linear image as DIR/<name>_<i>.pfm (for looking at
+// a failing render; the tests never need it).
+inline void dump_linear(const compute::RenderResult& r, const std::string& name) {
+  const char* dir = std::getenv("SWATCHD_TEST_DUMP");
+  if (!dir) return;
+  for (std::size_t i = 0; i < r.linear.size(); ++i) {
+    const auto& img = r.linear[i];
+    std::string path = std::string(dir) + "/" + name + "_" + std::to_string(i) + ".pfm";
+    if (FILE* f = std::fopen(path.c_str(), "wb")) {
+      std::fprintf(f, "PF\n%d %d\n-1.0\n", img.width, img.height);
+      for (int y = img.height - 1; y >= 0; --y)
+        for (int x = 0; x < img.width; ++x)
+          std::fwrite(&img.rgba[(std::size_t(y) * img.width + x) * 4], sizeof(float), 3, f);
+      std::fclose(f);
+    }
+  }
+}
+
 inline compute::RenderResult render_or_die(const std::vector<compute::SwatchJob>& jobs,
                                            compute::RenderSettings settings) {
   compute::RenderBatch batch{jobs, settings};
   auto r = shared_renderer().render(batch);
+  if (r) dump_linear(*r, ::testing::UnitTest::GetInstance()->current_test_info()->name());
   if (!r) {
     ADD_FAILURE() << r.error().detail;
     return {};
