@@ -111,13 +111,6 @@ vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
   }
 #endif
   vec3 base = t.diffuse_weight * t.base * base_light;
-#if defined(FEATURE_SHEEN)
-  // Sheen over the base: a Charlie lobe, lit by the irradiance (a broad, grazing lobe); the base
-  // keeps 1 - max(sheenColor) E_sheen(N.V) (the extension's albedo scaling).
-  float sheen_r = sheen_roughness_clamped(m.sheen.a);
-  float e_sheen = sheen_albedo(mu, sheen_r);
-  base = base * (1.0 - max3(m.sheen.rgb) * e_sheen) + m.sheen.rgb * e_sheen * irradiance;
-#endif
   // Single scattering is lit by the prefiltered lobe; the multiple-scattering lobe, broad and
   // cosine-like, by the irradiance.
   // max(0, .): the table's float sums leave A + B a few ulps above 1 near roughness 0, and a
@@ -130,7 +123,14 @@ vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
 #endif
   vec3 dielectric = e_d * radiance + t.ms_dielectric * e_ms * irradiance + base;
   vec3 metal = e_m * radiance + t.ms_metal * e_ms * irradiance;
-  vec3 color = mix(dielectric, metal, t.metallic) + m.emissive.rgb;
+  vec3 color = mix(dielectric, metal, t.metallic);
+#if defined(FEATURE_SHEEN)
+  // Sheen over the whole base: a Charlie lobe, lit by the irradiance (a broad, grazing lobe);
+  // the base keeps 1 - max(sheenColor) E_sheen(N.V) (the extension's albedo scaling).
+  float e_sheen = sheen_albedo(mu, sheen_roughness_clamped(m.sheen.a));
+  color = color * (1.0 - max3(m.sheen.rgb) * e_sheen) + m.sheen.rgb * e_sheen * irradiance;
+#endif
+  color += m.emissive.rgb;
 #if defined(FEATURE_CLEARCOAT)
   // The coat on top (IOR 1.5, its own roughness, the geometry normal): everything below,
   // emission included, loses what the coat reflects.

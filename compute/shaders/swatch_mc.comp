@@ -117,7 +117,7 @@ real schlick_w(real c) {
 }
 
 // f(V, L) without the delta mirror lobe when `mirror`; tangent frame, z = normal.
-// `base_scale` is what the sheen leaves of the base (1 without sheen).
+// `base_scale` is what the sheen leaves of the whole base material (1 without sheen).
 real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale) {
   real mu_v = max(real(v.z), 1e-4), mu_l = real(l.z);
   vec3 h = normalize(v + l);
@@ -158,10 +158,10 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
   // Not baseColor/pi - specular max(F) baseColor/pi: at f0 -> 1 that is 1 - 1 by Monte Carlo.
   real3 dielectric = f_d * spec + (real(t.diffuse_weight) - 1.0 +
                                    min(real(t.weight) * max(fu.x, max(fu.y, fu.z)), 1.0)) *
-                                      real(base_scale * (1.0 - t.transmission)) * diffuse;
+                                      real(1.0 - t.transmission) * diffuse;
   real3 metal = f_m * spec;
 #endif
-  real3 result = mix(dielectric, metal, real(t.metallic));
+  real3 result = mix(dielectric, metal, real(t.metallic)) * real(base_scale);
 #if defined(FEATURE_SHEEN)
   if (mu_l > 0.0) {
     float r = sheen_roughness_clamped(m.sheen.a);
@@ -248,7 +248,7 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
     f_d = mix(f_d, t.weight * t.f_film_dielectric, t.iridescence);
     f_m = mix(f_m, t.f_film_metal, t.iridescence);
 #endif
-    vec3 f = mix(f_d, f_m, t.metallic);
+    vec3 f = mix(f_d, f_m, t.metallic) * base_scale;
     result += real3(f * env_radiance(reflect(-v_world, n)));
   }
   real p_spec = 0.0;
