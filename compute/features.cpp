@@ -73,6 +73,15 @@ Defines feature_defines(const SwatchJob& job) {
   return d;
 }
 
+Defines all_feature_defines() {
+  Defines d;
+  for (const char* f : {"FEATURE_TRANSMISSION", "FEATURE_VOLUME", "FEATURE_DISPERSION", "FEATURE_CLEARCOAT",
+                        "FEATURE_SHEEN", "FEATURE_IRIDESCENCE", "TEXTURES"})
+    d[f] = "1";
+  for (int s = 0; s < api::kTextureSlotCount; ++s) d[texture_define(api::TextureSlot(s))] = "1";
+  return d;
+}
+
 std::string feature_key(const Defines& features) {
   std::string key;
   for (const auto& [name, value] : features) key += (key.empty() ? "" : ",") + name;

@@ -19,6 +19,9 @@ namespace swatchd::compute {
 // unlit materials need nothing but their base colour texture.
 Defines feature_defines(const SwatchJob& job);
 
+// Every feature and texture define at once: the kernel a renderer without variants would run.
+Defines all_feature_defines();
+
 // "FEATURE_CLEARCOAT,TEXTURE_NORMAL" (sorted, comma-separated; "" for a plain material): the
 // grouping key of a batch and the `variant` a manifest reports.
 std::string feature_key(const Defines& features);

@@ -53,6 +53,9 @@ struct RenderSettings {
   std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
   api::Quality quality;       // integrator, samples, anti-aliasing, environment, precision
   bool want_truncation = false;  // split sum: return RenderResult::truncation per pixel
+  // Benchmarks only: render every job with the all-features kernel (an "ubershader", what the
+  // per-material variants save; tests/bench/bench_variants.cpp).
+  bool all_features = false;
 };
 
 struct RenderBatch {

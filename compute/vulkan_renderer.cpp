@@ -168,7 +168,8 @@ class VulkanRenderer final : public Renderer {
     // Group the jobs by variant (stable: request order within a variant); order[i] is the job
     // at sorted position i.
     std::vector<Defines> features(n);
-    for (std::size_t i = 0; i < n; ++i) features[i] = feature_defines(batch.jobs[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      features[i] = s.all_features ? all_feature_defines() : feature_defines(batch.jobs[i]);
     std::vector<std::size_t> order(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),

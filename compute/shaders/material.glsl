@@ -75,10 +75,12 @@ ViewTerms view_terms(GpuMaterial m, float mu_v) {
   // The film replaces the base's Fresnel over the whole lobe (evaluated at N.V, as for the
   // split sum's Fresnel); iridescence.w is the film thickness at this point (nm).
   t.iridescence = m.iridescence.w > 0.0 ? clamp(m.iridescence.x, 0.0, 1.0) : 0.0;
-  t.f_film_dielectric = iridescence_fresnel(mu_v, m.iridescence.y, m.iridescence.w, t.f0);
-  t.f_film_metal = iridescence_fresnel(mu_v, m.iridescence.y, m.iridescence.w, t.base);
-  ss_d = mix(ss_d, t.weight * t.f_film_dielectric * (A + B), t.iridescence);
-  ss_m = mix(ss_m, t.f_film_metal * (A + B), t.iridescence);
+  if (t.iridescence > 0.0) {
+    t.f_film_dielectric = iridescence_fresnel(mu_v, m.iridescence.y, m.iridescence.w, t.f0);
+    t.f_film_metal = iridescence_fresnel(mu_v, m.iridescence.y, m.iridescence.w, t.base);
+    ss_d = mix(ss_d, t.weight * t.f_film_dielectric * (A + B), t.iridescence);
+    ss_m = mix(ss_m, t.f_film_metal * (A + B), t.iridescence);
+  }
 #endif
 #if defined(MODEL_PHYSICAL)
   float e_ms = max(1.0 - (A + B), 0.0);  // A + B can round a few ulps above 1 (see swatch.comp)

@@ -127,20 +127,24 @@ vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
 #if defined(FEATURE_SHEEN)
   // Sheen over the whole base: a Charlie lobe, lit by the irradiance (a broad, grazing lobe);
   // the base keeps 1 - max(sheenColor) E_sheen(N.V) (the extension's albedo scaling).
-  float e_sheen = sheen_albedo(mu, sheen_roughness_clamped(m.sheen.a));
-  color = color * (1.0 - max3(m.sheen.rgb) * e_sheen) + m.sheen.rgb * e_sheen * irradiance;
+  if (max3(m.sheen.rgb) > 0.0) {
+    float e_sheen = sheen_albedo(mu, sheen_roughness_clamped(m.sheen.a));
+    color = color * (1.0 - max3(m.sheen.rgb) * e_sheen) + m.sheen.rgb * e_sheen * irradiance;
+  }
 #endif
   color += m.emissive.rgb;
 #if defined(FEATURE_CLEARCOAT)
   // The coat on top (IOR 1.5, its own roughness, the geometry normal): everything below,
   // emission included, loses what the coat reflects.
   float cc = clamp(m.clearcoat.x, 0.0, 1.0), cc_r = clamp(m.clearcoat.y, 0.0, 1.0);
+  if (cc > 0.0) {
 #if defined(LIGHTING_DRAFT)
-  vec3 cc_radiance = env_specular_nearest(reflect(-v, n), cc_r);
+    vec3 cc_radiance = env_specular_nearest(reflect(-v, n), cc_r);
 #else
-  vec3 cc_radiance = env_specular(reflect(-v, n), cc_r);
+    vec3 cc_radiance = env_specular(reflect(-v, n), cc_r);
 #endif
-  color = color * (1.0 - clearcoat_attenuation(mu, cc, cc_r)) + cc * clearcoat_albedo(mu, cc_r) * cc_radiance;
+    color = color * (1.0 - clearcoat_attenuation(mu, cc, cc_r)) + cc * clearcoat_albedo(mu, cc_r) * cc_radiance;
+  }
 #endif
   return color;
 }
