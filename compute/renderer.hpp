@@ -83,6 +83,7 @@ struct RenderResult {
   // The shader variants (compute/features.hpp feature keys, "" = plain) the batch used, in
   // sorted order, and how many kernels this render had to compile (0: all were cached).
   std::vector<std::string> variants;
+  std::vector<std::string> job_variants;  // the variant of each job, in job order
   int variants_compiled = 0;
   // Split sum, transmissive materials: the radiance a white furnace would lose to the truncated
   // interior bounces (transmission.glsl), the largest pixel of each job (0 for opaque ones,

@@ -1,6 +1,7 @@
 // The Vulkan implementation of compute::Renderer.
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <list>
 #include <map>
@@ -9,6 +10,7 @@
 
 #include "compute/environment.hpp"
 #include "compute/features.hpp"
+#include "compute/textures.hpp"
 #include "compute/gpu_types.hpp"
 #include "compute/renderer.hpp"
 #include "compute/vulkan_device.hpp"
@@ -178,6 +180,17 @@ class VulkanRenderer final : public Renderer {
     if (!materials) return materials.error();
     for (std::size_t i = 0; i < n; ++i)
       (*materials)->as<GpuMaterial>()[i] = to_gpu(batch.jobs[order[i]]);
+    // Textures: the tables index jobs in batch order; the kernels see the sorted order.
+    TextureTables tables = build_texture_tables(batch);
+    {
+      std::vector<GpuTextureSlot> sorted(tables.slots.size());
+      const std::size_t k = api::kTextureSlotCount;
+      for (std::size_t i = 0; i < n && (order[i] + 1) * k <= tables.slots.size(); ++i)
+        std::copy_n(tables.slots.begin() + order[i] * k, k, sorted.begin() + i * k);
+      if (n * k <= tables.slots.size()) tables.slots = std::move(sorted);
+    }
+    TextureBuffers texture_buffers;
+    if (auto st = upload_textures(tables, texture_buffers); !st) return st.error();
 
     // As few chunks as the buffer range and workgroup-count limits allow.
     const DeviceInfo& info = device_->info();
@@ -216,11 +229,12 @@ class VulkanRenderer final : public Renderer {
       if (std::find(result.variants.begin(), result.variants.end(), key) == result.variants.end())
         result.variants.push_back(key);
     }
+    for (std::size_t i = 0; i < n; ++i) result.job_variants.push_back(feature_key(features[i]));
     const std::size_t kernels_before = device_->compiled_kernels();
     result.prepare_ms = ms_since(t_prepare);
     const auto t_render = std::chrono::steady_clock::now();
-    auto status = monte_carlo ? render_monte_carlo(s, **materials, *env, pixels, chunks, result)
-                              : render_split_sum(s, **materials, *env, chunks, result);
+    auto status = monte_carlo ? render_monte_carlo(s, **materials, *env, texture_buffers, pixels, chunks, result)
+                              : render_split_sum(s, **materials, *env, texture_buffers, chunks, result);
     if (!status) return status.error();
     result.render_ms = ms_since(t_render);
     result.variants_compiled = int(device_->compiled_kernels() - kernels_before);
@@ -292,9 +306,27 @@ class VulkanRenderer final : public Renderer {
     return d;
   }
 
+  // The three texture buffers of textures.glsl.
+  struct TextureBuffers {
+    std::unique_ptr<Buffer> textures, texels, slots;
+  };
+  template <class T>
+  api::Status upload(const std::vector<T>& data, std::unique_ptr<Buffer>& out) {
+    auto b = device_->create_buffer(std::max<std::size_t>(1, data.size()) * sizeof(T));
+    if (!b) return b.error();
+    std::memcpy((*b)->data(), data.data(), data.size() * sizeof(T));
+    out = std::move(*b);
+    return api::ok_status();
+  }
+  api::Status upload_textures(const TextureTables& t, TextureBuffers& out) {
+    if (auto st = upload(t.textures, out.textures); !st) return st;
+    if (auto st = upload(t.texels, out.texels); !st) return st;
+    return upload(t.slots, out.slots);
+  }
+
   api::Status render_split_sum(const RenderSettings& s, const Buffer& materials,
-                               const PrefilteredEnvironment& env, std::vector<Chunk>& chunks,
-                               RenderResult& result) {
+                               const PrefilteredEnvironment& env, const TextureBuffers& tex,
+                               std::vector<Chunk>& chunks, RenderResult& result) {
     std::vector<Dispatch> pass;
     const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);
     const int aa = std::clamp(s.quality.aa, 1, 8);
@@ -307,11 +339,12 @@ class VulkanRenderer final : public Renderer {
     for (const Chunk& c : chunks) {
       Defines defines = variant_defines(s, c);
       if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
-      auto kernel = device_->kernel("swatch.comp", defines, 7, sizeof(SwatchPush));
+      auto kernel = device_->kernel("swatch.comp", defines, 10, sizeof(SwatchPush));
       if (!kernel) return kernel.error();
       pass.push_back({*kernel,
                       {&materials, c.linear.get(), env.texels.get(), env.layout.get(), lut_.get(),
-                       sheen_lut_.get(), c.truncation.get()},
+                       sheen_lut_.get(), c.truncation.get(), tex.textures.get(), tex.texels.get(),
+                       tex.slots.get()},
                       push_bytes(SwatchPush{s.size, int(c.first), background_code(s.background), aa,
                                             paths, bounces, 0, 0}),
                       groups, groups, std::uint32_t(c.count)});
@@ -323,14 +356,15 @@ class VulkanRenderer final : public Renderer {
   // Progressive accumulation: rounds of bounded dispatches until the sample budget is spent or
   // (target_error > 0) every pixel's estimated standard error is below the target.
   api::Status render_monte_carlo(const RenderSettings& s, const Buffer& materials,
-                                 const PrefilteredEnvironment& env, std::size_t pixels,
+                                 const PrefilteredEnvironment& env, const TextureBuffers& tex,
+                                 std::size_t pixels,
                                  std::vector<Chunk>& chunks, RenderResult& result) {
     const bool fp64 = s.quality.precision == api::Precision::Fp64;
     std::vector<const Kernel*> kernels;
     for (const Chunk& c : chunks) {
       Defines defines = variant_defines(s, c);
       if (fp64) defines["PRECISION_FP64"] = "1";
-      auto kernel = device_->kernel("swatch_mc.comp", defines, 9, sizeof(MonteCarloPush));
+      auto kernel = device_->kernel("swatch_mc.comp", defines, 12, sizeof(MonteCarloPush));
       if (!kernel) return kernel.error();
       kernels.push_back(*kernel);
     }
@@ -374,7 +408,7 @@ class VulkanRenderer final : public Renderer {
         round.push_back({kernels[k],
                          {&materials, c.accumulator.get(), c.moments.get(), env.texels.get(),
                           env.layout.get(), lut_.get(), env.cdf.get(), c.batch_sum.get(),
-                          sheen_lut_.get()},
+                          sheen_lut_.get(), tex.textures.get(), tex.texels.get(), tex.slots.get()},
                          push_bytes(MonteCarloPush{s.size, int(c.first), background_code(s.background),
                                                    s.quality.seed, done, step, batch, bounces}),
                          groups, groups, std::uint32_t(c.count)});

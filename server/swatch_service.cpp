@@ -10,6 +10,7 @@
 
 #include "api/base64.hpp"
 #include "server/image_io.hpp"
+#include "server/texture_decode.hpp"
 
 namespace swatchd::server {
 namespace {
@@ -157,17 +158,6 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   auto plan = api::plan_swatches(r.asset, r.options, config_.limits);
   if (!plan) return plan.error();
   r.plan = std::move(*plan);
-  if (r.options.strict) {
-    const auto warnings = all_warnings(r);
-    if (!warnings.empty()) {
-      std::string codes;
-      for (const auto& w : warnings) codes += (codes.empty() ? "" : ", ") + w.code;
-      return api::make_error(api::ErrorCode::StrictWarning,
-                             "strict=true and the request has warnings: " + codes + " (first: " +
-                                 warnings.front().detail + ")",
-                             "strict", warnings.front().pointer);
-    }
-  }
   auto env = resolve_environment(r.options, request);
   if (!env) return env.error();
 
@@ -183,6 +173,24 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   batch.settings.quality = r.options.quality;
   for (const auto& s : r.plan.swatches)
     batch.jobs.push_back({r.asset.materials[s.material], s.ior});
+  // Decode the textures the requested materials sample (and only those); a texture that cannot
+  // be used is a warning on its swatches, never a failure.
+  auto textures = resolve_textures(r.asset, batch.jobs, config_.limits);
+  if (!textures) return textures.error();
+  batch.textures = std::move(textures->textures);
+  for (std::size_t i = 0; i < r.plan.swatches.size() && i < textures->job_warnings.size(); ++i)
+    for (const auto& w : textures->job_warnings[i]) r.plan.swatches[i].warnings.push_back(w);
+  if (r.options.strict) {
+    const auto warnings = all_warnings(r);
+    if (!warnings.empty()) {
+      std::string codes;
+      for (const auto& w : warnings) codes += (codes.empty() ? "" : ", ") + w.code;
+      return api::make_error(api::ErrorCode::StrictWarning,
+                             "strict=true and the request has warnings: " + codes + " (first: " +
+                                 warnings.front().detail + ")",
+                             "strict", warnings.front().pointer);
+    }
+  }
   r.timings.parse_ms = ms_since(t0);
 
   auto images = renderer_.render(batch);
@@ -267,6 +275,9 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
                           {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
                           {"f0", s.f0},
                           {"warnings", warnings_json(s.warnings)},
+                          {"variant", i < r.images.job_variants.size() ? r.images.job_variants[i] : ""},
+                          {"transmission_truncated",
+                           i < r.images.truncation_max.size() ? r.images.truncation_max[i] : 0.0f},
                           {"image", {{"media_type", image_type}, {"base64", api::base64_encode(*image)}}}});
     }
     manifest["swatches"] = std::move(swatches);
@@ -290,7 +301,8 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
                   {"Swatch-Materials", materials},
                   {"Swatch-Dispatches", std::to_string(r.images.dispatches)},
                   {"Swatch-Quality", r.options.quality.preset},
-                  {"Swatch-Samples", std::to_string(r.images.samples)}};
+                  {"Swatch-Samples", std::to_string(r.images.samples)},
+                  {"Swatch-Variants", std::to_string(r.images.variants.size())}};
   if (!resp.warnings.empty()) {
     std::string codes;
     std::set<std::string> seen;

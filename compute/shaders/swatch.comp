@@ -50,6 +50,13 @@ layout(push_constant) uniform Push {
 
 vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
 #include "transmission.glsl"
+#define TEXTURE_SLOT_COUNT 16
+#include "texture_types.glsl"
+layout(std430, binding = 7) readonly buffer TextureTable { GpuTexture textures[]; };
+layout(std430, binding = 8) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = 9) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
+#include "textures.glsl"
+#include "surface.glsl"
 
 #if defined(FEATURE_TRANSMISSION)
 // The mean of what light entering at p brings (transmission.glsl), over the shading point's
@@ -85,8 +92,11 @@ vec3 transmitted_light(GpuMaterial m, vec3 p, vec3 n, vec3 v, uint job, uvec2 pi
 }
 #endif
 
-vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
-  vec3 n = normalize(p);
+// `footprint`: the pixel's width in world units at p (texture mip selection).
+vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float footprint) {
+  Surface sf = surface_at(material, job, normalize(p), v, footprint);
+  GpuMaterial m = sf.m;
+  vec3 n = sf.n;
   if ((m.flags.x & MATERIAL_UNLIT) != 0u) return m.base_color.rgb;
   // N.V is kept >= 1e-4 at the silhouette: the lookup table is defined there, and no term
   // divides by it.
@@ -106,7 +116,7 @@ vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
 #if defined(FEATURE_TRANSMISSION)
   if (t.transmission > 0.0)
   {
-    base_light = mix(irradiance, transmitted_light(m, n, n, v, job, pixel, t.alpha), t.transmission);
+    base_light = mix(irradiance, transmitted_light(m, normalize(p), n, v, job, pixel, t.alpha), t.transmission);
     g_truncated *= t.diffuse_weight * max3(t.base) * t.transmission * (1.0 - t.metallic);
   }
 #endif
@@ -132,18 +142,21 @@ vec3 shade(GpuMaterial m, vec3 p, vec3 v, uint job, uvec2 pixel) {
     color = color * (1.0 - max3(m.sheen.rgb) * e_sheen) + m.sheen.rgb * e_sheen * irradiance;
   }
 #endif
-  color += m.emissive.rgb;
+  color = color * sf.occlusion + m.emissive.rgb;
 #if defined(FEATURE_CLEARCOAT)
   // The coat on top (IOR 1.5, its own roughness, the geometry normal): everything below,
   // emission included, loses what the coat reflects.
   float cc = clamp(m.clearcoat.x, 0.0, 1.0), cc_r = clamp(m.clearcoat.y, 0.0, 1.0);
   if (cc > 0.0) {
+    vec3 cn = sf.coat_n;
+    float mu_c = clamp(dot(cn, v), 1e-4, 1.0);
 #if defined(LIGHTING_DRAFT)
-    vec3 cc_radiance = env_specular_nearest(reflect(-v, n), cc_r);
+    vec3 cc_radiance = env_specular_nearest(reflect(-v, cn), cc_r);
 #else
-    vec3 cc_radiance = env_specular(reflect(-v, n), cc_r);
+    vec3 cc_radiance = env_specular(reflect(-v, cn), cc_r);
 #endif
-    color = color * (1.0 - clearcoat_attenuation(mu, cc, cc_r)) + cc * clearcoat_albedo(mu, cc_r) * cc_radiance;
+    color = color * (1.0 - clearcoat_attenuation(mu_c, cc, cc_r)) +
+            cc * clearcoat_albedo(mu_c, cc_r) * cc_radiance * sf.occlusion;
   }
 #endif
   return color;
@@ -176,7 +189,7 @@ void main() {
       float r_in = covered >= 1.0 ? dist : min(0.5 * (dist - 0.5 + silhouette_px), silhouette_px - 0.01);
       vec3 d = camera_ray(half_size + radial * r_in, fsize);
       vec3 p;
-      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy);
+      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS));
       else covered = 0.0;  // float rounding grazed the edge: count the pixel as background
     }
     if (covered < 1.0) {
@@ -197,7 +210,7 @@ void main() {
         vec3 d = camera_ray(s, fsize);
         vec3 p;
         if (hit_unit_sphere(CAMERA_POS, d, p)) {
-          sphere += shade(m, p, -d, job, id.xy) * inv;
+          sphere += shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS)) * inv;
           covered += inv;
         } else {
           behind += backdrop(pc.background, CAMERA_POS, d, spread) * inv;

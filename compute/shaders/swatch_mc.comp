@@ -65,6 +65,13 @@ layout(push_constant) uniform Push {
 
 vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
 #include "transmission.glsl"
+#define TEXTURE_SLOT_COUNT 16
+#include "texture_types.glsl"
+layout(std430, binding = 9) readonly buffer TextureTable { GpuTexture textures[]; };
+layout(std430, binding = 10) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = 11) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
+#include "textures.glsl"
+#include "surface.glsl"
 
 // ---- environment importance sampling (piecewise-constant pdf over level-0 texels) ----------
 
@@ -196,7 +203,10 @@ real mis_weight(real pdf_this, real pdf_other) {
 
 float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
-real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
+real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footprint, inout Sampler rng) {
+  Surface sf = surface_at(material, job, p, v_world, footprint);
+  GpuMaterial m = sf.m;
+  vec3 n = sf.n;
   if ((m.flags.x & MATERIAL_UNLIT) != 0u) return real3(m.base_color.rgb);
   vec3 tx, ty;
   orthonormal_basis(n, tx, ty);
@@ -206,7 +216,7 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
   v = normalize(v);
   ViewTerms t = view_terms(m, mu_v);
   bool mirror = t.alpha < MIRROR_ALPHA;
-  real3 result = real3(m.emissive.rgb);
+  real3 result = real3(0.0);
   // The diffuse base of the dielectric part, integrated exactly (the control variate).
   float base_scale = 1.0;
 #if defined(FEATURE_SHEEN)
@@ -228,7 +238,7 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
     sigma = m.attenuation.rgb;
 #endif
     vec3 lost;
-    vec3 through = band * trace_through_sphere(n, n, v_world, ior, t.alpha, sigma, pc.bounces, rng, lost);
+    vec3 through = band * trace_through_sphere(p, n, v_world, ior, t.alpha, sigma, pc.bounces, rng, lost);
     base_light = mix(base_light, through, t.transmission);
   }
 #endif
@@ -284,12 +294,17 @@ real3 shade_mc(GpuMaterial m, vec3 n, vec3 v_world, inout Sampler rng) {
                 (mis_weight(pdf_e, pdf_b) / pdf_e);
     }
   }
+  result = result * real(sf.occlusion) + real3(m.emissive.rgb);
 #if defined(FEATURE_CLEARCOAT)
   // The coat on top, lit from the prefiltered environment (exact for a smooth coat: level 0 is
   // the unfiltered map); everything below, emission included, loses what it reflects.
   float cc = clamp(m.clearcoat.x, 0.0, 1.0), cc_r = clamp(m.clearcoat.y, 0.0, 1.0);
-  result = result * real(1.0 - clearcoat_attenuation(mu_v, cc, cc_r)) +
-           real3(cc * clearcoat_albedo(mu_v, cc_r) * env_specular(reflect(-v_world, n), cc_r));
+  if (cc > 0.0) {
+    vec3 cn = sf.coat_n;
+    float mu_c = clamp(dot(cn, v_world), 1e-4, 1.0);
+    result = result * real(1.0 - clearcoat_attenuation(mu_c, cc, cc_r)) +
+             real3(cc * clearcoat_albedo(mu_c, cc_r) * env_specular(reflect(-v_world, cn), cc_r) * sf.occlusion);
+  }
 #endif
   return result;
 }
@@ -313,7 +328,7 @@ void main() {
     vec3 d = camera_ray(s, fsize);
     vec3 p;
     if (hit_unit_sphere(CAMERA_POS, d, p)) {
-      sum += real4(shade_mc(m, normalize(p), -d, rng), 1.0);
+      sum += real4(shade_mc(m, normalize(p), -d, job, spread * length(p - CAMERA_POS), rng), 1.0);
     } else {
       sum.rgb += real3(backdrop(pc.background, CAMERA_POS, d, spread));
     }
