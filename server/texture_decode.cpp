@@ -31,20 +31,13 @@ int valid_filter(int f, bool mag) {
 int valid_wrap(int w) { return w == 33071 || w == 33648 || w == 10497 ? w : kRepeat; }
 
 // glTF: "When undefined, a sampler with repeat wrapping and auto filtering SHOULD be used";
-// auto = LINEAR magnification, LINEAR_MIPMAP_LINEAR minification (trilinear).
-template <class AssetT>
-SamplerCodes sampler_codes(const AssetT& asset, int index) {
+// auto = LINEAR magnification, LINEAR_MIPMAP_LINEAR minification (trilinear), which is also
+// what api::SamplerSpec{} holds for a sampler whose filters are absent.
+SamplerCodes sampler_codes(const api::Asset& asset, int index) {
   SamplerCodes s;
-  // TODO(api): api::Asset::samplers (std::vector<api::SamplerSpec>) is being added by the api/
-  // change. Until it is in every tree this compiles either way: without it every texture uses
-  // the default sampler. Once it has landed, replace this `if constexpr (...)` line and its
-  // braces by the block's body.
-  if constexpr (requires { asset.samplers.at(0).mag_filter + asset.samplers.at(0).min_filter +
-                           asset.samplers.at(0).wrap_s + asset.samplers.at(0).wrap_t; }) {
-    if (index >= 0 && std::size_t(index) < asset.samplers.size()) {
-      const auto& sp = asset.samplers[std::size_t(index)];
-      s.mag = sp.mag_filter, s.min = sp.min_filter, s.wrap_s = sp.wrap_s, s.wrap_t = sp.wrap_t;
-    }
+  if (index >= 0 && std::size_t(index) < asset.samplers.size()) {
+    const api::SamplerSpec& sp = asset.samplers[std::size_t(index)];
+    s.mag = sp.mag_filter, s.min = sp.min_filter, s.wrap_s = sp.wrap_s, s.wrap_t = sp.wrap_t;
   }
   s.mag = valid_filter(s.mag, true), s.min = valid_filter(s.min, false);
   s.wrap_s = valid_wrap(s.wrap_s), s.wrap_t = valid_wrap(s.wrap_t);
@@ -137,6 +130,34 @@ std::size_t mip_texels(int w, int h) {
     if (lw == 1 && lh == 1) break;
   }
   return n;
+}
+
+// The JSON pointer of a material's textureInfo for a slot (as api/gltf_upload.cpp writes them).
+std::string slot_pointer(int material, api::TextureSlot slot) {
+  if (material < 0) return "";
+  const std::string m = "/materials/" + std::to_string(material);
+  const std::string name = api::texture_slot_name(slot);
+  const auto ext = [&](const char* e) { return m + "/extensions/" + e + "/" + name; };
+  switch (slot) {
+    case api::TextureSlot::BaseColor:
+    case api::TextureSlot::MetallicRoughness: return m + "/pbrMetallicRoughness/" + name;
+    case api::TextureSlot::Normal:
+    case api::TextureSlot::Occlusion:
+    case api::TextureSlot::Emissive: return m + "/" + name;
+    case api::TextureSlot::Specular:
+    case api::TextureSlot::SpecularColor: return ext("KHR_materials_specular");
+    case api::TextureSlot::Transmission: return ext("KHR_materials_transmission");
+    case api::TextureSlot::Thickness: return ext("KHR_materials_volume");
+    case api::TextureSlot::Clearcoat:
+    case api::TextureSlot::ClearcoatRoughness:
+    case api::TextureSlot::ClearcoatNormal: return ext("KHR_materials_clearcoat");
+    case api::TextureSlot::Iridescence:
+    case api::TextureSlot::IridescenceThickness: return ext("KHR_materials_iridescence");
+    case api::TextureSlot::SheenColor:
+    case api::TextureSlot::SheenRoughness: return ext("KHR_materials_sheen");
+    case api::TextureSlot::Count: break;
+  }
+  return m;
 }
 
 std::string material_label(const api::Material& m) {
@@ -274,19 +295,19 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
   res.side_limit = std::max(options.max_side, 1);
 
   const auto warn = [&](std::size_t job, int slot, const std::string& code,
-                        const std::string& what, const std::string& pointer) {
+                        const std::string& what) {
     const api::Material& m = jobs[job].material;
     api::Warning w{code,
                    material_label(m) + ": " + api::texture_slot_name(api::TextureSlot(slot)) +
                        " " + what,
-                   pointer};
+                   slot_pointer(m.index, api::TextureSlot(slot))};
     res.job_warnings[job].push_back(w);
     jobs[job].material.warnings.push_back(std::move(w));
   };
   const auto clear_slot = [&](std::size_t job, int slot, const std::string& code,
-                              const std::string& what, const std::string& pointer) {
+                              const std::string& what) {
     jobs[job].material.textures[std::size_t(slot)].texture = -1;
-    warn(job, slot, code, what + "; the slot is ignored (its factor alone applies)", pointer);
+    warn(job, slot, code, what + "; the slot is rendered without its texture");
   };
 
   // 1. What the jobs sample; references that cannot resolve are cleared now.
@@ -299,23 +320,21 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
       const std::string tex_ptr = "/textures/" + std::to_string(ref.texture);
       if (std::size_t(ref.texture) >= asset.textures.size()) {
         clear_slot(j, s, "texture_missing",
-                   "uses texture " + std::to_string(ref.texture) + ", which does not exist", tex_ptr);
+                   "uses texture " + std::to_string(ref.texture) + ", which does not exist");
         continue;
       }
       const api::TextureSource& src = asset.textures[std::size_t(ref.texture)];
       if (src.image < 0 || std::size_t(src.image) >= asset.images.size()) {
         clear_slot(j, s, "texture_missing",
                    "uses texture " + std::to_string(ref.texture) +
-                       ", which has no PNG or JPEG source image",
-                   tex_ptr);
+                       " (" + tex_ptr + "), which has no PNG or JPEG source image");
         continue;
       }
       const api::ImageSource& img = asset.images[std::size_t(src.image)];
       if (!img.available) {
         clear_slot(j, s, "texture_missing",
                    "uses image " + img.pointer +
-                       ", which is unavailable (not in the upload, or neither PNG nor JPEG)",
-                   img.pointer);
+                       ", which is unavailable (not in the upload, or neither PNG nor JPEG)");
         continue;
       }
       UseKey key{src.image, sampler_codes(asset, src.sampler),
@@ -395,8 +414,7 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
   for (const SlotUse& u : uses) {
     const api::ImageSource& img = asset.images[std::size_t(u.key.image)];
     if (auto f = failed.find(u.key.image); f != failed.end()) {
-      clear_slot(u.job, u.slot, f->second.code, "uses image " + img.pointer + ": " + f->second.reason,
-                 img.pointer);
+      clear_slot(u.job, u.slot, f->second.code, "uses image " + img.pointer + ": " + f->second.reason);
       continue;
     }
     const int index = stored.at(u.key);
@@ -407,8 +425,7 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
                std::to_string(res.textures[std::size_t(index)].width) + "x" +
                std::to_string(res.textures[std::size_t(index)].height) +
                " to keep the batch's textures within " + std::to_string(options.max_texel_bytes) +
-               " bytes",
-           img.pointer);
+               " bytes");
   }
   for (const auto& t : res.textures) res.texture_bytes += t.rgba.size();
   res.decode_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

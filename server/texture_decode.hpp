@@ -22,8 +22,9 @@
 // shared by several materials or IOR columns is stored once.
 //
 // Failures never fail the request; the slot is cleared (texture = -1: the factor alone applies)
-// and that job gets a warning (pointer = the image's, "/images/N", or "/textures/N"), the detail
-// naming the material and the slot (api::texture_slot_name):
+// and that job gets a warning whose pointer is the slot's textureInfo (as api/ writes them:
+// "/materials/2/pbrMetallicRoughness/baseColorTexture"; "" for a material index < 0) and whose
+// detail names the material, the slot (api::texture_slot_name) and the image ("/images/N"):
 //   texture_missing          texture index out of range, texture without a source image, image
 //                            unavailable (not in the upload / neither PNG nor JPEG)
 //   texture_undecodable      corrupt or unsupported bytes (the decoder failed)

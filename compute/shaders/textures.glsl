@@ -59,7 +59,10 @@ const float TEXTURE_UV_LIMIT = 1.0e6;   // |uv| is clamped to this before wrappi
 vec2 sphere_uv(vec3 n) {
   // atan(0, 0) is undefined: the poles take u = 0.5.
   float u = (abs(n.x) + abs(n.z)) > 0.0 ? 0.5 + atan(n.x, n.z) * (1.0 / TWO_PI) : 0.5;
-  float v = acos(clamp(n.y, -1.0, 1.0)) * INV_PI;
+  // v = acos(y) / pi, as atan(sin, cos): lavapipe's acos is off by up to ~1.5e-4 rad, its
+  // two-argument atan is ~100x closer (and this needs no clamp).
+  float s = length(n.xz);
+  float v = (s > 0.0 || n.y != 0.0) ? atan(s, n.y) * INV_PI : 0.5;
   return vec2(u, v);
 }
 
