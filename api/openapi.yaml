@@ -126,6 +126,14 @@ paths:
         - name: specular_levels
           in: query
           schema: {type: integer, minimum: 2, maximum: 8}
+        - name: bounces
+          in: query
+          description: "Transmission: interior chords traced through the ball (the energy still inside after the last one is left out and reported per swatch as `transmission_truncated`). Presets: draft 16, preview 32, final 64, reference 128."
+          schema: {type: integer, minimum: 1, maximum: 256}
+        - name: transmission_samples
+          in: query
+          description: "Split sum: paths per shading point through a rough transmissive ball (rounded down to a power of two; a smooth ball needs one). Presets: draft 4, preview 16."
+          schema: {type: integer, minimum: 1, maximum: 64}
         - name: precision
           in: query
           description: Monte Carlo arithmetic and accumulation (fp64 needs shaderFloat64).

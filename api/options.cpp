@@ -202,7 +202,7 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       "ior",     "material", "size",    "environment", "background",        "tonemap",
       "format",  "layout",   "model",   "strict",      "quality",           "integrator",
       "samples", "aa",       "env_width", "prefilter_samples", "specular_levels", "precision",
-      "seed",    "lighting"};
+      "seed",    "lighting", "bounces", "transmission_samples"};
   Params knobs;  // quality knobs, applied over the preset after the loop
   SwatchOptions o;
   std::set<std::string> seen;
@@ -268,7 +268,8 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       o.quality = *q;
     } else if (name == "integrator" || name == "samples" || name == "aa" || name == "env_width" ||
                name == "prefilter_samples" || name == "specular_levels" || name == "precision" ||
-               name == "seed" || name == "lighting") {
+               name == "seed" || name == "lighting" || name == "bounces" ||
+               name == "transmission_samples") {
       knobs.push_back({name, value});
     } else if (name == "strict") {
       auto v = parse_enum<bool>(name, value, {{"true", true}, {"false", false}});
@@ -316,6 +317,12 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
     } else if (name == "specular_levels") {
       if (!(v = ranged(2, 8, "prefiltered roughness levels"))) return v.error();
       q.specular_levels = *v;
+    } else if (name == "bounces") {
+      if (!(v = ranged(1, 256, "interior chords traced through a transmissive ball"))) return v.error();
+      q.bounces = *v;
+    } else if (name == "transmission_samples") {
+      if (!(v = ranged(1, 64, "split sum: paths per point through a rough transmissive ball"))) return v.error();
+      q.transmission_samples = *v;
     } else if (name == "seed") {
       if (!(v = ranged(0, 2147483647, "sampling seed"))) return v.error();
       q.seed = unsigned(*v);

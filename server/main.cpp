@@ -119,13 +119,14 @@ std::string render_help() {
              "  --environment NAME  studio (default), white, sky, or a stem in --env-dir\n"
              "  --env-file F        an equirectangular .hdr/.exr to light with\n"
              "  --env-dir DIR       as for serve\n"
-             "  --background B      checker (default), environment, transparent, #rrggbb\n"
+             "  --background B      checker (default), pattern, environment, transparent, #rrggbb\n"
              "  --tonemap T         pbr-neutral (default), aces, none\n"
              "  --model M           physical (default), gltf\n"
              "  --quality Q         draft, preview (default), final, reference; knobs override:\n"
              "                      --integrator split-sum|monte-carlo --samples N --aa N\n"
              "                      --env_width N --prefilter_samples N --specular_levels N\n"
-             "                      --precision fp32|fp64 --seed N (see GET /v1/info)\n"
+             "                      --precision fp32|fp64 --seed N --bounces N\n"
+             "                      --transmission_samples N (see GET /v1/info)\n"
              "  --strict            fail on any warning\n"
              "  --out DIR           output directory (default .)\n"
              "Limits:\n") +
@@ -249,7 +250,8 @@ int run_render(int argc, char** argv) {
   static const std::vector<std::string> option_flags = {
       "ior",     "material", "size",    "format",    "environment",       "background",
       "tonemap", "model",    "quality", "integrator", "samples",          "aa",
-      "env_width", "prefilter_samples", "specular_levels", "precision", "seed", "lighting"};
+      "env_width", "prefilter_samples", "specular_levels", "precision", "seed", "lighting",
+      "bounces", "transmission_samples"};
   const int flags = walk_flags(argc, argv, render_help(), config.limits,
                                [&](const std::string& a, const char* next, int& i) {
     if (a == "--strict") {
