@@ -99,11 +99,37 @@ float srgb8_to_linear(std::uint8_t code) { return srgb_table()[code]; }
 
 std::uint8_t linear_to_srgb8(float linear) {
   if (!(linear > 0.0f)) return 0;
+  if (linear >= 1.0f) return 255;
+  // A coarse table gives the code at the bucket's lower end; the exact thresholds finish it
+  // (at most a step or two: the steepest part, the linear segment, is 0.8 codes per bucket).
+  static const std::array<std::uint8_t, 4097> coarse = [] {
+    std::array<std::uint8_t, 4097> out{};
+    const auto& t = srgb_thresholds();
+    for (int i = 0; i <= 4096; ++i)
+      out[std::size_t(i)] = std::uint8_t(
+          std::upper_bound(t.begin(), t.end(), float(i) / 4096.0f) - t.begin());
+    return out;
+  }();
   const auto& t = srgb_thresholds();
-  return std::uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
+  int code = coarse[std::size_t(linear * 4096.0f)];
+  while (code < 255 && linear >= t[std::size_t(code)]) ++code;
+  return std::uint8_t(code);
 }
 
 std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, int nw, int nh) {
+  if (w == 2 * nw && h == 2 * nh) {  // the usual mip step: plain 2x2 means
+    std::vector<float> out(std::size_t(nw) * nh * 4);
+    for (int y = 0; y < nh; ++y) {
+      const float* r0 = &src[std::size_t(2 * y) * w * 4];
+      const float* r1 = r0 + std::size_t(w) * 4;
+      float* d = &out[std::size_t(y) * nw * 4];
+      for (int i = 0; i < nw * 4; ++i) {
+        const int x = (i >> 2) * 8 + (i & 3);
+        d[i] = 0.25f * ((r0[x] + r0[x + 4]) + (r1[x] + r1[x + 4]));
+      }
+    }
+    return out;
+  }
   const auto tx = box_taps(w, nw), ty = box_taps(h, nh);
   std::vector<float> rows(std::size_t(nw) * h * 4, 0.0f);  // horizontal pass
   for (int y = 0; y < h; ++y)
@@ -129,37 +155,64 @@ std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, i
 }
 
 std::vector<std::uint32_t> build_mip_chain(const TextureImage& image) {
-  if (!texture_image_valid(image)) return {};
-  const int levels = texture_level_count(image.width, image.height);
   std::vector<std::uint32_t> out;
-  out.reserve(texture_texel_count(image.width, image.height, levels));
+  append_mip_chain(image, out);
+  return out;
+}
+
+void append_mip_chain(const TextureImage& image, std::vector<std::uint32_t>& out) {
+  if (!texture_image_valid(image)) return;
+  const int levels = texture_level_count(image.width, image.height);
+  out.reserve(out.size() + texture_texel_count(image.width, image.height, levels));
   const std::size_t n0 = std::size_t(image.width) * image.height;
   for (std::size_t i = 0; i < n0; ++i) {
     const std::uint8_t* p = &image.rgba[i * 4];
     out.push_back(pack_rgba8(p[0], p[1], p[2], p[3]));
   }
-  if (levels <= 1) return out;
+  if (levels <= 1) return;
 
-  std::vector<float> cur(n0 * 4);
-  for (std::size_t i = 0; i < n0; ++i)
-    for (int c = 0; c < 4; ++c) {
-      const std::uint8_t v = image.rgba[i * 4 + c];
-      cur[i * 4 + c] = image.srgb && c < 3 ? srgb8_to_linear(v) : v / 255.0f;
-    }
+  // Level 1 straight from the bytes (no float copy of level 0: its pages dominate otherwise).
+  std::array<float, 256> unit{};
+  for (int i = 0; i < 256; ++i) unit[std::size_t(i)] = float(i) / 255.0f;
+  const std::array<float, 256>& colour = image.srgb ? srgb_table() : unit;
   int w = image.width, h = image.height;
+  std::vector<float> cur;
+  const int w1 = std::max(1, w >> 1), h1 = std::max(1, h >> 1);
+  if (w == 2 * w1 && h == 2 * h1) {
+    cur.resize(std::size_t(w1) * h1 * 4);
+    for (int y = 0; y < h1; ++y) {
+      const std::uint8_t* r0 = &image.rgba[std::size_t(2 * y) * w * 4];
+      const std::uint8_t* r1 = r0 + std::size_t(w) * 4;
+      float* d = &cur[std::size_t(y) * w1 * 4];
+      for (int x = 0; x < w1; ++x)
+        for (int c = 0; c < 4; ++c) {
+          const auto& lut = c < 3 ? colour : unit;
+          const int i = x * 8 + c;
+          d[x * 4 + c] = 0.25f * ((lut[r0[i]] + lut[r0[i + 4]]) + (lut[r1[i]] + lut[r1[i + 4]]));
+        }
+    }
+  } else {
+    std::vector<float> level0(n0 * 4);
+    for (std::size_t i = 0; i < n0 * 4; ++i)
+      level0[i] = (i % 4 < 3 ? colour : unit)[image.rgba[i]];
+    cur = box_downsample(level0, w, h, w1, h1);
+  }
   for (int k = 1; k < levels; ++k) {
-    const int nw = std::max(1, w >> 1), nh = std::max(1, h >> 1);
-    cur = box_downsample(cur, w, h, nw, nh);
-    w = nw, h = nh;
+    if (k > 1) {
+      const int nw = std::max(1, w >> 1), nh = std::max(1, h >> 1);
+      cur = box_downsample(cur, w, h, nw, nh);
+      w = nw, h = nh;
+    } else {
+      w = w1, h = h1;
+    }
     for (std::size_t i = 0; i < std::size_t(w) * h; ++i) {
       const float* p = &cur[i * 4];
-      const auto enc = [&](int c) {
-        return image.srgb && c < 3 ? linear_to_srgb8(p[c]) : linear_to_unorm8(p[c]);
-      };
-      out.push_back(pack_rgba8(enc(0), enc(1), enc(2), enc(3)));
+      out.push_back(image.srgb ? pack_rgba8(linear_to_srgb8(p[0]), linear_to_srgb8(p[1]),
+                                            linear_to_srgb8(p[2]), linear_to_unorm8(p[3]))
+                               : pack_rgba8(linear_to_unorm8(p[0]), linear_to_unorm8(p[1]),
+                                            linear_to_unorm8(p[2]), linear_to_unorm8(p[3])));
     }
   }
-  return out;
 }
 
 std::array<std::array<float, 3>, 2> texture_transform_rows(const api::TextureTransform& t) {
@@ -188,6 +241,12 @@ GpuTextureSlot make_texture_slot(const api::TextureRef& ref, api::TextureSlot sl
 TextureTables build_texture_tables(const RenderBatch& batch) {
   TextureTables tt;
   std::vector<bool> valid(batch.textures.size(), false);
+  std::size_t total = 0;
+  for (const TextureImage& img : batch.textures)
+    total += texture_image_valid(img)
+                 ? texture_texel_count(img.width, img.height, texture_level_count(img.width, img.height))
+                 : 1;
+  tt.texels.reserve(std::max<std::size_t>(total, 1));
   for (std::size_t i = 0; i < batch.textures.size(); ++i) {
     const TextureImage& img = batch.textures[i];
     GpuTexture g{};
@@ -197,10 +256,9 @@ TextureTables build_texture_tables(const RenderBatch& batch) {
     g.mag_filter = sanitize_filter(img.mag_filter, true);
     g.min_filter = sanitize_filter(img.min_filter, false);
     if (texture_image_valid(img)) {
-      const auto chain = build_mip_chain(img);
+      append_mip_chain(img, tt.texels);
       g.width = img.width, g.height = img.height;
       g.levels = texture_level_count(img.width, img.height);
-      tt.texels.insert(tt.texels.end(), chain.begin(), chain.end());
       valid[i] = true;
     } else {  // keeps indices aligned; no slot points at it
       g.width = g.height = g.levels = 1;

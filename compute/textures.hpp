@@ -91,6 +91,7 @@ std::uint8_t linear_to_srgb8(float linear);
 
 // Every level of a valid image, level 0 first (the words as stored in TextureTables::texels).
 std::vector<std::uint32_t> build_mip_chain(const TextureImage& image);
+void append_mip_chain(const TextureImage& image, std::vector<std::uint32_t>& out);  // same, appended
 
 // Area-weighted (box) resampling of 4-channel float pixels, w x h -> nw x nh, nw <= w, nh <= h.
 std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, int nw, int nh);

@@ -177,31 +177,55 @@ void fit_within(int w, int h, int side, int& nw, int& nh) {
 
 std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba, int w, int h,
                                           int nw, int nh, bool srgb) {
-  const auto& lut = srgb_table();
+  // Streams over destination rows: each source row is converted to float (linear light for
+  // colour), filtered horizontally, and accumulated into the destination row it overlaps.
+  std::array<float, 256> to_lin = srgb_table(), to_unit{};
+  for (int i = 0; i < 256; ++i) to_unit[std::size_t(i)] = float(i) / 255.0f;
+  if (!srgb) to_lin = to_unit;
   const auto tx = box_taps(w, nw), ty = box_taps(h, nh);
-  std::vector<float> rows(std::size_t(nw) * h * 4, 0.0f);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < nw; ++x) {
-      const Taps& t = tx[std::size_t(x)];
-      float* dst = &rows[(std::size_t(y) * nw + x) * 4];
-      for (std::size_t k = 0; k < t.w.size(); ++k) {
-        const std::uint8_t* p = &rgba[(std::size_t(y) * w + std::size_t(t.first) + k) * 4];
-        for (int c = 0; c < 4; ++c)
-          dst[c] += t.w[k] * (srgb && c < 3 ? lut[p[c]] : p[c] * (1.0f / 255.0f));
-      }
-    }
+  const bool integer_x = w % nw == 0;  // every tap weight 1 / r
+  const int rx = w / nw;
+  std::vector<float> src_row(std::size_t(w) * 4), h_row(std::size_t(nw) * 4),
+      acc(std::size_t(nw) * 4);
   std::vector<std::uint8_t> out(std::size_t(nw) * nh * 4);
-  std::vector<float> acc(std::size_t(nw) * 4);
   for (int y = 0; y < nh; ++y) {
     std::fill(acc.begin(), acc.end(), 0.0f);
-    const Taps& t = ty[std::size_t(y)];
-    for (std::size_t k = 0; k < t.w.size(); ++k) {
-      const float* row = &rows[(std::size_t(t.first) + k) * nw * 4];
-      for (std::size_t i = 0; i < acc.size(); ++i) acc[i] += t.w[k] * row[i];
+    const Taps& ty_taps = ty[std::size_t(y)];
+    for (std::size_t k = 0; k < ty_taps.w.size(); ++k) {
+      const std::uint8_t* p = &rgba[(std::size_t(ty_taps.first) + k) * w * 4];
+      for (int x = 0; x < w; ++x) {
+        src_row[std::size_t(x) * 4 + 0] = to_lin[p[x * 4 + 0]];
+        src_row[std::size_t(x) * 4 + 1] = to_lin[p[x * 4 + 1]];
+        src_row[std::size_t(x) * 4 + 2] = to_lin[p[x * 4 + 2]];
+        src_row[std::size_t(x) * 4 + 3] = to_unit[p[x * 4 + 3]];
+      }
+      if (integer_x) {
+        const float inv = 1.0f / float(rx);
+        for (int x = 0; x < nw; ++x) {
+          float c4[4] = {0, 0, 0, 0};
+          const float* q = &src_row[std::size_t(x) * rx * 4];
+          for (int j = 0; j < rx; ++j)
+            for (int c = 0; c < 4; ++c) c4[c] += q[j * 4 + c];
+          for (int c = 0; c < 4; ++c) h_row[std::size_t(x) * 4 + c] = c4[c] * inv;
+        }
+      } else {
+        for (int x = 0; x < nw; ++x) {
+          const Taps& t = tx[std::size_t(x)];
+          float c4[4] = {0, 0, 0, 0};
+          for (std::size_t j = 0; j < t.w.size(); ++j)
+            for (int c = 0; c < 4; ++c) c4[c] += t.w[j] * src_row[(std::size_t(t.first) + j) * 4 + c];
+          for (int c = 0; c < 4; ++c) h_row[std::size_t(x) * 4 + c] = c4[c];
+        }
+      }
+      const float wy = ty_taps.w[k];
+      for (std::size_t i = 0; i < acc.size(); ++i) acc[i] += wy * h_row[i];
     }
-    for (std::size_t i = 0; i < acc.size(); ++i)
-      out[std::size_t(y) * nw * 4 + i] =
-          srgb && i % 4 < 3 ? encode_srgb8(acc[i]) : encode_unorm8(acc[i]);
+    std::uint8_t* d = &out[std::size_t(y) * nw * 4];
+    for (int x = 0; x < nw; ++x) {
+      const float* c4 = &acc[std::size_t(x) * 4];
+      for (int c = 0; c < 3; ++c) d[x * 4 + c] = srgb ? encode_srgb8(c4[c]) : encode_unorm8(c4[c]);
+      d[x * 4 + 3] = encode_unorm8(c4[3]);
+    }
   }
   return out;
 }
@@ -266,21 +290,27 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
                 "declares " + size_text(spec.width, spec.height) + "; " + limit_text);
   const int nch = spec.nchannels;
   const std::size_t n = std::size_t(spec.width) * std::size_t(spec.height);
-  std::vector<std::uint8_t> raw(n * std::size_t(nch));
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data()))
-    return fail("texture_undecodable",
-                "the pixels could not be decoded (" + in->geterror().substr(0, 120) + ")");
-  in->close();
   out.width = spec.width, out.height = spec.height;
   out.rgba.resize(n * 4);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* s = &raw[i * std::size_t(nch)];
-    std::uint8_t* d = &out.rgba[i * 4];
-    if (nch == 1) d[0] = d[1] = d[2] = s[0], d[3] = 255;
-    else if (nch == 2) d[0] = d[1] = d[2] = s[0], d[3] = s[1];
-    else if (nch == 3) d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = 255;
-    else d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = s[3];
+  if (nch == 4) {  // straight into the result
+    if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, out.rgba.data()))
+      return fail("texture_undecodable",
+                  "the pixels could not be decoded (" + in->geterror().substr(0, 120) + ")");
+  } else {
+    std::vector<std::uint8_t> raw(n * std::size_t(nch));
+    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data()))
+      return fail("texture_undecodable",
+                  "the pixels could not be decoded (" + in->geterror().substr(0, 120) + ")");
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint8_t* s = &raw[i * std::size_t(nch)];
+      std::uint8_t* d = &out.rgba[i * 4];
+      if (nch == 1) d[0] = d[1] = d[2] = s[0], d[3] = 255;
+      else if (nch == 2) d[0] = d[1] = d[2] = s[0], d[3] = s[1];
+      else if (nch == 3) d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = 255;
+      else d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = s[3];
+    }
   }
+  in->close();
   out.ok = true;
   return out;
 }
