@@ -37,11 +37,12 @@
 //
 // Sizes: level 0 is downscaled (area-weighted box filter, in linear light for colour textures)
 // so that neither side exceeds options.max_side (default 1024), keeping the aspect ratio. Why
-// 1024: at the default swatch size of 256 px the sphere is 246 px across, and its UV wraps 2 pi
-// around it, so at the centre one pixel spans 1 / (pi * 246) in u: ~770 texels across the image
-// give one texel per pixel; 1024 covers that. At the 2048 px maximum a 1024 texture is magnified
-// about 6x at the centre (~6200 texels would be needed), a memory trade-off: pass a larger
-// max_side for big swatches if wanted. Then, if the batch's textures with their mip chains would
+// 1024: the sphere's centre is 3 world units from the camera, so at the default swatch size of
+// 256 px a pixel there is 3 * 2 tan(15 deg) / 256 = 0.0063 units wide, i.e. 0.0063 / (2 pi) =
+// 1/1000 in u (the UV wraps 2 pi around) and 0.0063 / pi = 1/500 in v: a 1000 x 500 texture is
+// one texel per pixel at the centre, and 1024 covers it. At the 2048 px maximum ~8000 texels
+// would be needed: a 1024 texture is magnified ~8x there, a memory trade-off (pass a larger
+// max_side for big swatches if wanted). Then, if the batch's textures with their mip chains would
 // exceed options.max_texel_bytes (default 96 MiB: lavapipe's storage-buffer range is 128 MiB),
 // the side limit is halved until they fit (never below 16).
 #pragma once
