@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <optional>
 
 #include "tests/compute/render_fixture.hpp"
@@ -343,6 +345,39 @@ TEST(BeerLambert, ExtremeAttenuationStaysFinite) {
         ASSERT_GE(v, 0.0f);
       }
     }
+  }
+}
+
+TEST(TransmissionExtremes, EveryIorAndRoughnessStaysFiniteAndBounded) {
+  // The extremes of the mission: ior 1, 1 + 1e-7, 1e8, FLT_MAX; roughness 0, 1e-6, 1; solid,
+  // thin, dispersive; both integrators. Under `white` nothing may exceed 1 (plus the table's
+  // interpolation) or go negative or non-finite.
+  const float big = std::numeric_limits<float>::max();
+  for (api::Integrator integrator : {api::Integrator::SplitSum, api::Integrator::MonteCarlo}) {
+    compute::RenderSettings s = furnace_settings(24, api::Model::Physical);
+    s.quality.integrator = integrator;
+    s.quality.samples = 256;
+    std::vector<SwatchJob> jobs;
+    for (double ior : {1.0, 1.0 + 1e-7, 1e8, double(big)})
+      for (float roughness : {0.0f, 1e-6f, 1.0f})
+        for (int kind = 0; kind < 3; ++kind) {
+          api::Material m = glass(roughness, kind != 1);
+          if (kind == 2) m.dispersion = 20.0f;
+          jobs.push_back({m, ior});
+        }
+    auto r = render_or_die(jobs, s);
+    ASSERT_EQ(r.linear.size(), jobs.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j)
+      for (float v : r.linear[j].rgba) {
+        ASSERT_TRUE(std::isfinite(v)) << "job " << j;
+        ASSERT_GE(v, 0.0f) << "job " << j;
+        // Monte Carlo at 256 samples is noisy (a rough f0 ~ 1 lobe reaches 1.16 at 64 samples,
+        // with or without transmission); its spectral weights (one wavelength per sample, mapped
+        // to Rec.709 with lobes up to ~2.5) more so. Split sum is exact.
+        const bool dispersive = j % 3 == 2;
+        const float bound = integrator == api::Integrator::SplitSum ? 1.002f : dispersive ? 1.5f : 1.1f;
+        EXPECT_LE(v, bound) << "job " << j << " ior " << jobs[j].ior << " roughness " << jobs[j].material.roughness << " kind " << j % 3;
+      }
   }
 }
 

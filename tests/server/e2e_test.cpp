@@ -522,15 +522,19 @@ TEST(E2eShared, EveryKhronosGlbSampleRendersOrIsRefusedWithAProblem) {
 
 // glTF 2.0 (3.12): a loader that does not support an extension of extensionsRequired must not
 // load the asset; the README: extensionsRequired naming something that changes the look is 422
-// unsupported_extension. The renderer implements metallic-roughness plus these four
-// (README "Material model"); any other required material extension must be refused, or at the
-// very least named in a warning, never rendered silently as if it were not there.
+// unsupported_extension. The renderer implements metallic-roughness plus the extensions below
+// (README "The full material"): a sample that requires only those renders (200); any other
+// required material extension must be refused, or at the very least named in a warning, never
+// rendered silently as if it were not there.
 TEST(E2eShared, RequiredExtensionsTheRendererLacksAreRefusedOrWarned) {
   const auto shared = swatchd::test::shared_dir();
   if (!shared) GTEST_SKIP() << swatchd::test::kNoSharedDir;
   const std::vector<std::string> rendered = {"KHR_materials_ior", "KHR_materials_specular",
                                              "KHR_materials_emissive_strength",
-                                             "KHR_materials_unlit"};
+                                             "KHR_materials_unlit", "KHR_materials_transmission",
+                                             "KHR_materials_volume", "KHR_materials_dispersion",
+                                             "KHR_materials_clearcoat", "KHR_materials_iridescence",
+                                             "KHR_materials_sheen"};
   RealServer s;
   int checked = 0;
   for (const auto& path : khronos_glbs(*shared)) {
@@ -542,8 +546,13 @@ TEST(E2eShared, RequiredExtensionsTheRendererLacksAreRefusedOrWarned) {
       if (e.is_string() && e.get<std::string>().rfind("KHR_materials_", 0) == 0 &&
           !contains(rendered, e.get<std::string>()))
         lacking.push_back(e.get<std::string>());
-    if (lacking.empty()) continue;
     ++checked;
+    if (lacking.empty()) {  // requires only what is drawn: it renders
+      auto res = s.client()->Post("/v1/swatches?size=16", bytes, "model/gltf-binary");
+      ASSERT_TRUE(res);
+      EXPECT_EQ(res->status, 200) << path.filename() << ": " << res->body;
+      continue;
+    }
     SCOPED_TRACE(path.filename().string() + " requires " + lacking.front());
     auto res = s.client()->Post("/v1/swatches?size=16", bytes, "model/gltf-binary");
     ASSERT_TRUE(res);
@@ -559,7 +568,7 @@ TEST(E2eShared, RequiredExtensionsTheRendererLacksAreRefusedOrWarned) {
           << "rendered without the required " << lacking.front() << " and without a warning";
     }
   }
-  if (checked == 0) GTEST_SKIP() << "no sample requires an extension the renderer lacks";
+  if (checked == 0) GTEST_SKIP() << "no sample has extensionsRequired";
 }
 
 TEST(E2eShared, IorTestGridAsMultipartWithoutItsBinAndPngRenders23Rows) {
