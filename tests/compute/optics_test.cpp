@@ -12,21 +12,12 @@
 #include <vector>
 
 #include "compute/vulkan_device.hpp"
+#include "tests/compute/probe_device.hpp"
 
 namespace swatchd::compute {
 namespace {
 
-Device& device() {
-  static std::unique_ptr<Device> d = [] {
-    auto r = Device::create("");
-    if (!r) {
-      ADD_FAILURE() << "no Vulkan device: " << r.error().detail;
-      std::abort();
-    }
-    return std::move(*r);
-  }();
-  return *d;
-}
+Device& device() { return probe_device(); }
 
 struct Optics {
   float fresnel, refracted, snell, cos_t;

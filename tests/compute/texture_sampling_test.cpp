@@ -12,6 +12,7 @@
 
 #include "compute/textures.hpp"
 #include "compute/vulkan_device.hpp"
+#include "tests/compute/probe_device.hpp"
 
 namespace swatchd::compute {
 namespace {
@@ -25,17 +26,7 @@ struct ProbeQuery {
 };
 static_assert(sizeof(ProbeQuery) == 48);
 
-Device& device() {
-  static std::unique_ptr<Device> d = [] {
-    auto r = Device::create("");
-    if (!r) {
-      ADD_FAILURE() << "no Vulkan device: " << r.error().detail;
-      std::abort();
-    }
-    return std::move(*r);
-  }();
-  return *d;
-}
+Device& device() { return probe_device(); }
 
 template <class T>
 std::unique_ptr<Buffer> upload(const std::vector<T>& v) {

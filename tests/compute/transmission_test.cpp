@@ -176,19 +176,21 @@ std::optional<Vec> lens_hit(double x, double y, int size, double ior) {
   return q + ((-3.0 - q.z) / out->z) * *out;
 }
 
-// The pattern backdrop (scene.glsl): 0.5-unit checker squares, tinted ones where
-// floor(x/0.5) + floor(y/0.5) is even... computed from the plane point: returns the quadrant
-// (0 red top-left, 1 green top-right, 2 blue bottom-left, 3 yellow bottom-right) of a tinted
-// square, or -1 for a dark square or a point within `margin` of an edge.
-int pattern_quadrant(Vec hit, double margin) {
+// The pattern backdrop (scene.glsl) at a plane point: 0.5-unit checker squares, the tinted ones
+// where floor(x/0.5) + floor(y/0.5) is odd. Returns the quadrant of a tinted square (0 red
+// top-left, 1 green top-right, 2 blue bottom-left, 3 yellow bottom-right), -1 for a dark
+// square, nullopt within `margin` of an edge (where point samples of two renderers may differ).
+std::optional<int> pattern_square(Vec hit, double margin) {
   const double qx = hit.x / 0.5, qy = hit.y / 0.5;
   const double fx = qx - std::floor(qx), fy = qy - std::floor(qy);
-  if (std::min({fx, 1 - fx, fy, 1 - fy}) < margin / 0.5) return -1;
-  if (std::abs(hit.x) < margin || std::abs(hit.y) < margin) return -1;
-  const bool tinted = (int(std::floor(qx)) + int(std::floor(qy))) % 2 != 0;
-  if (!tinted) return -1;
+  if (std::min({fx, 1 - fx, fy, 1 - fy}) < margin / 0.5) return std::nullopt;
+  if (std::abs(hit.x) < margin || std::abs(hit.y) < margin) return std::nullopt;
+  if ((int(std::floor(qx)) + int(std::floor(qy))) % 2 == 0) return -1;
   return (hit.y >= 0 ? 0 : 2) + (hit.x < 0 ? 0 : 1);
 }
+
+// A tinted square's quadrant, or -1 (dark square or near an edge).
+int pattern_quadrant(Vec hit, double margin) { return pattern_square(hit, margin).value_or(-1); }
 
 // The quadrant a rendered colour belongs to (by its dominant channels), -1 if dark.
 int colour_quadrant(const Rgba& p) {
@@ -227,38 +229,14 @@ TEST(BallLens, InvertsThePatternAtIor15) {
   EXPECT_GT(inverted, checked * 8 / 10);
 }
 
-TEST(BallLens, PassesThePatternUndistortedAtIor1) {
-  const int size = 96;
-  compute::RenderSettings s = pattern_settings(size);
-  auto with_ball = render_or_die({SwatchJob{glass(0.0f, true), 1.0}}, s);
-  // The backdrop alone: the same scene with a sphere that transmits nothing and reflects the
-  // black environment would still occlude; instead, compare with the pattern computed along the
-  // straight ray, which the ior-1 ball must reproduce up to its outer (Schlick) reflection
-  // 1 - B(N.V) of the backdrop light: at N.V >= 0.7 that loses at most 0.3^5 = 0.0024.
-  ASSERT_EQ(with_ball.linear.size(), 1u);
-  int checked = 0;
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) {
-      if (pixel_mu(x, y, size) < 0.7) continue;
-      auto straight = lens_hit(x + 0.5, y + 0.5, size, 1.0);
-      ASSERT_TRUE(straight.has_value());
-      const int expected = pattern_quadrant(*straight, 0.05);
-      if (expected < 0) continue;
-      EXPECT_EQ(colour_quadrant(pixel(with_ball.linear[0], x, y)), expected) << x << "," << y;
-      ++checked;
-    }
-  EXPECT_GT(checked, 200);
-}
-
 // The backdrop alone, as scene.glsl defines it, along a ray (point-sampled, away from edges).
 std::optional<std::array<double, 3>> pattern_radiance(Vec hit, double margin) {
-  const double qx = hit.x / 0.5, qy = hit.y / 0.5;
-  const double fx = qx - std::floor(qx), fy = qy - std::floor(qy);
-  if (std::min({fx, 1 - fx, fy, 1 - fy}) < margin / 0.5) return std::nullopt;
-  if (std::abs(hit.x) < margin || std::abs(hit.y) < margin) return std::nullopt;
-  if ((int(std::floor(qx)) + int(std::floor(qy))) % 2 == 0) return std::array<double, 3>{0.02, 0.02, 0.02};
-  if (hit.y >= 0) return hit.x < 0 ? std::array<double, 3>{0.80, 0.10, 0.08} : std::array<double, 3>{0.10, 0.60, 0.12};
-  return hit.x < 0 ? std::array<double, 3>{0.08, 0.16, 0.80} : std::array<double, 3>{0.85, 0.72, 0.08};
+  static const std::array<double, 3> tints[4] = {
+      {0.80, 0.10, 0.08}, {0.10, 0.60, 0.12}, {0.08, 0.16, 0.80}, {0.85, 0.72, 0.08}};
+  const auto square = pattern_square(hit, margin);
+  if (!square) return std::nullopt;
+  if (*square < 0) return std::array<double, 3>{0.02, 0.02, 0.02};
+  return tints[*square];
 }
 
 TEST(BallLens, Ior1MatchesTheBackgroundOnlyImage) {
