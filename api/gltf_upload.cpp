@@ -1366,6 +1366,16 @@ int json_depth_view(std::string_view text, int limit) {
 }
 }  // namespace
 
+std::vector<std::string> rendered_extensions() {
+  return {std::begin(kLookExtensions), std::end(kLookExtensions)};
+}
+
+std::vector<std::string> ignorable_required_extensions() {
+  std::vector<std::string> out;
+  for (const auto& e : kIgnorableExtensions) out.emplace_back(e.name);
+  return out;
+}
+
 Expected<Asset> load_gltf(const Upload& upload, const Limits& limits) {
   try {
     return load_impl(upload, limits);

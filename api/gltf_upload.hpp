@@ -68,6 +68,11 @@ struct Asset {
                                     // required extensions)
 };
 
+// The extensions a swatch draws, and those that, even when required, only concern what a swatch
+// never processes (meshes, animation, lights, metadata): GET /v1/info lists both.
+std::vector<std::string> rendered_extensions();
+std::vector<std::string> ignorable_required_extensions();
+
 // Parses, validates and extracts. Errors carry the JSON pointer of the offending field.
 // Ends with drop_unavailable_textures.
 Expected<Asset> load_gltf(const Upload& upload, const Limits& limits);

@@ -341,6 +341,9 @@ nlohmann::json SwatchService::info() const {
                   {"size", {{"min", 16}, {"max", 2048}, {"default", 256}}}}},
       {"environments", envs},
       {"models", {"physical", "gltf"}},
+      {"extensions", {{"rendered", api::rendered_extensions()},
+                      {"ignored_when_required", api::ignorable_required_extensions()}}},
+      {"backgrounds", {"checker", "pattern", "environment", "transparent", "#rrggbb"}},
       {"quality", [] {
          nlohmann::json presets = nlohmann::json::array();
          for (const auto& q : api::quality_presets()) presets.push_back(api::quality_json(q));

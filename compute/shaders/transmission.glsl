@@ -33,12 +33,14 @@
 #define SWATCHD_TRANSMISSION_GLSL
 
 // Exact unpolarised Fresnel reflectance at an interface of relative index eta = n_t / n_i, for a
-// ray arriving at cos_i >= 0 to the (micro)normal. 1 under total internal reflection. Finite for
-// eta in [1e-8, 1e8] (no division by a vanishing cos_i + eta cos_t: both terms are >= 0 and one
-// is > 0 unless cos_i = cos_t = 0, which is grazing TIR, handled first).
+// ray arriving at cos_i >= 0 to the (micro)normal. 1 under total internal reflection. eta is
+// clamped to [1e-15, 1e15] (F differs from its limit by < 1e-14 there), so eta^2 and 1/eta^2
+// neither overflow nor flush to 0 in float, and no inf/inf or 0/0 can arise (ior = FLT_MAX).
 float fresnel_dielectric(float cos_i, float eta) {
+  eta = clamp(eta, 1e-15, 1e15);
   cos_i = clamp(cos_i, 0.0, 1.0);
-  float sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+  float sin2_i = max(1.0 - cos_i * cos_i, 0.0);
+  float sin2_t = sin2_i / (eta * eta);
   if (sin2_t >= 1.0) return 1.0;
   float cos_t = sqrt(1.0 - sin2_t);
   float rs = (cos_i - eta * cos_t) / max(cos_i + eta * cos_t, 1e-30);
@@ -47,10 +49,13 @@ float fresnel_dielectric(float cos_i, float eta) {
 }
 
 // Refraction of direction d (pointing into the interface) about normal m (facing d: dot(d, m) < 0)
-// with eta = n_i / n_t. Returns false under total internal reflection.
+// with eta = n_i / n_t (clamped as in fresnel_dielectric). Returns false under total internal
+// reflection.
 bool refract_dir(vec3 d, vec3 m, float eta, out vec3 t) {
-  float c = -dot(d, m);
+  eta = clamp(eta, 1e-15, 1e15);
+  float c = clamp(-dot(d, m), 0.0, 1.0);
   float k = 1.0 - eta * eta * (1.0 - c * c);
+  t = d;
   if (k < 0.0) return false;
   t = normalize(eta * d + (eta * c - sqrt(k)) * m);
   return true;
