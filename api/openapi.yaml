@@ -174,6 +174,7 @@ paths:
             Swatch-Warnings: {description: stable warning codes, comma-separated, schema: {type: string}}
             Swatch-Quality: {description: the preset name (+custom when knobs override it), schema: {type: string}}
             Swatch-Samples: {description: Monte Carlo samples per pixel taken (1 for split sum), schema: {type: integer}}
+            Swatch-Variants: {description: number of shader variants (feature sets) the request rendered with, schema: {type: integer}}
           content:
             image/png: {schema: {type: string, format: binary}}
             image/x-exr: {schema: {type: string, format: binary}}
@@ -268,6 +269,8 @@ components:
               ior_mode: {type: string, enum: [finite, infinite]}
               f0: {type: number, description: "((ior-1)/(ior+1))^2, 1 in the infinite mode"}
               warnings: {type: array, items: {$ref: "#/components/schemas/Warning"}}
+              variant: {type: string, description: "The shader variant (feature set) the swatch rendered with, e.g. FEATURE_TRANSMISSION,FEATURE_VOLUME; empty for a plain material."}
+              transmission_truncated: {type: number, description: "Split sum, transmissive materials: the largest per-pixel radiance a white furnace would lose to the truncated interior bounces (see the bounces option); 0 otherwise."}
               image:
                 type: object
                 properties:
