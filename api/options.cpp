@@ -197,12 +197,17 @@ bool valid_environment_name(const std::string& s) {
 
 }  // namespace
 
-Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits) {
-  static const std::set<std::string> known = {
+const std::vector<std::string>& option_names() {
+  static const std::vector<std::string> names = {
       "ior",     "material", "size",    "environment", "background",        "tonemap",
       "format",  "layout",   "model",   "strict",      "quality",           "integrator",
       "samples", "aa",       "env_width", "prefilter_samples", "specular_levels", "precision",
       "seed",    "lighting", "bounces", "transmission_samples"};
+  return names;
+}
+
+Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits) {
+  static const std::set<std::string> known(option_names().begin(), option_names().end());
   Params knobs;  // quality knobs, applied over the preset after the loop
   SwatchOptions o;
   std::set<std::string> seen;

@@ -54,6 +54,9 @@ struct SwatchOptions {
 
 using Params = std::vector<std::pair<std::string, std::string>>;
 
+// Every query parameter (CLI flag) name parse_options accepts; api/openapi.yaml documents each.
+const std::vector<std::string>& option_names();
+
 // Parses and validates. Unknown parameter names are an error (a typo must not be ignored).
 Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits);
 

@@ -26,5 +26,6 @@ function(swatchd_test_folder folder)
 endfunction()
 
 swatchd_test_folder(api swatchd_api)
+target_compile_definitions(test_api PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
