@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "compute/features.hpp"
 #include "tests/compute/render_fixture.hpp"
@@ -110,6 +111,39 @@ TEST(Iridescence, ZeroThicknessIsNoFilmAndAFilmColoursTheReflection) {
     EXPECT_TRUE(std::isfinite(v));
     EXPECT_GE(v, 0.0f);
     EXPECT_LE(v, 1.0f + 1e-3f);
+  }
+}
+
+TEST(LayerExtremes, CoatSheenAndFilmStayFiniteAndBounded) {
+  // Every layer at its extremes, on dielectric and metal bases, at ior 0, 1 and 1e8, in both
+  // integrators, under `white`: finite, >= 0, and no more than 1 plus what a coloured film may add
+  // (its Fresnel is capped at 1 per channel) and Monte Carlo noise.
+  std::vector<SwatchJob> jobs;
+  for (double ior : {0.0, 1.0, 1e8})
+    for (float metallic : {0.0f, 1.0f})
+      for (float r : {0.0f, 1e-6f, 1.0f}) {
+        api::Material m = plain_material(1.0f, metallic, r);
+        m.clearcoat = 1.0f;
+        m.clearcoat_roughness = r;
+        m.sheen_color = {1, 1, 1};
+        m.sheen_roughness = r;
+        m.iridescence = 1.0f;
+        m.iridescence_ior = r > 0.5f ? 1e8f : 1.0f;
+        m.iridescence_thickness_max = r > 0.5f ? 1e6f : 1e-6f;
+        jobs.push_back({m, ior});
+      }
+  for (api::Integrator integrator : {api::Integrator::SplitSum, api::Integrator::MonteCarlo}) {
+    compute::RenderSettings s = furnace_settings(24, api::Model::Physical);
+    s.quality.integrator = integrator;
+    s.quality.samples = 128;
+    auto r = render_or_die(jobs, s);
+    ASSERT_EQ(r.linear.size(), jobs.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j)
+      for (float v : r.linear[j].rgba) {
+        ASSERT_TRUE(std::isfinite(v)) << "job " << j;
+        ASSERT_GE(v, 0.0f) << "job " << j;
+        ASSERT_LE(v, integrator == api::Integrator::SplitSum ? 1.01f : 1.15f) << "job " << j;
+      }
   }
 }
 
