@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--batch")) batch = std::atoi(argv[i + 1]);
   }
+  // Cold compiles: Mesa's on-disk shader cache would otherwise turn a second run's "first use"
+  // into a cache hit (ctest sets the same).
+  setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
   auto renderer = compute::create_vulkan_renderer({});
   if (!renderer) {
     std::fprintf(stderr, "no renderer: %s\n", renderer.error().detail.c_str());
@@ -104,5 +107,26 @@ int main(int argc, char** argv) {
   }
   std::printf("\n| variant use | render call, ms (median of %zu feature sets) |\n|---|---|\n", sets.size());
   std::printf("| first (compile + pipeline + render) | %.1f |\n| cached | %.1f |\n", median(first), median(cached));
+
+  // One batch whose swatches need 6 variants no earlier row compiled (model=gltf): what a first
+  // request with many feature sets pays (variants compile one after another).
+  compute::RenderBatch b;
+  b.settings.size = size;
+  b.settings.model = api::Model::Gltf;
+  for (const auto& set : sets) {
+    if (set.size() == 3) continue;
+    api::Material m = material("plain");
+    for (const auto& f : set) {
+      if (f == "clearcoat") m.clearcoat = 1;
+      if (f == "sheen") m.sheen_color = {0.5f, 0.5f, 0.5f};
+      if (f == "iridescence") m.iridescence = 1;
+    }
+    b.jobs.push_back({m, 1.5});
+  }
+  auto fresh = r.render(b);
+  auto warm = r.render(b);
+  if (!fresh || !warm) return 1;
+  std::printf("| a batch needing %d new variants: first | %.1f |\n| the same batch: cached | %.1f |\n",
+              fresh->variants_compiled, fresh->render_ms, warm->render_ms);
   return 0;
 }
