@@ -56,6 +56,8 @@
 //     material's pbrMetallicRoughness fallback (spec_gloss_not_supported).
 //   - KHR_materials_dispersion without KHR_materials_volume (dispersion_without_volume): the
 //     spec builds dispersion on the volume; Material::dispersion is set to 0.
+//   - KHR_materials_volume without KHR_materials_transmission (volume_without_transmission):
+//     nothing enters an opaque surface, so the volume has no effect.
 //   - ior = 0 on a volumetric material (volume with thicknessFactor > 0; ior_zero_with_volume):
 //     KHR_materials_specular calls the ior = 0 conversion incompatible with volumes; rendered as
 //     written. (Transmission on a metal, metallic = 1, is valid and not warned about: the metal
@@ -845,6 +847,12 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
          "KHR_materials_dispersion without KHR_materials_volume: dispersion only applies to volumes, "
          "so dispersion = " + dispersion_shown + " is ignored (rendered as 0)");
     out.dispersion = 0.0f;
+  }
+  if (out.volume && ext_of(kTransmission) == nullptr &&
+      ext_of("KHR_materials_diffuse_transmission") == nullptr) {
+    warn("volume_without_transmission", kVolume,
+         "KHR_materials_volume without KHR_materials_transmission: the volume spec builds on a "
+         "transmissive surface, so nothing enters this one and the volume has no effect");
   }
   if (out.ior == kInfiniteIorMode && out.volume && out.thickness > 0.0f) {
     warn("ior_zero_with_volume", kIor,

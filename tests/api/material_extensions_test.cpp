@@ -135,7 +135,7 @@ TEST(MaterialExtensions, ReadsVolume) {
 
 TEST(MaterialExtensions, ReadsDispersionOnAVolume) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.extension("KHR_materials_volume", {{"thicknessFactor", 1}}).extension("KHR_materials_dispersion", {{"dispersion", 2.04}});
+    m.transmission(1).extension("KHR_materials_volume", {{"thicknessFactor", 1}}).extension("KHR_materials_dispersion", {{"dispersion", 2.04}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   EXPECT_FLOAT_EQ(material_of(r).dispersion, 2.04f);  // > 1 is valid (exaggerated)
@@ -477,6 +477,21 @@ TEST(MaterialExtensions, UsedButNotRequiredIgnorableExtensionsAreSilent) {
 }
 
 // ---- spec-conflict warnings ------------------------------------------------------------------
+
+TEST(MaterialExtensions, VolumeWithoutTransmissionWarns) {
+  auto opaque = load_material([](MaterialBuilder& m) {
+    m.extension("KHR_materials_volume", {{"thicknessFactor", 1.0}});
+  });
+  ASSERT_TRUE(opaque.ok()) << opaque.error().detail;
+  const auto* w = find_warning(material_of(opaque).warnings, "volume_without_transmission");
+  ASSERT_NE(w, nullptr);
+  EXPECT_NE(w->pointer.find("KHR_materials_volume"), std::string::npos) << w->pointer;
+  auto glass = load_material([](MaterialBuilder& m) {
+    m.transmission(1).extension("KHR_materials_volume", {{"thicknessFactor", 1.0}});
+  });
+  ASSERT_TRUE(glass.ok()) << glass.error().detail;
+  EXPECT_EQ(find_warning(material_of(glass).warnings, "volume_without_transmission"), nullptr);
+}
 
 TEST(MaterialExtensions, DispersionWithoutVolumeWarnsAndIsIgnored) {
   auto r = load_material([](MaterialBuilder& m) {
