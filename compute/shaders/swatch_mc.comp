@@ -15,7 +15,7 @@
 // divides by the batch count, and the spread of batch means is the standard error.
 // Transmission: each sample follows one path through the ball (transmission.glsl), at one
 // wavelength when the material disperses (spectral: lambda stratified over 380..730 nm, weighted
-// by spectral_rgb). The clear coat is lit from the prefiltered environment (as in swatch.comp).
+// by spectral_rgb). The clear coat's lobe has its own two techniques (see shade_mc).
 // Variant defines: the feature set (see swatch.comp), MODEL_PHYSICAL / MODEL_GLTF, LUT_SIZE, PRECISION_FP64 (the BRDF
 // arithmetic, MIS weights and accumulation in double; directions and environment lookups stay
 // float, since GLSL has no double transcendentals).
@@ -124,6 +124,36 @@ real schlick_w(real c) {
 }
 
 // f(V, L) without the delta mirror lobe when `mirror`; tangent frame, z = normal.
+// GGX D(H) times the height-correlated visibility G2 / (4 N.V N.L), tangent frame (z = normal),
+// for alpha > 0.
+real ggx_dv(real mu_v, real mu_l, real nh, real alpha) {
+  real a2 = alpha * alpha;
+  real d = nh * nh * (a2 - 1.0) + 1.0;
+  real ggx = a2 / (real(PI) * d * d);
+  real av = sqrt(mu_v * mu_v + a2 * (1.0 - mu_v * mu_v));
+  real al = sqrt(mu_l * mu_l + a2 * (1.0 - mu_l * mu_l));
+  return ggx * 0.5 / (mu_l * av + mu_v * al);
+}
+
+// Density of a reflected visible-normal sample: G1(V) D(H) / (4 N.V).
+real ggx_vndf_pdf(vec3 v, vec3 l, real alpha) {
+  vec3 h = normalize(v + l);
+  real a2 = alpha * alpha;
+  real nh = real(h.z);
+  real d = nh * nh * (a2 - 1.0) + 1.0;
+  real ggx = a2 / (real(PI) * d * d);
+  real mu_v = max(real(v.z), 1e-4);
+  real av = sqrt(mu_v * mu_v + a2 * (1.0 - mu_v * mu_v));
+  return ggx / (2.0 * (mu_v + av));
+}
+
+// The clear coat's lobe, cc F(V.H) D V with its fixed f0 of 0.04, in its own tangent frame.
+real coat_lobe(vec3 v, vec3 l, float cc, float alpha) {
+  vec3 h = normalize(v + l);
+  real f = real(CLEARCOAT_F0) + (1.0 - real(CLEARCOAT_F0)) * schlick_w(real(dot(v, h)));
+  return real(cc) * f * ggx_dv(real(v.z), real(l.z), real(h.z), real(alpha));
+}
+
 // `base_scale` is what the sheen leaves of the whole base material (1 without sheen).
 real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale) {
   real mu_v = max(real(v.z), 1e-4), mu_l = real(l.z);
@@ -138,15 +168,7 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
   f_m = mix(f_m, real3(t.f_film_metal), real(t.iridescence));
 #endif
   real spec = 0.0;
-  if (!mirror) {
-    real a2 = real(t.alpha) * real(t.alpha);
-    real nh = real(h.z);
-    real d = nh * nh * (a2 - 1.0) + 1.0;
-    real ggx = a2 / (real(PI) * d * d);
-    real av = sqrt(mu_v * mu_v + a2 * (1.0 - mu_v * mu_v));
-    real al = sqrt(mu_l * mu_l + a2 * (1.0 - mu_l * mu_l));
-    spec = ggx * 0.5 / (mu_l * av + mu_v * al);
-  }
+  if (!mirror) spec = ggx_dv(mu_v, mu_l, real(h.z), real(t.alpha));
   real3 diffuse = real3(base) / real(PI);
 #if defined(MODEL_PHYSICAL)
   real ms_shape = 0.0;
@@ -181,16 +203,7 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
 // Density of the BSDF sampling technique: p_spec VNDF + (1 - p_spec) cosine.
 real bsdf_pdf(ViewTerms t, vec3 v, vec3 l, real p_spec) {
   real pdf = (1.0 - p_spec) * real(max(l.z, 0.0)) / real(PI);
-  if (p_spec > 0.0) {
-    vec3 h = normalize(v + l);
-    real a2 = real(t.alpha) * real(t.alpha);
-    real nh = real(h.z);
-    real d = nh * nh * (a2 - 1.0) + 1.0;
-    real ggx = a2 / (real(PI) * d * d);
-    real mu_v = max(real(v.z), 1e-4);
-    real av = sqrt(mu_v * mu_v + a2 * (1.0 - mu_v * mu_v));
-    pdf += p_spec * ggx / (2.0 * (mu_v + av));  // G1(V) D(H) / (4 N.V)
-  }
+  if (p_spec > 0.0) pdf += p_spec * ggx_vndf_pdf(v, l, real(t.alpha));
   return pdf;
 }
 
@@ -296,14 +309,54 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
   }
   result = result * real(sf.occlusion) + real3(m.emissive.rgb);
 #if defined(FEATURE_CLEARCOAT)
-  // The coat on top, lit from the prefiltered environment (exact for a smooth coat: level 0 is
-  // the unfiltered map); everything below, emission included, loses what it reflects.
+  // The coat on top (IOR 1.5, its own roughness and normal): everything below, emission
+  // included, keeps 1 - what the coat takes; the coat's own lobe is integrated here by its own
+  // two techniques (a visible-normal sample and an environment sample, power-heuristic MIS), a
+  // delta below alpha 1e-4; its multiple-scattering share (model=physical) is lit by the
+  // irradiance, as in swatch.comp.
   float cc = clamp(m.clearcoat.x, 0.0, 1.0), cc_r = clamp(m.clearcoat.y, 0.0, 1.0);
   if (cc > 0.0) {
     vec3 cn = sf.coat_n;
     float mu_c = clamp(dot(cn, v_world), 1e-4, 1.0);
-    result = result * real(1.0 - clearcoat_attenuation(mu_c, cc, cc_r)) +
-             real3(cc * clearcoat_albedo(mu_c, cc_r) * env_specular(reflect(-v_world, cn), cc_r) * sf.occlusion);
+    result *= real(1.0 - clearcoat_attenuation(mu_c, cc, cc_r));
+    float cc_alpha = cc_r * cc_r;
+    vec3 cx, cy;
+    orthonormal_basis(cn, cx, cy);
+    vec3 vc = normalize(vec3(dot(v_world, cx), dot(v_world, cy), max(dot(v_world, cn), 1e-4)));
+    real3 coat = real3(0.0);
+    if (cc_alpha < MIRROR_ALPHA) {
+      coat += real(cc * (CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) * schlick_weight(mu_c))) *
+              real3(env_radiance(reflect(-v_world, cn)));
+    } else {
+      {  // the coat lobe's visible normals
+        vec3 l = reflect(-vc, sample_ggx_vndf(vc, cc_alpha, sample_2d(rng)));
+        if (l.z > 0.0) {
+          vec3 lw = cx * l.x + cy * l.y + cn * l.z;
+          real pdf_c = ggx_vndf_pdf(vc, l, real(cc_alpha));
+          real pdf_e = real(env_pdf_uv(direction_to_equirect(lw)));
+          real f = coat_lobe(vc, l, cc, cc_alpha);
+          if (pdf_c > 0.0) coat += f * real(l.z) * real3(env_radiance(lw)) * (mis_weight(pdf_c, pdf_e) / pdf_c);
+        }
+      }
+      {  // the environment
+        float pdf_e_f;
+        vec3 lw = sample_environment(sample_2d(rng), pdf_e_f);
+        vec3 l = vec3(dot(lw, cx), dot(lw, cy), dot(lw, cn));
+        real pdf_e = real(pdf_e_f);
+        if (l.z > 0.0 && pdf_e > 0.0) {
+          real pdf_c = ggx_vndf_pdf(vc, l, real(cc_alpha));
+          real f = coat_lobe(vc, l, cc, cc_alpha);
+          coat += f * real(l.z) * real3(env_radiance(lw)) * (mis_weight(pdf_e, pdf_c) / pdf_e);
+        }
+      }
+    }
+#if defined(MODEL_PHYSICAL)
+    vec4 cl = lut_lookup(mu_c, cc_r);
+    float f_avg = CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) / 21.0;
+    coat += real(cc * multiple_scattering_fresnel(vec3(f_avg), cl.w).x * max(1.0 - (cl.x + cl.y), 0.0)) *
+            real3(env_irradiance(cn));
+#endif
+    result += coat * real(sf.occlusion);
   }
 #endif
   return result;

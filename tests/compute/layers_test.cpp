@@ -40,6 +40,40 @@ TEST(Clearcoat, WhiteFurnaceStaysOne) {
   }
 }
 
+TEST(Clearcoat, MonteCarloSamplesTheCoatLobeAndKeepsTheFurnace) {
+  // Monte Carlo integrates the coat's own GGX lobe (its visible normals + the environment, MIS).
+  // Under white light the coat's integral is its directional albedo, so the furnace holds; on a
+  // black ior-1 base under the studio map it agrees with the split sum where the coat is smooth
+  // (both exact: the mirror direction) and, when rough, within the split sum's own error.
+  compute::RenderSettings s = furnace_settings(32, api::Model::Physical);
+  s.quality.integrator = api::Integrator::MonteCarlo;
+  s.quality.samples = 256;
+  for (float coat_roughness : {0.0f, 0.3f, 0.8f}) {
+    api::Material m = plain_material(1.0f, 0.0f, 0.5f);
+    m.clearcoat = 1.0f;
+    m.clearcoat_roughness = coat_roughness;
+    auto r = render_or_die({SwatchJob{m, 1.5}}, s);
+    ASSERT_EQ(r.linear.size(), 1u);
+    for_covered(r.linear[0], [&](int x, int y, const Rgba& p) {
+      ASSERT_NEAR(p.g, 1.0f, 2e-3f + 4 * float(r.std_error_max)) << x << "," << y << " coat roughness " << coat_roughness;
+    });
+  }
+  compute::RenderSettings studio;
+  studio.size = 33;
+  studio.want_display = false;
+  compute::RenderSettings studio_mc = studio;
+  studio_mc.quality.integrator = api::Integrator::MonteCarlo;
+  studio_mc.quality.samples = 256;
+  api::Material black = plain_material(0.0f, 0.0f, 0.0f);
+  black.clearcoat = 1.0f;
+  auto split = render_or_die({SwatchJob{black, 1.0}}, studio);
+  auto mc = render_or_die({SwatchJob{black, 1.0}}, studio_mc);
+  ASSERT_EQ(split.linear.size(), 1u);
+  ASSERT_EQ(mc.linear.size(), 1u);
+  const Rgba a = pixel(split.linear[0], 16, 16), b = pixel(mc.linear[0], 16, 16);
+  EXPECT_NEAR(b.g, a.g, 0.02 * a.g + 1e-4);
+}
+
 TEST(Clearcoat, HasItsOwnIorOf15NotTheMaterials) {
   // A black base at ior 1 reflects nothing; a smooth coat over it reflects its own f0 = 0.04 at
   // normal incidence under uniform white light, whatever the material's IOR.
