@@ -26,38 +26,31 @@ void for_covered(const compute::LinearImage& img, F f) {
     }
 }
 
-TEST(Clearcoat, WhiteFurnaceStaysOne) {
-  compute::RenderSettings s = furnace_settings(48, api::Model::Physical);
-  for (float coat_roughness : {0.0f, 0.5f, 1.0f}) {
-    api::Material m = plain_material(1.0f, 0.0f, 0.5f);
-    m.clearcoat = 1.0f;
-    m.clearcoat_roughness = coat_roughness;
-    auto r = render_or_die({SwatchJob{m, 1.5}}, s);
-    ASSERT_EQ(r.linear.size(), 1u);
-    for_covered(r.linear[0], [&](int x, int y, const Rgba& p) {
-      ASSERT_NEAR(p.g, 1.0f, 2e-3f) << x << "," << y << " coat roughness " << coat_roughness;
-    });
+TEST(Clearcoat, WhiteFurnaceStaysOneInBothIntegrators) {
+  // Split sum lights the coat from the prefiltered map; Monte Carlo integrates the coat's own
+  // GGX lobe (its visible normals + the environment, MIS). Under white light either gives the
+  // coat's directional albedo, so the furnace holds (Monte Carlo: within 4 standard errors).
+  for (api::Integrator integrator : {api::Integrator::SplitSum, api::Integrator::MonteCarlo}) {
+    compute::RenderSettings s = furnace_settings(32, api::Model::Physical);
+    s.quality.integrator = integrator;
+    s.quality.samples = 256;
+    for (float coat_roughness : {0.0f, 0.3f, 0.5f, 1.0f}) {
+      api::Material m = plain_material(1.0f, 0.0f, 0.5f);
+      m.clearcoat = 1.0f;
+      m.clearcoat_roughness = coat_roughness;
+      auto r = render_or_die({SwatchJob{m, 1.5}}, s);
+      ASSERT_EQ(r.linear.size(), 1u);
+      const float tolerance = 2e-3f + 4 * float(r.std_error_max);
+      for_covered(r.linear[0], [&](int x, int y, const Rgba& p) {
+        ASSERT_NEAR(p.g, 1.0f, tolerance) << x << "," << y << " coat roughness " << coat_roughness;
+      });
+    }
   }
 }
 
-TEST(Clearcoat, MonteCarloSamplesTheCoatLobeAndKeepsTheFurnace) {
-  // Monte Carlo integrates the coat's own GGX lobe (its visible normals + the environment, MIS).
-  // Under white light the coat's integral is its directional albedo, so the furnace holds; on a
-  // black ior-1 base under the studio map it agrees with the split sum where the coat is smooth
-  // (both exact: the mirror direction) and, when rough, within the split sum's own error.
-  compute::RenderSettings s = furnace_settings(32, api::Model::Physical);
-  s.quality.integrator = api::Integrator::MonteCarlo;
-  s.quality.samples = 256;
-  for (float coat_roughness : {0.0f, 0.3f, 0.8f}) {
-    api::Material m = plain_material(1.0f, 0.0f, 0.5f);
-    m.clearcoat = 1.0f;
-    m.clearcoat_roughness = coat_roughness;
-    auto r = render_or_die({SwatchJob{m, 1.5}}, s);
-    ASSERT_EQ(r.linear.size(), 1u);
-    for_covered(r.linear[0], [&](int x, int y, const Rgba& p) {
-      ASSERT_NEAR(p.g, 1.0f, 2e-3f + 4 * float(r.std_error_max)) << x << "," << y << " coat roughness " << coat_roughness;
-    });
-  }
+TEST(Clearcoat, MonteCarloAgreesWithTheSplitSumOnASmoothCoat) {
+  // On a black ior-1 base under the studio map both integrators see the coat's mirror direction
+  // exactly: the centre agrees within 2%.
   compute::RenderSettings studio;
   studio.size = 33;
   studio.want_display = false;
@@ -173,11 +166,8 @@ TEST(LayerExtremes, CoatSheenAndFilmStayFiniteAndBounded) {
     auto r = render_or_die(jobs, s);
     ASSERT_EQ(r.linear.size(), jobs.size());
     for (std::size_t j = 0; j < jobs.size(); ++j)
-      for (float v : r.linear[j].rgba) {
-        ASSERT_TRUE(std::isfinite(v)) << "job " << j;
-        ASSERT_GE(v, 0.0f) << "job " << j;
-        ASSERT_LE(v, integrator == api::Integrator::SplitSum ? 1.01f : 1.15f) << "job " << j;
-      }
+      expect_finite_within(r.linear[j], integrator == api::Integrator::SplitSum ? 1.01f : 1.15f,
+                           "job " + std::to_string(j));
   }
 }
 

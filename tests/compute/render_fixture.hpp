@@ -71,6 +71,15 @@ inline Rgba pixel(const compute::LinearImage& img, int x, int y) {
   return {p[0], p[1], p[2], p[3]};
 }
 
+// Every value of a linear image finite, >= 0 and <= hi (one failure reported per image).
+inline void expect_finite_within(const compute::LinearImage& img, float hi, const std::string& what) {
+  for (float v : img.rgba) {
+    if (std::isfinite(v) && v >= 0.0f && v <= hi) continue;
+    ADD_FAILURE() << what << ": value " << v << " is not finite in [0, " << hi << "]";
+    return;
+  }
+}
+
 // SWATCHD_TEST_DUMP=DIR: write each rendered linear image as DIR/<name>_<i>.pfm (for looking at
 // a failing render; the tests never need it).
 inline void dump_linear(const compute::RenderResult& r, const std::string& name) {

@@ -345,17 +345,16 @@ TEST(TransmissionExtremes, EveryIorAndRoughnessStaysFiniteAndBounded) {
         }
     auto r = render_or_die(jobs, s);
     ASSERT_EQ(r.linear.size(), jobs.size());
-    for (std::size_t j = 0; j < jobs.size(); ++j)
-      for (float v : r.linear[j].rgba) {
-        ASSERT_TRUE(std::isfinite(v)) << "job " << j;
-        ASSERT_GE(v, 0.0f) << "job " << j;
-        // Monte Carlo at 256 samples is noisy (a rough f0 ~ 1 lobe reaches 1.16 at 64 samples,
-        // with or without transmission); its spectral weights (one wavelength per sample, mapped
-        // to Rec.709 with lobes up to ~2.5) more so. Split sum is exact.
-        const bool dispersive = j % 3 == 2;
-        const float bound = integrator == api::Integrator::SplitSum ? 1.002f : dispersive ? 1.5f : 1.1f;
-        EXPECT_LE(v, bound) << "job " << j << " ior " << jobs[j].ior << " roughness " << jobs[j].material.roughness << " kind " << j % 3;
-      }
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      // Monte Carlo at 256 samples is noisy (a rough f0 ~ 1 lobe reaches 1.16 at 64 samples,
+      // with or without transmission); its spectral weights (one wavelength per sample, mapped
+      // to Rec.709 with lobes up to ~2.5) more so. Split sum is exact.
+      const bool dispersive = j % 3 == 2;
+      const float bound = integrator == api::Integrator::SplitSum ? 1.002f : dispersive ? 1.5f : 1.1f;
+      expect_finite_within(r.linear[j], bound,
+                           "job " + std::to_string(j) + " ior " + std::to_string(jobs[j].ior) +
+                               " roughness " + std::to_string(jobs[j].material.roughness));
+    }
   }
 }
 
