@@ -238,7 +238,7 @@ GpuTextureSlot make_texture_slot(const api::TextureRef& ref, api::TextureSlot sl
   return out;
 }
 
-TextureTables build_texture_tables(const RenderBatch& batch) {
+TextureTables build_texture_tables(const RenderBatch& batch, const std::vector<std::size_t>& job_order) {
   TextureTables tt;
   std::vector<bool> valid(batch.textures.size(), false);
   std::size_t total = 0;
@@ -267,13 +267,15 @@ TextureTables build_texture_tables(const RenderBatch& batch) {
     tt.textures.push_back(g);
   }
   tt.slots.reserve(batch.jobs.size() * api::kTextureSlotCount);
-  for (const SwatchJob& job : batch.jobs)
+  for (std::size_t i = 0; i < batch.jobs.size(); ++i) {
+    const SwatchJob& job = batch.jobs[job_order.empty() ? i : job_order.at(i)];
     for (int s = 0; s < api::kTextureSlotCount; ++s) {
       const api::TextureRef& ref = job.material.textures[std::size_t(s)];
       const bool bound = ref.texture >= 0 && std::size_t(ref.texture) < valid.size() &&
                          valid[std::size_t(ref.texture)];
       tt.slots.push_back(make_texture_slot(ref, api::TextureSlot(s), bound ? ref.texture : -1));
     }
+  }
   if (tt.textures.empty())
     tt.textures.push_back(GpuTexture{std::int32_t(tt.texels.size()), 1, 1, 1, kWrapRepeat,
                                      kWrapRepeat, kFilterLinear, kFilterLinearMipmapLinear});

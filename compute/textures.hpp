@@ -67,7 +67,10 @@ struct TextureTables {
   std::vector<GpuTextureSlot> slots;
 };
 
-TextureTables build_texture_tables(const RenderBatch& batch);
+// `job_order` (optional): slot entry block i belongs to job job_order[i] (the renderer's
+// variant-sorted order); empty = the batch's own order.
+TextureTables build_texture_tables(const RenderBatch& batch,
+                                   const std::vector<std::size_t>& job_order = {});
 
 // ---- the pieces, exposed for tests ------------------------------------------------------------
 

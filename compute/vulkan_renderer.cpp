@@ -180,17 +180,10 @@ class VulkanRenderer final : public Renderer {
     if (!materials) return materials.error();
     for (std::size_t i = 0; i < n; ++i)
       (*materials)->as<GpuMaterial>()[i] = to_gpu(batch.jobs[order[i]]);
-    // Textures: the tables index jobs in batch order; the kernels see the sorted order.
-    TextureTables tables = build_texture_tables(batch);
-    {
-      std::vector<GpuTextureSlot> sorted(tables.slots.size());
-      const std::size_t k = api::kTextureSlotCount;
-      for (std::size_t i = 0; i < n && (order[i] + 1) * k <= tables.slots.size(); ++i)
-        std::copy_n(tables.slots.begin() + order[i] * k, k, sorted.begin() + i * k);
-      if (n * k <= tables.slots.size()) tables.slots = std::move(sorted);
-    }
+    // Textures, their slots in the kernels' (sorted) job order.
     TextureBuffers texture_buffers;
-    if (auto st = upload_textures(tables, texture_buffers); !st) return st.error();
+    if (auto st = upload_textures(build_texture_tables(batch, order), texture_buffers); !st)
+      return st.error();
 
     // As few chunks as the buffer range and workgroup-count limits allow.
     const DeviceInfo& info = device_->info();
@@ -224,17 +217,18 @@ class VulkanRenderer final : public Renderer {
     }
 
     RenderResult result;
-    for (const Chunk& c : chunks) {
-      const std::string key = feature_key(c.features);
-      if (std::find(result.variants.begin(), result.variants.end(), key) == result.variants.end())
-        result.variants.push_back(key);
-    }
     for (std::size_t i = 0; i < n; ++i) result.job_variants.push_back(feature_key(features[i]));
+    result.variants = result.job_variants;
+    std::sort(result.variants.begin(), result.variants.end());
+    result.variants.erase(std::unique(result.variants.begin(), result.variants.end()), result.variants.end());
     const std::size_t kernels_before = device_->compiled_kernels();
     result.prepare_ms = ms_since(t_prepare);
     const auto t_render = std::chrono::steady_clock::now();
-    auto status = monte_carlo ? render_monte_carlo(s, **materials, *env, texture_buffers, pixels, chunks, result)
-                              : render_split_sum(s, **materials, *env, texture_buffers, chunks, result);
+    auto sheen = sheen_binding(chunks);
+    if (!sheen) return sheen.error();
+    const Tables tables{**materials, *env, texture_buffers, **sheen};
+    auto status = monte_carlo ? render_monte_carlo(s, tables, pixels, chunks, result)
+                              : render_split_sum(s, tables, chunks, result);
     if (!status) return status.error();
     result.render_ms = ms_since(t_render);
     result.variants_compiled = int(device_->compiled_kernels() - kernels_before);
@@ -324,9 +318,16 @@ class VulkanRenderer final : public Renderer {
     return upload(t.slots, out.slots);
   }
 
-  api::Status render_split_sum(const RenderSettings& s, const Buffer& materials,
-                               const PrefilteredEnvironment& env, const TextureBuffers& tex,
-                               std::vector<Chunk>& chunks, RenderResult& result) {
+  // What every dispatch of a batch reads, whichever chunk it renders.
+  struct Tables {
+    const Buffer& materials;
+    const PrefilteredEnvironment& env;
+    const TextureBuffers& textures;
+    const Buffer& sheen;
+  };
+
+  api::Status render_split_sum(const RenderSettings& s, const Tables& t, std::vector<Chunk>& chunks,
+                               RenderResult& result) {
     std::vector<Dispatch> pass;
     const std::uint32_t groups = std::uint32_t((s.size + 7) / 8);
     const int aa = std::clamp(s.quality.aa, 1, 8);
@@ -342,9 +343,9 @@ class VulkanRenderer final : public Renderer {
       auto kernel = device_->kernel("swatch.comp", defines, 10, sizeof(SwatchPush));
       if (!kernel) return kernel.error();
       pass.push_back({*kernel,
-                      {&materials, c.linear.get(), env.texels.get(), env.layout.get(), lut_.get(),
-                       sheen_lut_.get(), c.truncation.get(), tex.textures.get(), tex.texels.get(),
-                       tex.slots.get()},
+                      {&t.materials, c.linear.get(), t.env.texels.get(), t.env.layout.get(), lut_.get(),
+                       &t.sheen, c.truncation.get(), t.textures.textures.get(), t.textures.texels.get(),
+                       t.textures.slots.get()},
                       push_bytes(SwatchPush{s.size, int(c.first), background_code(s.background), aa,
                                             paths, bounces, 0, 0}),
                       groups, groups, std::uint32_t(c.count)});
@@ -355,9 +356,7 @@ class VulkanRenderer final : public Renderer {
 
   // Progressive accumulation: rounds of bounded dispatches until the sample budget is spent or
   // (target_error > 0) every pixel's estimated standard error is below the target.
-  api::Status render_monte_carlo(const RenderSettings& s, const Buffer& materials,
-                                 const PrefilteredEnvironment& env, const TextureBuffers& tex,
-                                 std::size_t pixels,
+  api::Status render_monte_carlo(const RenderSettings& s, const Tables& t, std::size_t pixels,
                                  std::vector<Chunk>& chunks, RenderResult& result) {
     const bool fp64 = s.quality.precision == api::Precision::Fp64;
     std::vector<const Kernel*> kernels;
@@ -406,9 +405,10 @@ class VulkanRenderer final : public Renderer {
       for (std::size_t k = 0; k < chunks.size(); ++k) {
         const Chunk& c = chunks[k];
         round.push_back({kernels[k],
-                         {&materials, c.accumulator.get(), c.moments.get(), env.texels.get(),
-                          env.layout.get(), lut_.get(), env.cdf.get(), c.batch_sum.get(),
-                          sheen_lut_.get(), tex.textures.get(), tex.texels.get(), tex.slots.get()},
+                         {&t.materials, c.accumulator.get(), c.moments.get(), t.env.texels.get(),
+                          t.env.layout.get(), lut_.get(), t.env.cdf.get(), c.batch_sum.get(),
+                          &t.sheen, t.textures.textures.get(), t.textures.texels.get(),
+                          t.textures.slots.get()},
                          push_bytes(MonteCarloPush{s.size, int(c.first), background_code(s.background),
                                                    s.quality.seed, done, step, batch, bounces}),
                          groups, groups, std::uint32_t(c.count)});
@@ -491,7 +491,20 @@ class VulkanRenderer final : public Renderer {
       }
       for (int i = 0; i < kLutSize; ++i) t[(j * kLutSize + i) * 4 + 3] = float(std::min(2 * e_avg, 1.0));
     }
-    return build_sheen_lut();
+    return api::ok_status();
+  }
+
+  // The buffer a kernel's sheen-table binding gets: the sheen table, built on the first batch
+  // that has a FEATURE_SHEEN variant (about 0.5 s of CPU that no other material should pay at
+  // start-up), or, for variants that never read it, any buffer (the GGX table).
+  api::Expected<const Buffer*> sheen_binding(const std::vector<Chunk>& chunks) {
+    const bool needed = std::any_of(chunks.begin(), chunks.end(),
+                                    [](const Chunk& c) { return c.features.count("FEATURE_SHEEN") > 0; });
+    if (!needed) return lut_.get();
+    std::lock_guard<std::mutex> lock(sheen_mutex_);
+    if (!sheen_lut_)
+      if (auto st = build_sheen_lut(); !st) return st.error();
+    return sheen_lut_.get();
   }
 
   // Directional albedo of the sheen lobe (Charlie D, Ashikhmin V, no Fresnel), on the CPU:
@@ -500,8 +513,7 @@ class VulkanRenderer final : public Renderer {
   api::Status build_sheen_lut() {
     auto lut = device_->create_buffer(std::size_t(kSheenLutSize) * kSheenLutSize * sizeof(float));
     if (!lut) return lut.error();
-    sheen_lut_ = std::move(*lut);
-    float* out = sheen_lut_->as<float>();
+    float* out = (*lut)->as<float>();
     constexpr int kTheta = 128, kPhi = 64;
     for (int j = 0; j < kSheenLutSize; ++j) {
       const double r = 0.07 + 0.93 * j / (kSheenLutSize - 1);
@@ -526,6 +538,7 @@ class VulkanRenderer final : public Renderer {
         out[j * kSheenLutSize + i] = float(e * (1.0 / kTheta) * (2 * M_PI / kPhi));
       }
     }
+    sheen_lut_ = std::move(*lut);
     return api::ok_status();
   }
 
@@ -561,7 +574,9 @@ class VulkanRenderer final : public Renderer {
   }
 
   std::unique_ptr<Device> device_;
-  std::unique_ptr<Buffer> lut_, sheen_lut_;
+  std::unique_ptr<Buffer> lut_;
+  std::mutex sheen_mutex_;
+  std::unique_ptr<Buffer> sheen_lut_;  // built on first use (sheen_binding)
   std::mutex env_mutex_;
   std::list<std::pair<std::string, std::shared_ptr<PrefilteredEnvironment>>> env_cache_;
   std::map<std::string, std::shared_ptr<const EnvironmentImage>> builtin_images_;
