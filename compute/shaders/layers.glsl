@@ -40,16 +40,23 @@ float sheen_albedo(float mu, float roughness) {
 
 const float CLEARCOAT_F0 = 0.04;
 
+// The share of the coat's directional albedo at N.V = mu that its multiple-scattering lobe
+// carries (Kulla-Conty, as material.glsl): model=physical only, 0 for model=gltf.
+float clearcoat_ms_albedo(float mu, float roughness) {
+#if defined(MODEL_PHYSICAL)
+  vec4 l = lut_lookup(mu, roughness);
+  float f_avg = CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) / 21.0;
+  return multiple_scattering_fresnel(vec3(f_avg), l.w).x * max(1.0 - (l.x + l.y), 0.0);
+#else
+  return 0.0;
+#endif
+}
+
 // The coat's directional albedo at N.V = mu: the GGX lobe's single scattering from the LUT
-// (plus its multiple scattering for model=physical).
+// plus its multiple scattering (clearcoat_ms_albedo).
 float clearcoat_albedo(float mu, float roughness) {
   vec4 l = lut_lookup(mu, roughness);
-  float e = CLEARCOAT_F0 * l.x + l.y;
-#if defined(MODEL_PHYSICAL)
-  float f_avg = CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) / 21.0;
-  e += multiple_scattering_fresnel(vec3(f_avg), l.w).x * max(1.0 - (l.x + l.y), 0.0);
-#endif
-  return e;
+  return CLEARCOAT_F0 * l.x + l.y + clearcoat_ms_albedo(mu, roughness);
 }
 
 // What the coat takes from the layers below, seen at N.V = mu, for coat factor `cc`.

@@ -42,6 +42,8 @@ struct ViewTerms {
   float roughness;
   float alpha;        // roughness^2
   vec4 lut;           // (A, B, Dd, E_avg) at mu_v
+  vec3 ss_dielectric; // single-scattering albedo of the dielectric lobe at mu_v (film included)
+  vec3 ss_metal;      // same for the metal lobe
   vec3 e_dielectric;  // directional albedo of the dielectric specular lobe(s) at mu_v
   vec3 e_metal;       // same for the metal lobe(s)
   vec3 ms_dielectric; // F_ms of each lobe (physical), 0 for gltf
@@ -82,6 +84,8 @@ ViewTerms view_terms(GpuMaterial m, float mu_v) {
     ss_m = mix(ss_m, t.f_film_metal * (A + B), t.iridescence);
   }
 #endif
+  t.ss_dielectric = ss_d;
+  t.ss_metal = ss_m;
 #if defined(MODEL_PHYSICAL)
   float e_ms = max(1.0 - (A + B), 0.0);  // A + B can round a few ulps above 1 (see swatch.comp)
   t.ms_dielectric = multiple_scattering_fresnel(t.weight * (t.f0 + (1.0 - t.f0) / 21.0), t.lut.w);

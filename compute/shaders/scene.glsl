@@ -42,28 +42,36 @@ float filtered_checker(vec2 p, vec2 w) {
   return 0.5 - 0.5 * i.x * i.y;
 }
 
-// The checker backdrop's radiance along a ray; rays that never reach the plane see the dark tone.
-// `spread` is the ray footprint per unit distance, for anti-aliasing.
-vec3 checker_backdrop(vec3 o, vec3 d, float spread) {
-  if (d.z >= -1e-6) return CHECKER_DARK;
+// Where a ray meets the backdrop plane, in squares, with its footprint there (`spread` is the
+// ray footprint per unit distance); false for rays that never reach it.
+bool backdrop_hit(vec3 o, vec3 d, float spread, out vec3 hit, out float w) {
+  hit = vec3(0.0);
+  w = 0.0;
+  if (d.z >= -1e-6) return false;
   float t = (CHECKER_Z - o.z) / d.z;
-  vec2 q = (o + t * d).xy / CHECKER_SQUARE;
-  float w = spread * t / CHECKER_SQUARE;
-  return mix(CHECKER_DARK, CHECKER_LIGHT, filtered_checker(q, vec2(w)));
+  hit = o + t * d;
+  w = spread * t / CHECKER_SQUARE;
+  return true;
+}
+
+// The checker backdrop's radiance along a ray; rays that never reach the plane see the dark tone.
+vec3 checker_backdrop(vec3 o, vec3 d, float spread) {
+  vec3 hit;
+  float w;
+  if (!backdrop_hit(o, d, spread, hit, w)) return CHECKER_DARK;
+  return mix(CHECKER_DARK, CHECKER_LIGHT, filtered_checker(hit.xy / CHECKER_SQUARE, vec2(w)));
 }
 
 // The `pattern` backdrop: the checker's squares tinted by quadrant of the plane (red top-left,
 // green top-right, blue bottom-left, yellow bottom-right, as seen from the camera), so that an
 // inverted or mirrored image through a refracting ball is obvious.
 vec3 pattern_backdrop(vec3 o, vec3 d, float spread) {
-  if (d.z >= -1e-6) return CHECKER_DARK;
-  float t = (CHECKER_Z - o.z) / d.z;
-  vec3 hit = o + t * d;
-  vec2 q = hit.xy / CHECKER_SQUARE;
-  float w = spread * t / CHECKER_SQUARE;
+  vec3 hit;
+  float w;
+  if (!backdrop_hit(o, d, spread, hit, w)) return CHECKER_DARK;
   vec3 tint = hit.y >= 0.0 ? (hit.x < 0.0 ? vec3(0.80, 0.10, 0.08) : vec3(0.10, 0.60, 0.12))
                            : (hit.x < 0.0 ? vec3(0.08, 0.16, 0.80) : vec3(0.85, 0.72, 0.08));
-  return mix(vec3(0.02), tint, filtered_checker(q, vec2(w)));
+  return mix(vec3(0.02), tint, filtered_checker(hit.xy / CHECKER_SQUARE, vec2(w)));
 }
 
 #endif

@@ -126,13 +126,8 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   // max(0, .): the table's float sums leave A + B a few ulps above 1 near roughness 0, and a
   // negative energy here made radiance < 0 under a bright sun.
   float e_ms = max(1.0 - (A + B), 0.0);
-  vec3 e_d = t.weight * (t.f0 * A + B), e_m = t.base * A + B;
-#if defined(FEATURE_IRIDESCENCE)
-  e_d = mix(e_d, t.weight * t.f_film_dielectric * (A + B), t.iridescence);
-  e_m = mix(e_m, t.f_film_metal * (A + B), t.iridescence);
-#endif
-  vec3 dielectric = e_d * radiance + t.ms_dielectric * e_ms * irradiance + base;
-  vec3 metal = e_m * radiance + t.ms_metal * e_ms * irradiance;
+  vec3 dielectric = t.ss_dielectric * radiance + t.ms_dielectric * e_ms * irradiance + base;
+  vec3 metal = t.ss_metal * radiance + t.ms_metal * e_ms * irradiance;
   vec3 color = mix(dielectric, metal, t.metallic);
 #if defined(FEATURE_SHEEN)
   // Sheen over the whole base: a Charlie lobe, lit by the irradiance (a broad, grazing lobe);

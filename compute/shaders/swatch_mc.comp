@@ -350,12 +350,7 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
         }
       }
     }
-#if defined(MODEL_PHYSICAL)
-    vec4 cl = lut_lookup(mu_c, cc_r);
-    float f_avg = CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) / 21.0;
-    coat += real(cc * multiple_scattering_fresnel(vec3(f_avg), cl.w).x * max(1.0 - (cl.x + cl.y), 0.0)) *
-            real3(env_irradiance(cn));
-#endif
+    coat += real(cc * clearcoat_ms_albedo(mu_c, cc_r)) * real3(env_irradiance(cn));
     result += coat * real(sf.occlusion);
   }
 #endif

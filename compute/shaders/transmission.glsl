@@ -72,6 +72,16 @@ vec3 interface_normal(vec3 d, vec3 n, float alpha, vec2 u) {
   return normalize(tx * h.x + ty * h.y + n * h.z);
 }
 
+// Through a thin rough sheet: the reflection of d about microfacet m, mirrored through the
+// sheet's plane (normal n, either orientation), which a smooth sheet (m = n) leaves equal to d.
+// A sample the mirror would send back to d's side keeps d.
+vec3 through_sheet(vec3 d, vec3 m, vec3 n, float alpha) {
+  if (alpha <= 0.0) return d;
+  vec3 r = reflect(d, m);
+  vec3 t = r - 2.0 * dot(r, n) * n;
+  return dot(t, n) * dot(d, n) > 0.0 ? t : d;
+}
+
 // KHR_materials_dispersion: n(lambda) = max(nd + (nd - 1) / Vd (523655 / lambda^2 - 1.5168), 1),
 // Vd = 20 / dispersion, lambda in nm. dispersion = 0 gives nd.
 float ior_at_wavelength(float nd, float dispersion, float lambda_nm) {
@@ -110,11 +120,7 @@ vec3 trace_through_sphere(vec3 p, vec3 n, vec3 v, float ior, float alpha, vec3 s
   if (!refract_dir(d, m, 1.0 / ior, inside) || dot(inside, n) >= 0.0) refract_dir(d, n, 1.0 / ior, inside);
   d = inside;
 #else
-  if (alpha > 0.0) {  // the sheet's rough transmission: the reflection lobe mirrored through it
-    vec3 r = reflect(d, m);
-    vec3 through = r - 2.0 * dot(r, n) * n;
-    d = dot(through, n) < 0.0 ? through : d;
-  }
+  d = through_sheet(d, m, n, alpha);
 #endif
   vec3 weight = vec3(1.0);
   vec3 radiance = vec3(0.0);
@@ -139,13 +145,7 @@ vec3 trace_through_sphere(vec3 p, vec3 n, vec3 v, float ior, float alpha, vec3 s
     }
 #else
     float f = fresnel_dielectric(cos_i, ior);  // the sheet, entered from inside the ball
-    vec3 out_dir = d;
-    if (alpha > 0.0) {
-      vec3 r = reflect(d, mi);
-      vec3 through = r - 2.0 * dot(r, nq) * nq;
-      out_dir = dot(through, nq) > 0.0 ? through : d;
-    }
-    radiance += weight * (1.0 - f) * scene_radiance(q, out_dir);
+    radiance += weight * (1.0 - f) * scene_radiance(q, through_sheet(d, mi, nq, alpha));
 #endif
     weight *= f;
     vec3 r = reflect(d, mi);
