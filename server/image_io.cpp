@@ -98,24 +98,22 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
                            "environment: not a Radiance .hdr (#?RADIANCE) or OpenEXR file; only "
                            "those two formats are accepted, detected by their magic bytes",
                            field);
-  IOMemReader proxy(bytes.data(), bytes.size());
   OIIO::ImageSpec config;
   config.attribute("limits:channels", 16);
   config.attribute("limits:imagesize_MB", int(limits.max_environment_side) *
                                               int(limits.max_environment_side / 2) * 16 /
                                               (1 << 20) + 1);
-  auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
-  if (!in) return api::make_error(api::ErrorCode::Internal, "no OIIO reader for environments");
-  // create(..., do_open=false, ...) does not attach the proxy (OIIO 2.4): without this, open()
-  // reads a file named "environment.hdr" from the working directory instead of the upload.
-  if (!in->set_ioproxy(&proxy))
+  MemoryImageInput opened = open_image_in_memory(bytes, name, config);
+  using Failure = MemoryImageInput::Failure;
+  if (opened.failure == Failure::NoReader)
+    return api::make_error(api::ErrorCode::Internal, "no OIIO reader for environments");
+  if (opened.failure == Failure::NoProxy)
     return api::make_error(api::ErrorCode::Internal, "the OIIO reader takes no IOProxy");
-  OIIO::ImageSpec spec;
-  if (!in->open(name, spec, config))
+  if (opened.failure == Failure::Open)
     return api::make_error(api::ErrorCode::InvalidOption,
-                           "environment: the file could not be decoded (" +
-                               in->geterror().substr(0, 120) + ")",
-                           field);
+                           "environment: the file could not be decoded (" + opened.error + ")", field);
+  const OIIO::ImageSpec& spec = opened.spec;
+  OIIO::ImageInput* in = opened.in.get();
   if (spec.width < 2 || spec.height < 1 || spec.width > limits.max_environment_side ||
       spec.height > limits.max_environment_side || spec.nchannels < 3 || spec.depth > 1)
     return api::make_error(api::ErrorCode::LimitExceeded,
@@ -147,19 +145,36 @@ api::Expected<DecodedImage> decode_image(const std::string& bytes) {
   else if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
     name = "image.exr";
   if (!name) return api::make_error(api::ErrorCode::InvalidOption, "not a PNG or EXR");
-  IOMemReader proxy(bytes.data(), bytes.size());
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // return PNG alpha as stored (straight)
-  auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
-  OIIO::ImageSpec spec;
-  if (!in || !in->set_ioproxy(&proxy) || !in->open(name, spec, config))
+  MemoryImageInput opened = open_image_in_memory(bytes, name, config);
+  if (opened.failure != MemoryImageInput::Failure::None)
     return api::make_error(api::ErrorCode::InvalidOption, "image could not be opened");
+  const OIIO::ImageSpec& spec = opened.spec;
+  OIIO::ImageInput* in = opened.in.get();
   DecodedImage out;
   out.width = spec.width, out.height = spec.height, out.channels = spec.nchannels;
   out.pixels.resize(std::size_t(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data()))
     return api::make_error(api::ErrorCode::InvalidOption, "image could not be read");
   return out;
+}
+
+MemoryImageInput open_image_in_memory(const std::string& bytes, const char* name,
+                                      const OIIO::ImageSpec& config) {
+  MemoryImageInput r;
+  r.proxy = std::make_unique<IOMemReader>(bytes.data(), bytes.size());
+  r.in = OIIO::ImageInput::create(name, false, &config, r.proxy.get());
+  if (!r.in) {
+    (void)OIIO::geterror();  // clear the thread's pending error
+    r.failure = MemoryImageInput::Failure::NoReader;
+  } else if (!r.in->set_ioproxy(r.proxy.get())) {
+    r.failure = MemoryImageInput::Failure::NoProxy;
+  } else if (!r.in->open(name, r.spec, config)) {
+    r.failure = MemoryImageInput::Failure::Open;
+    r.error = r.in->geterror().substr(0, 120);
+  }
+  return r;
 }
 
 std::string content_hash(const std::string& bytes) {

@@ -1,5 +1,7 @@
 #include "server/texture_decode.hpp"
 
+#include "server/image_io.hpp"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
@@ -263,24 +265,20 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
       return fail("texture_too_large", "PNG declares " + size_text(w, h) + "; " + limit_text);
   }
   const char* name = png ? "texture.png" : "texture.jpg";
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // straight alpha, as stored
   config.attribute("limits:channels", 8);
   config.attribute("limits:imagesize_MB", int(std::min<std::size_t>(
                                               max_pixels * 8 / (1u << 20) + 1, 1u << 20)));
-  auto in = OIIO::ImageInput::create(name, false, &config, &proxy);
-  if (!in) {
-    (void)OIIO::geterror();
+  MemoryImageInput opened = open_image_in_memory(bytes, name, config);
+  using Failure = MemoryImageInput::Failure;
+  if (opened.failure == Failure::NoReader)
     return fail("texture_undecodable", std::string("no ") + (png ? "PNG" : "JPEG") + " decoder");
-  }
-  // OIIO 2.4: create(..., do_open=false, ..., proxy) does not attach the proxy; open() would
-  // read a file named `name` from the working directory.
-  if (!in->set_ioproxy(&proxy)) return fail("texture_undecodable", "the decoder takes no IOProxy");
-  OIIO::ImageSpec spec;
-  if (!in->open(name, spec, config))
-    return fail("texture_undecodable", "the header could not be read (" +
-                                           in->geterror().substr(0, 120) + ")");
+  if (opened.failure == Failure::NoProxy) return fail("texture_undecodable", "the decoder takes no IOProxy");
+  if (opened.failure == Failure::Open)
+    return fail("texture_undecodable", "the header could not be read (" + opened.error + ")");
+  const OIIO::ImageSpec& spec = opened.spec;
+  OIIO::ImageInput* in = opened.in.get();
   if (spec.width < 1 || spec.height < 1 || spec.depth > 1 || spec.nchannels < 1)
     return fail("texture_undecodable", "not a 2D image (" + size_text(spec.width, spec.height) +
                                            ", " + std::to_string(spec.nchannels) + " channels)");
