@@ -30,21 +30,7 @@ std::optional<fs::path> assets_dir() {
   if (!var##_opt) GTEST_SKIP() << swatchd::test::kNoSharedDir; \
   const fs::path var = *var##_opt
 
-// The upload a client would send for `file`: the .glb / .gltf as the document, every other file
-// of its folder (recursively) as a multipart part named by its relative path.
-api::Upload upload_for(const fs::path& file) {
-  api::Upload up;
-  up.document = test::read_file(file.string());
-  up.kind = file.extension() == ".glb" ? api::Upload::Kind::Glb : api::Upload::Kind::GltfJson;
-  const fs::path folder = file.parent_path();
-  for (const auto& entry : fs::recursive_directory_iterator(folder)) {
-    if (!entry.is_regular_file() || entry.path() == file) continue;
-    const std::string ext = entry.path().extension().string();
-    if (ext == ".gltf" || ext == ".glb") continue;
-    up.resources[fs::relative(entry.path(), folder).generic_string()] = test::read_file(entry.path().string());
-  }
-  return up;
-}
+api::Upload upload_for(const fs::path& file) { return test::sample_asset_upload(file.string()); }
 
 std::vector<fs::path> model_files(const fs::path& gltf_dir) {
   std::vector<fs::path> files;

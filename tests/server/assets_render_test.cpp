@@ -18,20 +18,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The upload of one asset file: a .glb alone, or a .gltf with every other file of its folder as
-// a multipart resource (named by its file name, the relative uri the .gltf uses).
+// The request for one asset file (relative to assets/gltf), or nullopt when it is absent.
 std::optional<server::SwatchRequest> asset_request(const std::string& relative) {
   auto dir = shared_dir();
   if (!dir) return std::nullopt;
   const fs::path path = fs::path(*dir) / "assets" / "gltf" / relative;
   if (!fs::exists(path)) return std::nullopt;
   server::SwatchRequest req;
-  req.upload.document = read_file(path.string());
-  req.upload.kind = path.extension() == ".glb" ? api::Upload::Kind::Glb : api::Upload::Kind::GltfJson;
-  if (req.upload.kind == api::Upload::Kind::GltfJson)
-    for (const auto& e : fs::directory_iterator(path.parent_path()))
-      if (e.is_regular_file() && e.path() != path)
-        req.upload.resources[e.path().filename().string()] = read_file(e.path().string());
+  req.upload = sample_asset_upload(path.string());
   return req;
 }
 
