@@ -11,11 +11,11 @@ namespace swatchd::api {
 
 // Stable codes: clients may switch on code_name(); never renumber or rename one.
 enum class ErrorCode {
-  MalformedOption,       // 400: a query parameter / CLI flag that does not parse (not a number, ...)
-  MalformedUpload,       // 400: bytes that are not a glTF/GLB/multipart body at all
-  LengthRequired,        // 411: body without Content-Length (chunked is refused)
-  PayloadTooLarge,       // 413: body over the configured limit
-  RangeNotSatisfiable,   // 416: Range requests are not served
+  MalformedOption,      // 400: a query parameter / CLI flag that does not parse (not a number, ...)
+  MalformedUpload,      // 400: bytes that are not a glTF/GLB/multipart body at all
+  LengthRequired,       // 411: body without Content-Length (chunked is refused)
+  PayloadTooLarge,      // 413: body over the configured limit
+  RangeNotSatisfiable,  // 416: Range requests are not served
   UnsupportedMediaType,  // 415: Content-Type or Content-Encoding not accepted
   InvalidOption,         // 422: an option that parses but breaks a rule (ior 0.5, size 15)
   InvalidGltf,           // 422: a well-formed glTF that breaks a glTF rule (roughness 1.1)
@@ -42,7 +42,7 @@ struct ApiError {
 };
 
 struct Warning {
-  std::string code;     // stable, snake_case, e.g. "ior_with_unlit"
+  std::string code;  // stable, snake_case, e.g. "ior_with_unlit"
   std::string detail;
   std::string pointer;  // JSON pointer into the upload, "" when none applies
 };
@@ -72,7 +72,9 @@ class [[nodiscard]] Expected {
 
 struct Ok {};
 using Status = Expected<Ok>;
-inline Status ok_status() { return Ok{}; }
+inline Status ok_status() {
+  return Ok{};
+}
 
 inline ApiError make_error(ErrorCode code, std::string detail, std::string field = {},
                            std::string pointer = {}) {

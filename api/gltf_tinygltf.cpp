@@ -8,11 +8,11 @@
 #include <new>
 
 #define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_NO_STB_IMAGE         // no decoder linked in: nothing to decode with (T6, T7)
-#define TINYGLTF_NO_STB_IMAGE_WRITE   // the service never writes glTF
-#define TINYGLTF_NO_EXTERNAL_IMAGE    // image uris are resolved by gltf_upload.cpp, not here (T1)
-#define TINYGLTF_NO_FS                // the default disk callbacks are not compiled at all (T1)
-#define TINYGLTF_USE_CPP14            // generic lambdas instead of std::function in ForEachInArray
+#define TINYGLTF_NO_STB_IMAGE        // no decoder linked in: nothing to decode with (T6, T7)
+#define TINYGLTF_NO_STB_IMAGE_WRITE  // the service never writes glTF
+#define TINYGLTF_NO_EXTERNAL_IMAGE   // image uris are resolved by gltf_upload.cpp, not here (T1)
+#define TINYGLTF_NO_FS               // the default disk callbacks are not compiled at all (T1)
+#define TINYGLTF_USE_CPP14           // generic lambdas instead of std::function in ForEachInArray
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
@@ -43,7 +43,9 @@ bool fs_exists(const std::string& path, void* user) {
   return table != nullptr && table->files.count(strip_dot_slash(path)) != 0;
 }
 
-std::string fs_expand(const std::string& path, void*) { return path; }  // no ~, no $VAR
+std::string fs_expand(const std::string& path, void*) {
+  return path;
+}  // no ~, no $VAR
 
 bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path,
              void* user) {
@@ -69,8 +71,8 @@ struct ImageCapture {
 
 // Called by tinygltf only for bufferView images (uri images are never loaded with
 // TINYGLTF_NO_EXTERNAL_IMAGE, and data: uris never reach tinygltf). Copies, never decodes.
-bool stub_image_loader(tinygltf::Image*, const int image_idx, std::string* err, std::string*,
-                       int, int, const unsigned char* bytes, int size, void* user) {
+bool stub_image_loader(tinygltf::Image*, const int image_idx, std::string* err, std::string*, int,
+                       int, const unsigned char* bytes, int size, void* user) {
   auto* capture = static_cast<ImageCapture*>(user);
   if (capture == nullptr || capture->images == nullptr || image_idx < 0 || size < 0) {
     if (err) *err += "image loader misuse\n";
@@ -80,14 +82,16 @@ bool stub_image_loader(tinygltf::Image*, const int image_idx, std::string* err, 
   if (images.size() <= static_cast<std::size_t>(image_idx)) images.resize(image_idx + 1u);
   TinyImage& image = images[static_cast<std::size_t>(image_idx)];
   image.from_buffer_view = true;
-  if (size > 0 && bytes != nullptr) image.bytes.assign(reinterpret_cast<const char*>(bytes),
-                                                      static_cast<std::size_t>(size));
+  if (size > 0 && bytes != nullptr)
+    image.bytes.assign(reinterpret_cast<const char*>(bytes), static_cast<std::size_t>(size));
   return true;
 }
 
 }  // namespace
 
-std::string buffer_key(std::size_t index) { return "swatchd-buffer-" + std::to_string(index); }
+std::string buffer_key(std::size_t index) {
+  return "swatchd-buffer-" + std::to_string(index);
+}
 
 std::string sanitize_text(std::string_view text, std::size_t max) {
   std::string out;

@@ -24,9 +24,9 @@ struct TinyImage {
 
 struct TinyResult {
   bool ok = false;
-  std::string error;               // short and sanitised (printable ASCII, one line, capped)
+  std::string error;  // short and sanitised (printable ASCII, one line, capped)
   std::size_t materials = 0, textures = 0, samplers = 0;
-  std::vector<TinyImage> images;   // one per image of the reduced document
+  std::vector<TinyImage> images;  // one per image of the reduced document
 };
 
 // Fresh tinygltf::TinyGLTF per call; never throws (catch(...) inside).

@@ -29,20 +29,25 @@
 // and validated, with their schema rules:
 //   KHR_materials_emissive_strength  emissiveStrength >= 0
 //   KHR_materials_ior                ior = 0 or >= 1
-//   KHR_materials_specular           specularFactor [0,1], specularColorFactor >= 0 (x3), 2 textures
-//   KHR_materials_transmission       transmissionFactor [0,1], transmissionTexture
-//   KHR_materials_volume             thicknessFactor >= 0, thicknessTexture, attenuationDistance > 0
+//   KHR_materials_specular           specularFactor [0,1], specularColorFactor >= 0 (x3), 2
+//   textures KHR_materials_transmission       transmissionFactor [0,1], transmissionTexture
+//   KHR_materials_volume             thicknessFactor >= 0, thicknessTexture, attenuationDistance >
+//   0
 //                                    (absent = +inf), attenuationColor [0,1] (x3); volume = true
 //   KHR_materials_dispersion         dispersion >= 0
-//   KHR_materials_clearcoat          clearcoatFactor [0,1], clearcoatRoughnessFactor [0,1], textures
+//   KHR_materials_clearcoat          clearcoatFactor [0,1], clearcoatRoughnessFactor [0,1],
+//   textures
 //                                    clearcoat / clearcoatRoughness / clearcoatNormal (with scale)
-//   KHR_materials_iridescence        iridescenceFactor [0,1], iridescenceIor >= 1, thickness minimum
+//   KHR_materials_iridescence        iridescenceFactor [0,1], iridescenceIor >= 1, thickness
+//   minimum
 //                                    and maximum >= 0 (minimum > maximum is allowed: the spec only
 //                                    interpolates between them), 2 textures
-//   KHR_materials_sheen              sheenColorFactor [0,1] (x3), sheenRoughnessFactor [0,1], 2 textures
-//   KHR_texture_transform            on every textureInfo: offset number[2], rotation, scale number[2]
+//   KHR_materials_sheen              sheenColorFactor [0,1] (x3), sheenRoughnessFactor [0,1], 2
+//   textures KHR_texture_transform            on every textureInfo: offset number[2], rotation,
+//   scale number[2]
 //                                    (any finite float), texCoord integer >= 0 (kept apart from the
-//                                    textureInfo's texCoord: TextureTransform::tex_coord, -1 = none)
+//                                    textureInfo's texCoord: TextureTransform::tex_coord, -1 =
+//                                    none)
 // Samplers: magFilter, minFilter, wrapS, wrapT must be glTF's enum values (SamplerSpec).
 // Other material extensions are listed in Material::extensions with an extension_not_rendered
 // warning; other textureInfo extensions get that warning too.
@@ -99,11 +104,11 @@ using Err = std::optional<ApiError>;
 
 int json_depth_view(std::string_view text, int limit);
 
-#define SWATCHD_TRY(expr)           \
-  do {                              \
-    if (auto err_ = (expr)) {       \
-      return std::move(*err_);      \
-    }                               \
+#define SWATCHD_TRY(expr)      \
+  do {                         \
+    if (auto err_ = (expr)) {  \
+      return std::move(*err_); \
+    }                          \
   } while (0)
 
 // ---- extension policy ------------------------------------------------------------------------
@@ -112,10 +117,12 @@ int json_depth_view(std::string_view text, int limit);
 // extensionsRequired. A required extension the renderer does not draw is refused, as glTF 2.0
 // section 3.12 says. Grow this list as the renderer grows.
 constexpr std::string_view kLookExtensions[] = {
-    "KHR_materials_ior",          "KHR_materials_specular",   "KHR_materials_unlit",
-    "KHR_materials_emissive_strength", "KHR_materials_transmission", "KHR_materials_volume",
-    "KHR_materials_dispersion",   "KHR_materials_clearcoat",  "KHR_materials_iridescence",
-    "KHR_materials_sheen",        "KHR_texture_transform",
+    "KHR_materials_ior",          "KHR_materials_specular",
+    "KHR_materials_unlit",        "KHR_materials_emissive_strength",
+    "KHR_materials_transmission", "KHR_materials_volume",
+    "KHR_materials_dispersion",   "KHR_materials_clearcoat",
+    "KHR_materials_iridescence",  "KHR_materials_sheen",
+    "KHR_texture_transform",
 };
 // Extensions that only concern what a sphere swatch never processes (meshes, instancing, lights,
 // animation, variant mappings, metadata): when required they are an asset warning
@@ -126,7 +133,8 @@ struct IgnorableExtension {
 };
 constexpr IgnorableExtension kIgnorableExtensions[] = {
     {"KHR_draco_mesh_compression", "it compresses mesh data, and a swatch never reads meshes"},
-    {"EXT_meshopt_compression", "it compresses mesh and animation data, and a swatch never reads them"},
+    {"EXT_meshopt_compression",
+     "it compresses mesh and animation data, and a swatch never reads them"},
     {"KHR_mesh_quantization", "it encodes mesh attributes, and a swatch never reads meshes"},
     {"EXT_mesh_gpu_instancing", "it instances meshes, and a swatch never reads meshes"},
     {"KHR_lights_punctual", "it adds scene lights, and a swatch is lit by its own environment"},
@@ -166,13 +174,18 @@ bool contains(const std::string_view (&list)[N], std::string_view name) {
 std::string ptr_token(std::string_view key) {
   std::string out;
   for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
-std::string at(const std::string& base, std::string_view key) { return base + "/" + ptr_token(key); }
+std::string at(const std::string& base, std::string_view key) {
+  return base + "/" + ptr_token(key);
+}
 std::string at(const std::string& base, std::size_t index) {
   return base + "/" + std::to_string(index);
 }
@@ -194,7 +207,9 @@ std::string lower(std::string_view s) {
   return out;
 }
 
-std::string bound(double v) { return std::isinf(v) ? (v > 0 ? "inf" : "-inf") : show(json(v)); }
+std::string bound(double v) {
+  return std::isinf(v) ? (v > 0 ? "inf" : "-inf") : show(json(v));
+}
 
 std::string show_uri(const std::string& uri) {
   if (lower(std::string_view(uri).substr(0, 5)) == "data:") {
@@ -208,8 +223,8 @@ ApiError invalid(const std::string& pointer, std::string detail) {
   return make_error(ErrorCode::InvalidGltf, std::move(detail), {}, pointer);
 }
 ApiError unsafe(const std::string& pointer, const std::string& uri, const std::string& rule) {
-  return make_error(ErrorCode::UnsafeUri, "uri \"" + show_uri(uri) + "\" at " + pointer + ": " + rule,
-                    {}, pointer);
+  return make_error(ErrorCode::UnsafeUri,
+                    "uri \"" + show_uri(uri) + "\" at " + pointer + ": " + rule, {}, pointer);
 }
 ApiError malformed(std::string detail) {
   return make_error(ErrorCode::MalformedUpload, std::move(detail));
@@ -244,7 +259,8 @@ Err as_uint(const json& v, const std::string& pointer, std::string_view name, st
   } else if (v.is_number_integer()) {
     const auto i = v.get<std::int64_t>();
     if (i < 0) {
-      return invalid(pointer, std::string(name) + " = " + show(v) + " is negative; it must be >= 0");
+      return invalid(pointer,
+                     std::string(name) + " = " + show(v) + " is negative; it must be >= 0");
     }
     out = static_cast<std::uint64_t>(i);
   } else if (v.is_number_float()) {
@@ -260,8 +276,8 @@ Err as_uint(const json& v, const std::string& pointer, std::string_view name, st
     return invalid(pointer, std::string(name) + " = " + show(v) + " is not an integer");
   }
   if (out > max) {
-    return invalid(pointer,
-                   std::string(name) + " = " + show(v) + " exceeds the maximum " + std::to_string(max));
+    return invalid(pointer, std::string(name) + " = " + show(v) + " exceeds the maximum " +
+                                std::to_string(max));
   }
   return std::nullopt;
 }
@@ -273,7 +289,8 @@ Err as_index(const json& v, const std::string& pointer, std::string_view name, s
   SWATCHD_TRY(as_uint(v, pointer, name, static_cast<std::uint64_t>(INT32_MAX), u));
   if (u >= count) {
     return invalid(pointer, std::string(name) + " = " + std::to_string(u) + " names no " +
-                                std::string(what) + " (the upload has " + std::to_string(count) + ")");
+                                std::string(what) + " (the upload has " + std::to_string(count) +
+                                ")");
   }
   out = static_cast<int>(u);
   return std::nullopt;
@@ -288,8 +305,8 @@ Err read_factor(const json& obj, const char* key, const std::string& base, doubl
   double d = 0;
   SWATCHD_TRY(as_number(*v, pointer, key, d));
   if (d < lo || d > hi) {
-    return invalid(pointer, std::string(key) + " = " + show(*v) + " is outside [" + bound(lo) + ", " +
-                                bound(hi) + "]");
+    return invalid(pointer, std::string(key) + " = " + show(*v) + " is outside [" + bound(lo) +
+                                ", " + bound(hi) + "]");
   }
   if (std::fabs(d) > FLT_MAX) {
     return invalid(pointer, std::string(key) + " = " + show(*v) + " does not fit a float");
@@ -315,8 +332,8 @@ Err read_factor_array(const json& obj, const char* key, const std::string& base,
     double d = 0;
     SWATCHD_TRY(as_number((*v)[i], at(pointer, i), name, d));
     if (d < lo || d > hi) {
-      return invalid(at(pointer, i), name + " = " + show((*v)[i]) + " is outside [" +
-                                         bound(lo) + ", " + bound(hi) + "]");
+      return invalid(at(pointer, i), name + " = " + show((*v)[i]) + " is outside [" + bound(lo) +
+                                         ", " + bound(hi) + "]");
     }
     if (std::fabs(d) > FLT_MAX) {
       return invalid(at(pointer, i), name + " = " + show((*v)[i]) + " does not fit a float");
@@ -327,7 +344,8 @@ Err read_factor_array(const json& obj, const char* key, const std::string& base,
 }
 
 Err require_object(const json& v, const std::string& pointer, std::string_view name) {
-  if (!v.is_object()) return invalid(pointer, std::string(name) + " = " + show(v) + " is not an object");
+  if (!v.is_object())
+    return invalid(pointer, std::string(name) + " = " + show(v) + " is not an object");
   return std::nullopt;
 }
 
@@ -346,7 +364,9 @@ Err top_array(const json& root, const char* key, bool of_strings, const json*& o
   }
   return std::nullopt;
 }
-std::size_t count_of(const json* arr) { return arr == nullptr ? 0 : arr->size(); }
+std::size_t count_of(const json* arr) {
+  return arr == nullptr ? 0 : arr->size();
+}
 
 // ---- uris (T1) -------------------------------------------------------------------------------
 
@@ -382,7 +402,8 @@ struct UriInfo {
 
 bool is_scheme_char(char c, bool first) {
   if (std::isalpha(static_cast<unsigned char>(c))) return true;
-  return !first && (std::isdigit(static_cast<unsigned char>(c)) || c == '+' || c == '-' || c == '.');
+  return !first &&
+         (std::isdigit(static_cast<unsigned char>(c)) || c == '+' || c == '-' || c == '.');
 }
 
 // Accepts only data: (base64, allowed mime) and plain relative paths that stay inside the upload.
@@ -397,7 +418,8 @@ Err check_uri(const std::string& uri, const std::string& pointer, bool for_image
     std::vector<std::string> params;
     for (std::size_t start = 0;;) {
       const auto semi = header.find(';', start);
-      params.push_back(header.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
+      params.push_back(
+          header.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
       if (semi == std::string::npos) break;
       start = semi + 1;
     }
@@ -411,11 +433,11 @@ Err check_uri(const std::string& uri, const std::string& pointer, bool for_image
       }
     }
     if (for_image) {
-      const bool token = mime.size() > 6 && mime.compare(0, 6, "image/") == 0 &&
-                         std::all_of(mime.begin() + 6, mime.end(), [](char c) {
-                           return std::isalnum(static_cast<unsigned char>(c)) || c == '.' ||
-                                  c == '+' || c == '-';
-                         });
+      const bool token =
+          mime.size() > 6 && mime.compare(0, 6, "image/") == 0 &&
+          std::all_of(mime.begin() + 6, mime.end(), [](char c) {
+            return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-';
+          });
       if (!token) return unsafe(pointer, uri, "an image data: uri needs an image/* media type");
     } else if (mime != "application/octet-stream" && mime != "application/gltf-buffer") {
       return unsafe(pointer, uri,
@@ -446,7 +468,8 @@ Err check_uri(const std::string& uri, const std::string& pointer, bool for_image
   const auto decoded = percent_decode(uri);
   if (!decoded) return unsafe(pointer, uri, "malformed percent-encoding");
   for (const std::string* s : {&uri, &*decoded}) {
-    if (s->find('\\') != std::string::npos) return unsafe(pointer, uri, "backslashes are not allowed");
+    if (s->find('\\') != std::string::npos)
+      return unsafe(pointer, uri, "backslashes are not allowed");
   }
   for (char c : *decoded) {
     const auto u = static_cast<unsigned char>(c);
@@ -461,8 +484,8 @@ Err check_uri(const std::string& uri, const std::string& pointer, bool for_image
   std::size_t start = 0;
   while (true) {
     const auto slash = decoded->find('/', start);
-    const std::string seg = decoded->substr(start, slash == std::string::npos ? std::string::npos
-                                                                              : slash - start);
+    const std::string seg =
+        decoded->substr(start, slash == std::string::npos ? std::string::npos : slash - start);
     if (seg == "..") {
       return unsafe(pointer, uri, "'..' segments (also percent-encoded) are not allowed");
     }
@@ -501,7 +524,9 @@ constexpr std::uint32_t kChunkJson = 0x4E4F534A;
 constexpr std::uint32_t kChunkBin = 0x004E4942;
 
 std::uint32_t le32(const std::string& s, std::size_t offset) {
-  const auto b = [&](std::size_t i) { return static_cast<std::uint32_t>(static_cast<unsigned char>(s[offset + i])); };
+  const auto b = [&](std::size_t i) {
+    return static_cast<std::uint32_t>(static_cast<unsigned char>(s[offset + i]));
+  };
   return b(0) | (b(1) << 8) | (b(2) << 16) | (b(3) << 24);
 }
 
@@ -521,7 +546,8 @@ struct GlbParts {
 Expected<GlbParts> parse_glb(const std::string& glb) {
   const std::size_t size = glb.size();
   if (size < 12) {
-    return malformed("GLB header truncated: 12 bytes required, " + std::to_string(size) + " present");
+    return malformed("GLB header truncated: 12 bytes required, " + std::to_string(size) +
+                     " present");
   }
   if (le32(glb, 0) != kGlbMagic) return malformed("GLB magic must be \"glTF\"");
   if (const auto version = le32(glb, 4); version != 2) {
@@ -535,7 +561,8 @@ Expected<GlbParts> parse_glb(const std::string& glb) {
   bool has_json = false;
   std::size_t offset = 12;
   for (std::size_t chunk = 0; offset < size; ++chunk) {
-    const std::string which = "GLB chunk " + std::to_string(chunk) + " (at byte " + std::to_string(offset) + ")";
+    const std::string which =
+        "GLB chunk " + std::to_string(chunk) + " (at byte " + std::to_string(offset) + ")";
     if (size - offset < 8) {
       return malformed(which + ": chunk header truncated, 8 bytes required, " +
                        std::to_string(size - offset) + " present");
@@ -556,7 +583,8 @@ Expected<GlbParts> parse_glb(const std::string& glb) {
     const std::string_view bytes(glb.data() + data, static_cast<std::size_t>(length));
     if (chunk == 0) {
       if (type != kChunkJson) {
-        return malformed(which + ": the first chunk must be JSON (type 0x4E4F534A), found " + hex32(type));
+        return malformed(which + ": the first chunk must be JSON (type 0x4E4F534A), found " +
+                         hex32(type));
       }
       if (length == 0) return malformed(which + ": the JSON chunk is empty");
       parts.json = bytes;
@@ -565,7 +593,8 @@ Expected<GlbParts> parse_glb(const std::string& glb) {
       return malformed(which + ": a GLB has exactly one JSON chunk");
     } else if (type == kChunkBin) {
       if (parts.has_bin) return malformed(which + ": a GLB has at most one BIN chunk");
-      if (chunk != 1) return malformed(which + ": the BIN chunk must directly follow the JSON chunk");
+      if (chunk != 1)
+        return malformed(which + ": the BIN chunk must directly follow the JSON chunk");
       parts.has_bin = true;
       parts.bin = bytes;
     }
@@ -609,8 +638,10 @@ Err read_texture_info(const json& obj, const char* key, const std::string& base,
   const std::string pointer = at(base, key);
   SWATCHD_TRY(require_object(*v, pointer, key));
   const json* index = member(*v, "index");
-  if (index == nullptr) return invalid(at(pointer, "index"), std::string(key) + ".index is required");
-  SWATCHD_TRY(as_index(*index, at(pointer, "index"), "index", texture_count, "texture", out.texture));
+  if (index == nullptr)
+    return invalid(at(pointer, "index"), std::string(key) + ".index is required");
+  SWATCHD_TRY(
+      as_index(*index, at(pointer, "index"), "index", texture_count, "texture", out.texture));
   if (const json* tc = member(*v, "texCoord")) {
     std::uint64_t u = 0;
     SWATCHD_TRY(as_uint(*tc, at(pointer, "texCoord"), "texCoord", INT32_MAX, u));
@@ -648,12 +679,14 @@ Err read_positive_distance(const json& obj, const char* key, const std::string& 
   double d = 0;
   SWATCHD_TRY(as_number(*v, pointer, key, d));
   if (!(d > 0.0)) {
-    return invalid(pointer, std::string(key) + " = " + show(*v) +
-                                " must be > 0 (exclusive minimum 0; omit it for an infinite distance)");
+    return invalid(pointer,
+                   std::string(key) + " = " + show(*v) +
+                       " must be > 0 (exclusive minimum 0; omit it for an infinite distance)");
   }
   if (d < FLT_MIN || d > FLT_MAX) {
-    return invalid(pointer, std::string(key) + " = " + show(*v) + " does not fit a float (it must be in [" +
-                                bound(FLT_MIN) + ", " + bound(FLT_MAX) + "])");
+    return invalid(pointer, std::string(key) + " = " + show(*v) +
+                                " does not fit a float (it must be in [" + bound(FLT_MIN) + ", " +
+                                bound(FLT_MAX) + "])");
   }
   out = d;
   return std::nullopt;
@@ -671,7 +704,8 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   };
 
   if (const json* name = member(m, "name")) {
-    if (!name->is_string()) return invalid(at(base, "name"), "name = " + show(*name) + " is not a string");
+    if (!name->is_string())
+      return invalid(at(base, "name"), "name = " + show(*name) + " is not a string");
     out.name = name->get<std::string>();
   }
   if (const json* pbr = member(m, "pbrMetallicRoughness")) {
@@ -716,7 +750,8 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   for (const auto& name : out.extensions) {
     if (contains(kLookExtensions, name) || name == kSpecGloss) continue;
     w.push_back({"extension_not_rendered",
-                 name + " is not rendered yet: the swatch shows the material without it", at(e, name)});
+                 name + " is not rendered yet: the swatch shows the material without it",
+                 at(e, name)});
   }
   auto ext_of = [&](std::string_view name) { return member(*exts, std::string(name).c_str()); };
 
@@ -740,7 +775,8 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   if (const json* ext = ext_of(kSpecular)) {
     const std::string p = at(e, kSpecular);
     SWATCHD_TRY(read_factor(*ext, "specularFactor", p, 0.0, 1.0, out.specular));
-    SWATCHD_TRY(read_factor_array(*ext, "specularColorFactor", p, 0.0, HUGE_VAL, out.specular_color));
+    SWATCHD_TRY(
+        read_factor_array(*ext, "specularColorFactor", p, 0.0, HUGE_VAL, out.specular_color));
     SWATCHD_TRY(tex(*ext, "specularTexture", p, TextureSlot::Specular));
     SWATCHD_TRY(tex(*ext, "specularColorTexture", p, TextureSlot::SpecularColor));
   }
@@ -764,9 +800,11 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
     const std::string p = at(e, kClearcoat);
     SWATCHD_TRY(read_factor(*ext, "clearcoatFactor", p, 0.0, 1.0, out.clearcoat));
     SWATCHD_TRY(tex(*ext, "clearcoatTexture", p, TextureSlot::Clearcoat));
-    SWATCHD_TRY(read_factor(*ext, "clearcoatRoughnessFactor", p, 0.0, 1.0, out.clearcoat_roughness));
+    SWATCHD_TRY(
+        read_factor(*ext, "clearcoatRoughnessFactor", p, 0.0, 1.0, out.clearcoat_roughness));
     SWATCHD_TRY(tex(*ext, "clearcoatRoughnessTexture", p, TextureSlot::ClearcoatRoughness));
-    SWATCHD_TRY(tex(*ext, "clearcoatNormalTexture", p, TextureSlot::ClearcoatNormal, Scale::NormalScale));
+    SWATCHD_TRY(
+        tex(*ext, "clearcoatNormalTexture", p, TextureSlot::ClearcoatNormal, Scale::NormalScale));
   }
   if (const json* ext = ext_of(kIridescence)) {
     const std::string p = at(e, kIridescence);
@@ -794,22 +832,26 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   const bool has_specular = ext_of(kSpecular) != nullptr;
   const bool has_dispersion = ext_of(kDispersion) != nullptr;
   auto warn = [&](const char* code, std::string_view ext, std::string detail) {
-    w.push_back(Warning{code, "material " + std::to_string(index) + ": " + std::move(detail), at(e, ext)});
+    w.push_back(
+        Warning{code, "material " + std::to_string(index) + ": " + std::move(detail), at(e, ext)});
   };
   if (out.unlit) {
     if (has_ior) {
-      warn("ior_with_unlit", kIor,
-           "KHR_materials_ior has no effect on a KHR_materials_unlit material (the spec forbids the "
-           "combination); the swatch shows the unlit base colour");
+      warn(
+          "ior_with_unlit", kIor,
+          "KHR_materials_ior has no effect on a KHR_materials_unlit material (the spec forbids the "
+          "combination); the swatch shows the unlit base colour");
     }
     if (has_specular) {
       warn("specular_with_unlit", kSpecular,
-           "KHR_materials_specular has no effect on a KHR_materials_unlit material; the swatch shows "
+           "KHR_materials_specular has no effect on a KHR_materials_unlit material; the swatch "
+           "shows "
            "the unlit base colour");
     }
     if (has_dispersion) {
       warn("dispersion_with_unlit", kDispersion,
-           "KHR_materials_dispersion must not be used with KHR_materials_unlit; the swatch shows the "
+           "KHR_materials_dispersion must not be used with KHR_materials_unlit; the swatch shows "
+           "the "
            "unlit base colour");
     }
     if (out.spec_gloss) {
@@ -819,9 +861,10 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   }
   if (out.spec_gloss) {
     if (has_ior) {
-      warn("ior_with_spec_gloss", kIor,
-           "KHR_materials_ior must not be used with KHR_materials_pbrSpecularGlossiness; the swatch "
-           "renders the pbrMetallicRoughness fallback with this IOR");
+      warn(
+          "ior_with_spec_gloss", kIor,
+          "KHR_materials_ior must not be used with KHR_materials_pbrSpecularGlossiness; the swatch "
+          "renders the pbrMetallicRoughness fallback with this IOR");
     }
     if (has_specular) {
       warn("specular_with_spec_gloss", kSpecular,
@@ -829,23 +872,27 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
            "swatch renders the pbrMetallicRoughness fallback with it");
     }
     if (has_dispersion) {
-      warn("dispersion_with_spec_gloss", kDispersion,
-           "KHR_materials_dispersion must not be used with KHR_materials_pbrSpecularGlossiness; the "
-           "swatch renders the pbrMetallicRoughness fallback with it");
+      warn(
+          "dispersion_with_spec_gloss", kDispersion,
+          "KHR_materials_dispersion must not be used with KHR_materials_pbrSpecularGlossiness; the "
+          "swatch renders the pbrMetallicRoughness fallback with it");
     }
     if (!out.unlit) {
       warn("spec_gloss_not_supported", kSpecGloss,
            std::string("KHR_materials_pbrSpecularGlossiness is not supported; the swatch shows the "
                        "pbrMetallicRoughness ") +
-               (member(m, "pbrMetallicRoughness") ? "fallback" : "defaults (the material has no fallback)"));
+               (member(m, "pbrMetallicRoughness") ? "fallback"
+                                                  : "defaults (the material has no fallback)"));
     }
   }
   if (has_dispersion && !out.volume) {
     const json* d = member(*ext_of(kDispersion), "dispersion");
     const std::string dispersion_shown = d != nullptr ? show(*d) : "0 (the default)";
     warn("dispersion_without_volume", kDispersion,
-         "KHR_materials_dispersion without KHR_materials_volume: dispersion only applies to volumes, "
-         "so dispersion = " + dispersion_shown + " is ignored (rendered as 0)");
+         "KHR_materials_dispersion without KHR_materials_volume: dispersion only applies to "
+         "volumes, "
+         "so dispersion = " +
+             dispersion_shown + " is ignored (rendered as 0)");
     out.dispersion = 0.0f;
   }
   if (out.volume && ext_of(kTransmission) == nullptr &&
@@ -856,8 +903,10 @@ Err extract_material(const json& m, std::size_t index, std::size_t texture_count
   }
   if (out.ior == kInfiniteIorMode && out.volume && out.thickness > 0.0f) {
     warn("ior_zero_with_volume", kIor,
-         "ior = 0 (the infinite-IOR mode) on a volumetric material (KHR_materials_volume thicknessFactor "
-         "> 0): KHR_materials_specular calls the two incompatible, as the IOR also sets the refraction; "
+         "ior = 0 (the infinite-IOR mode) on a volumetric material (KHR_materials_volume "
+         "thicknessFactor "
+         "> 0): KHR_materials_specular calls the two incompatible, as the IOR also sets the "
+         "refraction; "
          "the swatch renders the ior = 0 mode (Fresnel exactly 1) as written");
   }
   return std::nullopt;
@@ -870,22 +919,31 @@ std::string slot_pointer(int material, TextureSlot slot) {
   const char* name = texture_slot_name(slot);
   switch (slot) {
     case TextureSlot::BaseColor:
-    case TextureSlot::MetallicRoughness: return at(at(m, "pbrMetallicRoughness"), name);
+    case TextureSlot::MetallicRoughness:
+      return at(at(m, "pbrMetallicRoughness"), name);
     case TextureSlot::Normal:
     case TextureSlot::Occlusion:
-    case TextureSlot::Emissive: return at(m, name);
+    case TextureSlot::Emissive:
+      return at(m, name);
     case TextureSlot::Specular:
-    case TextureSlot::SpecularColor: return at(at(e, kSpecular), name);
-    case TextureSlot::Transmission: return at(at(e, kTransmission), name);
-    case TextureSlot::Thickness: return at(at(e, kVolume), name);
+    case TextureSlot::SpecularColor:
+      return at(at(e, kSpecular), name);
+    case TextureSlot::Transmission:
+      return at(at(e, kTransmission), name);
+    case TextureSlot::Thickness:
+      return at(at(e, kVolume), name);
     case TextureSlot::Clearcoat:
     case TextureSlot::ClearcoatRoughness:
-    case TextureSlot::ClearcoatNormal: return at(at(e, kClearcoat), name);
+    case TextureSlot::ClearcoatNormal:
+      return at(at(e, kClearcoat), name);
     case TextureSlot::Iridescence:
-    case TextureSlot::IridescenceThickness: return at(at(e, kIridescence), name);
+    case TextureSlot::IridescenceThickness:
+      return at(at(e, kIridescence), name);
     case TextureSlot::SheenColor:
-    case TextureSlot::SheenRoughness: return at(at(e, kSheen), name);
-    case TextureSlot::Count: break;
+    case TextureSlot::SheenRoughness:
+      return at(at(e, kSheen), name);
+    case TextureSlot::Count:
+      break;
   }
   return m;
 }
@@ -896,7 +954,8 @@ struct EnumValue {
   int value;
   const char* name;
 };
-constexpr EnumValue kMagFilters[] = {{SamplerSpec::kNearest, "NEAREST"}, {SamplerSpec::kLinear, "LINEAR"}};
+constexpr EnumValue kMagFilters[] = {{SamplerSpec::kNearest, "NEAREST"},
+                                     {SamplerSpec::kLinear, "LINEAR"}};
 constexpr EnumValue kMinFilters[] = {{SamplerSpec::kNearest, "NEAREST"},
                                      {SamplerSpec::kLinear, "LINEAR"},
                                      {SamplerSpec::kNearestMipmapNearest, "NEAREST_MIPMAP_NEAREST"},
@@ -908,8 +967,8 @@ constexpr EnumValue kWraps[] = {{SamplerSpec::kClampToEdge, "CLAMP_TO_EDGE"},
                                 {SamplerSpec::kRepeat, "REPEAT"}};
 
 template <std::size_t N>
-Err read_enum(const json& obj, const char* key, const std::string& base, const EnumValue (&allowed)[N],
-              int& out) {
+Err read_enum(const json& obj, const char* key, const std::string& base,
+              const EnumValue (&allowed)[N], int& out) {
   const json* v = member(obj, key);
   if (v == nullptr) return std::nullopt;
   const std::string pointer = at(base, key);
@@ -963,8 +1022,12 @@ struct ImageInfo {
   std::string mime;
 };
 
-bool is_png(std::string_view b) { return b.size() >= 4 && b.substr(0, 4) == std::string_view("\x89PNG", 4); }
-bool is_jpeg(std::string_view b) { return b.size() >= 3 && b.substr(0, 3) == std::string_view("\xFF\xD8\xFF", 3); }
+bool is_png(std::string_view b) {
+  return b.size() >= 4 && b.substr(0, 4) == std::string_view("\x89PNG", 4);
+}
+bool is_jpeg(std::string_view b) {
+  return b.size() >= 3 && b.substr(0, 3) == std::string_view("\xFF\xD8\xFF", 3);
+}
 
 Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
   if (upload.document.empty()) return malformed("the upload is empty: no glTF or GLB bytes");
@@ -980,14 +1043,15 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     text = glb.json;
   }
   if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") {
-    return malformed("the glTF JSON starts with a byte-order mark; glTF requires UTF-8 without BOM");
+    return malformed(
+        "the glTF JSON starts with a byte-order mark; glTF requires UTF-8 without BOM");
   }
 
   // 2. Depth (T2), before anything recursive sees the text.
   if (json_depth_view(text, limits.max_json_depth) > limits.max_json_depth) {
-    return make_error(ErrorCode::LimitExceeded,
-                      "JSON nesting depth exceeds max_json_depth = " +
-                          std::to_string(limits.max_json_depth) + " (SWATCHD_MAX_JSON_DEPTH)");
+    return make_error(ErrorCode::LimitExceeded, "JSON nesting depth exceeds max_json_depth = " +
+                                                    std::to_string(limits.max_json_depth) +
+                                                    " (SWATCHD_MAX_JSON_DEPTH)");
   }
 
   // 3. Parse.
@@ -996,7 +1060,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     root = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/true,
                        /*ignore_comments=*/false);
   } catch (const json::parse_error& e) {
-    return malformed("the glTF JSON does not parse (syntax error at byte " + std::to_string(e.byte) + ")");
+    return malformed("the glTF JSON does not parse (syntax error at byte " +
+                     std::to_string(e.byte) + ")");
   } catch (const json::exception&) {
     return malformed("the glTF JSON does not parse (a number is out of range)");
   }
@@ -1010,7 +1075,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     return invalid("/asset/version", "asset.version is required and must be a string");
   }
   if (version->get<std::string>().rfind("2.", 0) != 0) {
-    return invalid("/asset/version", "asset.version = " + show(*version) + ": only glTF 2.x is supported");
+    return invalid("/asset/version",
+                   "asset.version = " + show(*version) + ": only glTF 2.x is supported");
   }
 
   const json *materials = nullptr, *textures = nullptr, *samplers = nullptr, *images = nullptr,
@@ -1038,14 +1104,15 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
                                      p});
       continue;
     }
-    return make_error(ErrorCode::UnsupportedExtension,
-                      "extensionsRequired names " + sanitize_text(name, 64) +
-                          ", which changes how a material looks and is not supported" +
-                          (name == kSpecGloss ? " (the swatch would show only the pbrMetallicRoughness "
-                                                "fallback; convert the asset with KHR_materials_specular "
-                                                "and KHR_materials_ior = 0, or do not require it)"
-                                              : ""),
-                      {}, p);
+    return make_error(
+        ErrorCode::UnsupportedExtension,
+        "extensionsRequired names " + sanitize_text(name, 64) +
+            ", which changes how a material looks and is not supported" +
+            (name == kSpecGloss ? " (the swatch would show only the pbrMetallicRoughness "
+                                  "fallback; convert the asset with KHR_materials_specular "
+                                  "and KHR_materials_ior = 0, or do not require it)"
+                                : ""),
+        {}, p);
   }
 
   if (count_of(materials) > static_cast<std::size_t>(std::max(limits.max_materials, 0))) {
@@ -1069,10 +1136,12 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       return invalid(at(p, "byteLength"), "byteLength = 0 is below the minimum 1");
     }
     if (const json* uri = member(b, "uri")) {
-      if (!uri->is_string()) return invalid(at(p, "uri"), "uri = " + show(*uri) + " is not a string");
+      if (!uri->is_string())
+        return invalid(at(p, "uri"), "uri = " + show(*uri) + " is not a string");
       buf[i].uri = uri->get<std::string>();
       SWATCHD_TRY(check_uri(buf[i].uri, at(p, "uri"), false, buf[i].uri_info));
-      buf[i].source = buf[i].uri_info.is_data ? BufferInfo::Source::Data : BufferInfo::Source::External;
+      buf[i].source =
+          buf[i].uri_info.is_data ? BufferInfo::Source::Data : BufferInfo::Source::External;
     } else if (is_glb && i == 0) {
       buf[i].source = BufferInfo::Source::GlbBin;
     }
@@ -1089,11 +1158,13 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       return invalid(p, "an image needs exactly one of uri and bufferView");
     }
     if (const json* mime = member(im, "mimeType")) {
-      if (!mime->is_string()) return invalid(at(p, "mimeType"), "mimeType = " + show(*mime) + " is not a string");
+      if (!mime->is_string())
+        return invalid(at(p, "mimeType"), "mimeType = " + show(*mime) + " is not a string");
       img[i].mime = mime->get<std::string>();
     }
     if (uri != nullptr) {
-      if (!uri->is_string()) return invalid(at(p, "uri"), "uri = " + show(*uri) + " is not a string");
+      if (!uri->is_string())
+        return invalid(at(p, "uri"), "uri = " + show(*uri) + " is not a string");
       img[i].uri = uri->get<std::string>();
       SWATCHD_TRY(check_uri(img[i].uri, at(p, "uri"), true, img[i].uri_info));
       continue;
@@ -1112,19 +1183,22 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     const json* len = member(view, "byteLength");
     if (len == nullptr) return invalid(at(vp, "byteLength"), "bufferView.byteLength is required");
     SWATCHD_TRY(as_uint(*len, at(vp, "byteLength"), "byteLength", UINT64_MAX, img[i].length));
-    if (img[i].length < 1) return invalid(at(vp, "byteLength"), "byteLength = 0 is below the minimum 1");
+    if (img[i].length < 1)
+      return invalid(at(vp, "byteLength"), "byteLength = 0 is below the minimum 1");
     const std::uint64_t buffer_length = buf[static_cast<std::size_t>(img[i].buffer)].byte_length;
     // Overflow-free: offset <= buffer_length first, then length <= what remains.
     if (img[i].offset >= buffer_length) {
-      return invalid(at(vp, "byteOffset"),
-                     "byteOffset = " + std::to_string(img[i].offset) + " is not inside buffer " +
-                         std::to_string(img[i].buffer) + " (byteLength " + std::to_string(buffer_length) + ")");
+      return invalid(at(vp, "byteOffset"), "byteOffset = " + std::to_string(img[i].offset) +
+                                               " is not inside buffer " +
+                                               std::to_string(img[i].buffer) + " (byteLength " +
+                                               std::to_string(buffer_length) + ")");
     }
     if (img[i].length > buffer_length - img[i].offset) {
-      return invalid(at(vp, "byteLength"),
-                     "byteOffset " + std::to_string(img[i].offset) + " + byteLength " +
-                         std::to_string(img[i].length) + " runs past the end of buffer " +
-                         std::to_string(img[i].buffer) + " (byteLength " + std::to_string(buffer_length) + ")");
+      return invalid(at(vp, "byteLength"), "byteOffset " + std::to_string(img[i].offset) +
+                                               " + byteLength " + std::to_string(img[i].length) +
+                                               " runs past the end of buffer " +
+                                               std::to_string(img[i].buffer) + " (byteLength " +
+                                               std::to_string(buffer_length) + ")");
     }
     buf[static_cast<std::size_t>(img[i].buffer)].needed = true;
   }
@@ -1142,7 +1216,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       SWATCHD_TRY(as_index(*src, at(p, "source"), "source", img.size(), "image", ts.image));
     }
     if (const json* s = member(t, "sampler")) {
-      SWATCHD_TRY(as_index(*s, at(p, "sampler"), "sampler", count_of(samplers), "sampler", ts.sampler));
+      SWATCHD_TRY(
+          as_index(*s, at(p, "sampler"), "sampler", count_of(samplers), "sampler", ts.sampler));
     }
     out.textures.push_back(ts);
   }
@@ -1158,7 +1233,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
     BufferInfo& b = buf[i];
     const std::string p = at("/buffers", i);
     if (!b.needed) {
-      if (b.source == BufferInfo::Source::External && find_resource(upload, b.uri_info) == nullptr) {
+      if (b.source == BufferInfo::Source::External &&
+          find_resource(upload, b.uri_info) == nullptr) {
         out.warnings.push_back(Warning{
             "mesh_buffers_not_needed",
             "buffer " + std::to_string(i) + " (\"" + show_uri(b.uri) +
@@ -1188,10 +1264,11 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       case BufferInfo::Source::External: {
         const std::string* res = find_resource(upload, b.uri_info);
         if (res == nullptr) {
-          out.warnings.push_back(Warning{"image_buffer_missing",
-                                         "buffer " + std::to_string(i) + " (\"" + show_uri(b.uri) +
-                                             "\") is not in the upload; the images in it are unavailable",
-                                         at(p, "uri")});
+          out.warnings.push_back(
+              Warning{"image_buffer_missing",
+                      "buffer " + std::to_string(i) + " (\"" + show_uri(b.uri) +
+                          "\") is not in the upload; the images in it are unavailable",
+                      at(p, "uri")});
           continue;
         }
         bytes = *res;
@@ -1229,12 +1306,14 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
         nb = static_cast<int>(served.size());
         const BufferInfo& b = buf[static_cast<std::size_t>(info.buffer)];
         served.push_back(b.bytes);
-        rbuffers.push_back({{"byteLength", b.byte_length}, {"uri", gltf_detail::buffer_key(served.size() - 1)}});
+        rbuffers.push_back(
+            {{"byteLength", b.byte_length}, {"uri", gltf_detail::buffer_key(served.size() - 1)}});
       }
       rviews.push_back({{"buffer", nb}, {"byteOffset", info.offset}, {"byteLength", info.length}});
       im["bufferView"] = rviews.size() - 1;
     } else {
-      im["uri"] = "swatchd-image-" + std::to_string(i);  // never loaded (TINYGLTF_NO_EXTERNAL_IMAGE)
+      im["uri"] =
+          "swatchd-image-" + std::to_string(i);  // never loaded (TINYGLTF_NO_EXTERNAL_IMAGE)
     }
     rimages.push_back(std::move(im));
   }
@@ -1246,7 +1325,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
   if (!tiny.ok) return invalid("", "the glTF parser rejected the document: " + tiny.error);
   if (tiny.materials != out.materials.size() || tiny.textures != out.textures.size() ||
       tiny.images.size() != img.size()) {
-    return make_error(ErrorCode::Internal, "the glTF parser and the validator disagree on the document");
+    return make_error(ErrorCode::Internal,
+                      "the glTF parser and the validator disagree on the document");
   }
 
   // Image sources (never decoded here).
@@ -1260,7 +1340,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       if (!buf[static_cast<std::size_t>(info.buffer)].available) continue;  // warned above
       const auto& t = tiny.images[i];
       if (!t.from_buffer_view || t.bytes.size() != info.length) {
-        return make_error(ErrorCode::Internal, "image " + std::to_string(i) + " bytes were not loaded");
+        return make_error(ErrorCode::Internal,
+                          "image " + std::to_string(i) + " bytes were not loaded");
       }
       src.bytes = t.bytes;
       src.available = true;
@@ -1275,19 +1356,21 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
       src.bytes = *res;
       src.available = true;
     } else {
-      out.warnings.push_back(Warning{"image_missing",
-                                     "image " + std::to_string(i) + " (\"" + show_uri(info.uri) +
-                                         "\") is not in the upload; materials sampling it cannot use it",
-                                     at(src.pointer, "uri")});
+      out.warnings.push_back(
+          Warning{"image_missing",
+                  "image " + std::to_string(i) + " (\"" + show_uri(info.uri) +
+                      "\") is not in the upload; materials sampling it cannot use it",
+                  at(src.pointer, "uri")});
       continue;
     }
     // T7: only PNG and JPEG (by magic bytes, whatever mimeType says) go on to a decoder.
     const bool png = is_png(src.bytes), jpeg = is_jpeg(src.bytes);
     if (!png && !jpeg) {
-      out.warnings.push_back(Warning{"image_format_unsupported",
-                                     "image " + std::to_string(i) +
-                                         " is neither PNG nor JPEG (by its magic bytes); it will not be sampled",
-                                     src.pointer});
+      out.warnings.push_back(
+          Warning{"image_format_unsupported",
+                  "image " + std::to_string(i) +
+                      " is neither PNG nor JPEG (by its magic bytes); it will not be sampled",
+                  src.pointer});
       src.bytes.clear();
       src.available = false;
     } else if ((png && src.mime_type == "image/jpeg") || (jpeg && src.mime_type == "image/png")) {
@@ -1318,8 +1401,10 @@ void drop_unavailable_textures(Asset& asset) {
         why = "texture " + std::to_string(t) + " (/textures/" + std::to_string(t) +
               ") has no PNG or JPEG source image";
       } else if (static_cast<std::size_t>(image) >= asset.images.size()) {
-        why = "texture " + std::to_string(t) + " names image " + std::to_string(image) + ", which does not exist";
-      } else if (const ImageSource& src = asset.images[static_cast<std::size_t>(image)]; !src.available) {
+        why = "texture " + std::to_string(t) + " names image " + std::to_string(image) +
+              ", which does not exist";
+      } else if (const ImageSource& src = asset.images[static_cast<std::size_t>(image)];
+                 !src.available) {
         why = "texture " + std::to_string(t) + " samples image " + std::to_string(image) + " (" +
               src.pointer + "), which is unavailable (see the asset warnings)";
       } else {
@@ -1327,8 +1412,8 @@ void drop_unavailable_textures(Asset& asset) {
       }
       const std::string name = texture_slot_name(slot);
       m.warnings.push_back(Warning{"texture_missing",
-                                   "material " + std::to_string(m.index) + ": " + name + ": " + why +
-                                       "; the slot is rendered without its texture",
+                                   "material " + std::to_string(m.index) + ": " + name + ": " +
+                                       why + "; the slot is rendered without its texture",
                                    slot_pointer(m.index, slot)});
       ref.texture = -1;
     }
@@ -1340,7 +1425,9 @@ Upload::Kind sniff_upload_kind(const std::string& bytes) {
                                                                : Upload::Kind::GltfJson;
 }
 
-int json_depth(const std::string& text, int limit) { return json_depth_view(text, limit); }
+int json_depth(const std::string& text, int limit) {
+  return json_depth_view(text, limit);
+}
 
 namespace {
 int json_depth_view(std::string_view text, int limit) {
@@ -1350,12 +1437,16 @@ int json_depth_view(std::string_view text, int limit) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (in_string) {
-      if (c == '\\') ++i;  // skip the escaped character
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++i;  // skip the escaped character
+      else if (c == '"')
+        in_string = false;
       continue;
     }
     switch (c) {
-      case '"': in_string = true; break;
+      case '"':
+        in_string = true;
+        break;
       case '[':
       case '{':
         if (++depth > max_depth) {
@@ -1367,7 +1458,8 @@ int json_depth_view(std::string_view text, int limit) {
       case '}':
         if (depth > 0) --depth;
         break;
-      default: break;
+      default:
+        break;
     }
   }
   return max_depth;

@@ -24,8 +24,9 @@ namespace swatchd::api {
 struct Upload {
   enum class Kind { Glb, GltfJson };
   Kind kind = Kind::GltfJson;
-  std::string document;                          // the .glb bytes, or the .gltf JSON text
-  std::map<std::string, std::string> resources;  // multipart parts: filename (= relative uri) -> bytes
+  std::string document;  // the .glb bytes, or the .gltf JSON text
+  std::map<std::string, std::string>
+      resources;  // multipart parts: filename (= relative uri) -> bytes
 };
 
 // Kind from the bytes: GLB magic "glTF" or JSON. Used when the media type does not say.
@@ -33,11 +34,11 @@ Upload::Kind sniff_upload_kind(const std::string& bytes);
 
 // Where an image's encoded bytes are; decoding happens only if a requested material samples it.
 struct ImageSource {
-  std::string mime_type;  // as declared ("image/png", "image/jpeg", or "")
-  std::string bytes;      // encoded bytes, copied out of the buffer / data uri / resource
-  bool available = false; // false: referenced resource missing from the upload, or its bytes are
-                          // neither PNG nor JPEG by magic (bytes then empty; see Asset::warnings)
-  std::string pointer;    // "/images/3"
+  std::string mime_type;   // as declared ("image/png", "image/jpeg", or "")
+  std::string bytes;       // encoded bytes, copied out of the buffer / data uri / resource
+  bool available = false;  // false: referenced resource missing from the upload, or its bytes are
+                           // neither PNG nor JPEG by magic (bytes then empty; see Asset::warnings)
+  std::string pointer;     // "/images/3"
 };
 
 struct TextureSource {
@@ -53,9 +54,9 @@ struct SamplerSpec {
                        kNearestMipmapLinear = 9986, kLinearMipmapLinear = 9987;
   static constexpr int kClampToEdge = 33071, kMirroredRepeat = 33648, kRepeat = 10497;
 
-  int mag_filter = kLinear;             // NEAREST or LINEAR
-  int min_filter = kLinearMipmapLinear; // NEAREST, LINEAR or one of the four *_MIPMAP_*
-  int wrap_s = kRepeat;                 // CLAMP_TO_EDGE, MIRRORED_REPEAT or REPEAT
+  int mag_filter = kLinear;              // NEAREST or LINEAR
+  int min_filter = kLinearMipmapLinear;  // NEAREST, LINEAR or one of the four *_MIPMAP_*
+  int wrap_s = kRepeat;                  // CLAMP_TO_EDGE, MIRRORED_REPEAT or REPEAT
   int wrap_t = kRepeat;
 };
 
@@ -64,8 +65,8 @@ struct Asset {
   std::vector<TextureSource> textures;
   std::vector<SamplerSpec> samplers;  // glTF samplers, in order
   std::vector<ImageSource> images;
-  Warnings warnings;                // asset-level (missing images and buffers, ignored
-                                    // required extensions)
+  Warnings warnings;  // asset-level (missing images and buffers, ignored
+                      // required extensions)
 };
 
 // The extensions a swatch draws, and those that, even when required, only concern what a swatch

@@ -16,23 +16,40 @@ bool is_valid_ior(double ior) {
 
 const char* texture_slot_name(TextureSlot s) {
   switch (s) {
-    case TextureSlot::BaseColor: return "baseColorTexture";
-    case TextureSlot::MetallicRoughness: return "metallicRoughnessTexture";
-    case TextureSlot::Normal: return "normalTexture";
-    case TextureSlot::Occlusion: return "occlusionTexture";
-    case TextureSlot::Emissive: return "emissiveTexture";
-    case TextureSlot::Specular: return "specularTexture";
-    case TextureSlot::SpecularColor: return "specularColorTexture";
-    case TextureSlot::Transmission: return "transmissionTexture";
-    case TextureSlot::Thickness: return "thicknessTexture";
-    case TextureSlot::Clearcoat: return "clearcoatTexture";
-    case TextureSlot::ClearcoatRoughness: return "clearcoatRoughnessTexture";
-    case TextureSlot::ClearcoatNormal: return "clearcoatNormalTexture";
-    case TextureSlot::Iridescence: return "iridescenceTexture";
-    case TextureSlot::IridescenceThickness: return "iridescenceThicknessTexture";
-    case TextureSlot::SheenColor: return "sheenColorTexture";
-    case TextureSlot::SheenRoughness: return "sheenRoughnessTexture";
-    case TextureSlot::Count: break;
+    case TextureSlot::BaseColor:
+      return "baseColorTexture";
+    case TextureSlot::MetallicRoughness:
+      return "metallicRoughnessTexture";
+    case TextureSlot::Normal:
+      return "normalTexture";
+    case TextureSlot::Occlusion:
+      return "occlusionTexture";
+    case TextureSlot::Emissive:
+      return "emissiveTexture";
+    case TextureSlot::Specular:
+      return "specularTexture";
+    case TextureSlot::SpecularColor:
+      return "specularColorTexture";
+    case TextureSlot::Transmission:
+      return "transmissionTexture";
+    case TextureSlot::Thickness:
+      return "thicknessTexture";
+    case TextureSlot::Clearcoat:
+      return "clearcoatTexture";
+    case TextureSlot::ClearcoatRoughness:
+      return "clearcoatRoughnessTexture";
+    case TextureSlot::ClearcoatNormal:
+      return "clearcoatNormalTexture";
+    case TextureSlot::Iridescence:
+      return "iridescenceTexture";
+    case TextureSlot::IridescenceThickness:
+      return "iridescenceThicknessTexture";
+    case TextureSlot::SheenColor:
+      return "sheenColorTexture";
+    case TextureSlot::SheenRoughness:
+      return "sheenRoughnessTexture";
+    case TextureSlot::Count:
+      break;
   }
   return "texture";
 }

@@ -27,16 +27,16 @@ bool is_valid_ior(double ior);
 // rotation matrix of the Khronos sample renderer (see renderers.md section 1).
 struct TextureTransform {
   std::array<float, 2> offset{0, 0};
-  float rotation = 0.0f;             // radians
+  float rotation = 0.0f;  // radians
   std::array<float, 2> scale{1, 1};
-  int tex_coord = -1;                // the extension's texCoord override, -1 = none
+  int tex_coord = -1;  // the extension's texCoord override, -1 = none
   bool present = false;
 };
 
 struct TextureRef {
-  int texture = -1;      // index into glTF textures (Asset::textures), -1 = none
-  int tex_coord = 0;     // TEXCOORD_n
-  float scale = 1.0f;    // normalTexture.scale / occlusionTexture.strength / clearcoatNormal scale
+  int texture = -1;    // index into glTF textures (Asset::textures), -1 = none
+  int tex_coord = 0;   // TEXCOORD_n
+  float scale = 1.0f;  // normalTexture.scale / occlusionTexture.strength / clearcoatNormal scale
   TextureTransform transform;
   bool present() const { return texture >= 0; }
 };
@@ -96,10 +96,10 @@ struct Material {
   // KHR_materials_transmission.
   float transmission = 0.0f;
   // KHR_materials_volume: thickness > 0 makes the surface the boundary of a volume.
-  float thickness = 0.0f;                          // in the original mesh's units
+  float thickness = 0.0f;                           // in the original mesh's units
   double attenuation_distance = kInfiniteDistance;  // (0, +inf)
   std::array<float, 3> attenuation_color{1, 1, 1};
-  bool volume = false;                             // the extension is present
+  bool volume = false;  // the extension is present
   // KHR_materials_dispersion: 20 / Abbe number; 0 = none.
   float dispersion = 0.0f;
   // KHR_materials_clearcoat (its IOR is fixed at 1.5).
@@ -120,9 +120,9 @@ struct Material {
 
   // Material-level extensions present, sorted (the feature set of this material).
   std::vector<std::string> extensions;
-  bool unlit = false;                  // KHR_materials_unlit present
-  bool spec_gloss = false;             // KHR_materials_pbrSpecularGlossiness present
-  Warnings warnings;                   // per-material warnings (spec conflicts, clamps)
+  bool unlit = false;       // KHR_materials_unlit present
+  bool spec_gloss = false;  // KHR_materials_pbrSpecularGlossiness present
+  Warnings warnings;        // per-material warnings (spec conflicts, clamps)
 };
 
 }  // namespace swatchd::api

@@ -108,9 +108,10 @@ Expected<std::vector<IorChoice>> parse_iors(const std::string& text, const Limit
     if (!v) return v.error();
     const double ior = *v;
     if (ior == 0 && std::signbit(ior))
-      return invalid(field, quote(item) + " is negative zero, which is not allowed: "
-                                          "KHR_materials_ior allows 0 (the infinite-IOR mode) or "
-                                          "finite values >= 1; write 0");
+      return invalid(field, quote(item) +
+                                " is negative zero, which is not allowed: "
+                                "KHR_materials_ior allows 0 (the infinite-IOR mode) or "
+                                "finite values >= 1; write 0");
     if (!is_valid_ior(ior))
       return invalid(field, quote(item) +
                                 " is not a valid index of refraction: KHR_materials_ior allows 0 "
@@ -157,10 +158,14 @@ int hex_digit(char c) {
 
 Expected<Background> parse_background(const std::string& text) {
   Background b;
-  if (text == "checker") b.kind = Background::Kind::Checker;
-  else if (text == "environment") b.kind = Background::Kind::Environment;
-  else if (text == "transparent") b.kind = Background::Kind::Transparent;
-  else if (text == "pattern") b.kind = Background::Kind::Pattern;
+  if (text == "checker")
+    b.kind = Background::Kind::Checker;
+  else if (text == "environment")
+    b.kind = Background::Kind::Environment;
+  else if (text == "transparent")
+    b.kind = Background::Kind::Transparent;
+  else if (text == "pattern")
+    b.kind = Background::Kind::Pattern;
   else if (text.size() == 7 && text[0] == '#') {
     b.kind = Background::Kind::Color;
     for (int i = 0; i < 3; ++i) {
@@ -198,11 +203,28 @@ bool valid_environment_name(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& option_names() {
-  static const std::vector<std::string> names = {
-      "ior",     "material", "size",    "environment", "background",        "tonemap",
-      "format",  "layout",   "model",   "strict",      "quality",           "integrator",
-      "samples", "aa",       "env_width", "prefilter_samples", "specular_levels", "precision",
-      "seed",    "lighting", "bounces", "transmission_samples"};
+  static const std::vector<std::string> names = {"ior",
+                                                 "material",
+                                                 "size",
+                                                 "environment",
+                                                 "background",
+                                                 "tonemap",
+                                                 "format",
+                                                 "layout",
+                                                 "model",
+                                                 "strict",
+                                                 "quality",
+                                                 "integrator",
+                                                 "samples",
+                                                 "aa",
+                                                 "env_width",
+                                                 "prefilter_samples",
+                                                 "specular_levels",
+                                                 "precision",
+                                                 "seed",
+                                                 "lighting",
+                                                 "bounces",
+                                                 "transmission_samples"};
   return names;
 }
 
@@ -241,17 +263,17 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       o.size = *v;
     } else if (name == "environment") {
       if (!valid_environment_name(value))
-        return invalid(name, quote(value) +
-                                 " is not an environment name (1-64 letters, digits, '_' or '-')");
+        return invalid(
+            name, quote(value) + " is not an environment name (1-64 letters, digits, '_' or '-')");
       o.environment = value;
     } else if (name == "background") {
       auto v = parse_background(value);
       if (!v) return v.error();
       o.background = *v;
     } else if (name == "tonemap") {
-      auto v = parse_enum<Tonemap>(name, value, {{"pbr-neutral", Tonemap::PbrNeutral},
-                                                 {"aces", Tonemap::Aces},
-                                                 {"none", Tonemap::None}});
+      auto v = parse_enum<Tonemap>(
+          name, value,
+          {{"pbr-neutral", Tonemap::PbrNeutral}, {"aces", Tonemap::Aces}, {"none", Tonemap::None}});
       if (!v) return v.error();
       o.tonemap = *v;
     } else if (name == "format") {
@@ -263,8 +285,8 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       if (!v) return v.error();
       o.layout = *v;
     } else if (name == "model") {
-      auto v = parse_enum<Model>(name, value,
-                                 {{"physical", Model::Physical}, {"gltf", Model::Gltf}});
+      auto v =
+          parse_enum<Model>(name, value, {{"physical", Model::Physical}, {"gltf", Model::Gltf}});
       if (!v) return v.error();
       o.model = *v;
     } else if (name == "quality") {
@@ -294,16 +316,19 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
     };
     Expected<int> v = 0;
     if (name == "integrator") {
-      auto e = parse_enum<Integrator>(name, value, {{"split-sum", Integrator::SplitSum},
-                                                    {"monte-carlo", Integrator::MonteCarlo}});
+      auto e = parse_enum<Integrator>(
+          name, value,
+          {{"split-sum", Integrator::SplitSum}, {"monte-carlo", Integrator::MonteCarlo}});
       if (!e) return e.error();
       q.integrator = *e;
     } else if (name == "lighting") {
-      auto e = parse_enum<Lighting>(name, value, {{"full", Lighting::Full}, {"draft", Lighting::Draft}});
+      auto e =
+          parse_enum<Lighting>(name, value, {{"full", Lighting::Full}, {"draft", Lighting::Draft}});
       if (!e) return e.error();
       q.lighting = *e;
     } else if (name == "precision") {
-      auto e = parse_enum<Precision>(name, value, {{"fp32", Precision::Fp32}, {"fp64", Precision::Fp64}});
+      auto e = parse_enum<Precision>(name, value,
+                                     {{"fp32", Precision::Fp32}, {"fp64", Precision::Fp64}});
       if (!e) return e.error();
       q.precision = *e;
     } else if (name == "samples") {
@@ -311,7 +336,8 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       q.samples = *v;
       q.target_error = 0;  // an explicit count is exact, not progressive
     } else if (name == "aa") {
-      if (!(v = ranged(1, 8, "1 = analytic silhouette coverage, n = n x n samples"))) return v.error();
+      if (!(v = ranged(1, 8, "1 = analytic silhouette coverage, n = n x n samples")))
+        return v.error();
       q.aa = *v;
     } else if (name == "env_width") {
       if (!(v = ranged(16, 4096, "environment width in texels"))) return v.error();
@@ -323,10 +349,12 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       if (!(v = ranged(2, 8, "prefiltered roughness levels"))) return v.error();
       q.specular_levels = *v;
     } else if (name == "bounces") {
-      if (!(v = ranged(1, 256, "interior chords traced through a transmissive ball"))) return v.error();
+      if (!(v = ranged(1, 256, "interior chords traced through a transmissive ball")))
+        return v.error();
       q.bounces = *v;
     } else if (name == "transmission_samples") {
-      if (!(v = ranged(1, 64, "split sum: paths per point through a rough transmissive ball"))) return v.error();
+      if (!(v = ranged(1, 64, "split sum: paths per point through a rough transmissive ball")))
+        return v.error();
       q.transmission_samples = *v;
     } else if (name == "seed") {
       if (!(v = ranged(0, 2147483647, "sampling seed"))) return v.error();
@@ -347,21 +375,34 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
 
 const char* to_string(Tonemap t) {
   switch (t) {
-    case Tonemap::PbrNeutral: return "pbr-neutral";
-    case Tonemap::Aces: return "aces";
-    case Tonemap::None: return "none";
+    case Tonemap::PbrNeutral:
+      return "pbr-neutral";
+    case Tonemap::Aces:
+      return "aces";
+    case Tonemap::None:
+      return "none";
   }
   return "?";
 }
-const char* to_string(Format f) { return f == Format::Png ? "png" : "exr"; }
-const char* to_string(Layout l) { return l == Layout::Sheet ? "sheet" : "json"; }
-const char* to_string(Model m) { return m == Model::Physical ? "physical" : "gltf"; }
+const char* to_string(Format f) {
+  return f == Format::Png ? "png" : "exr";
+}
+const char* to_string(Layout l) {
+  return l == Layout::Sheet ? "sheet" : "json";
+}
+const char* to_string(Model m) {
+  return m == Model::Physical ? "physical" : "gltf";
+}
 std::string to_string(const Background& b) {
   switch (b.kind) {
-    case Background::Kind::Checker: return "checker";
-    case Background::Kind::Environment: return "environment";
-    case Background::Kind::Transparent: return "transparent";
-    case Background::Kind::Pattern: return "pattern";
+    case Background::Kind::Checker:
+      return "checker";
+    case Background::Kind::Environment:
+      return "environment";
+    case Background::Kind::Transparent:
+      return "transparent";
+    case Background::Kind::Pattern:
+      return "pattern";
     case Background::Kind::Color: {
       char buf[8];
       std::snprintf(buf, sizeof buf, "#%02x%02x%02x", int(std::lround(b.srgb[0] * 255)),

@@ -34,8 +34,8 @@ struct IorChoice {
 };
 
 struct MaterialSelector {
-  std::optional<int> index;   // a number selects by index
-  std::string name;           // otherwise by exact name
+  std::optional<int> index;  // a number selects by index
+  std::string name;          // otherwise by exact name
 };
 
 struct SwatchOptions {

@@ -12,7 +12,7 @@ namespace swatchd::api {
 
 struct SwatchSpec {
   int row = 0, column = 0;
-  int material = 0;  // index into Asset::materials
+  int material = 0;          // index into Asset::materials
   double ior = kDefaultIor;  // resolved (0 = infinite-IOR mode)
   double f0 = 0.04;          // dielectric_f0(ior), before KHR_materials_specular
   Warnings warnings;         // the material's warnings plus any about this IOR choice

@@ -32,16 +32,16 @@ struct Quality {
   int irradiance_width = 64;    // irradiance level width (the diffuse lighting, both integrators)
   Precision precision = Precision::Fp32;  // Monte Carlo arithmetic and accumulation
   // Transmission: interior chords followed per path (a smooth ball leaves out at most
-  // 1 / (e (bounces + 1)) of what entered; a rough one more: transmission_test.cpp), and, split sum only, paths per
-  // shading point through a rough transmissive ball (a power of two <= 64; Monte Carlo takes one
-  // per sample).
+  // 1 / (e (bounces + 1)) of what entered; a rough one more: transmission_test.cpp), and, split sum
+  // only, paths per shading point through a rough transmissive ball (a power of two <= 64; Monte
+  // Carlo takes one per sample).
   int bounces = 32;
   int transmission_samples = 16;
   // Monte Carlo, progressive: stop once the per-pixel standard error of the mean (linear
   // luminance, relative to max(value, 0.05)), root mean square over the image, is below this
   // (or `samples` is reached); 0 = exactly `samples`.
   double target_error = 0;
-  unsigned seed = 1;            // Monte Carlo sequences are seeded: deterministic output
+  unsigned seed = 1;  // Monte Carlo sequences are seeded: deterministic output
 };
 
 // draft < preview (default) < final < reference, fastest first.

@@ -35,9 +35,9 @@ glm::vec3 studio(glm::vec3 d) {
       floor_bounce(0.16f, 0.14f, 0.12f);
   glm::vec3 c = d.y >= 0 ? glm::mix(wall, ceiling, smoothstep(0.0f, 1.0f, d.y))
                          : glm::mix(wall, floor_bounce, smoothstep(0.0f, 0.25f, -d.y));
-  c += soft_box(d, {-0.6f, 0.7f, 0.6f}, 0.28f, {9.0f, 8.6f, 8.0f});   // key, upper left, front
-  c += soft_box(d, {0.85f, 0.2f, 0.5f}, 0.40f, {1.3f, 1.4f, 1.5f});   // fill, right
-  c += soft_box(d, {0.25f, 0.55f, -0.8f}, 0.16f, {5.0f, 5.0f, 5.0f}); // rim, behind
+  c += soft_box(d, {-0.6f, 0.7f, 0.6f}, 0.28f, {9.0f, 8.6f, 8.0f});    // key, upper left, front
+  c += soft_box(d, {0.85f, 0.2f, 0.5f}, 0.40f, {1.3f, 1.4f, 1.5f});    // fill, right
+  c += soft_box(d, {0.25f, 0.55f, -0.8f}, 0.16f, {5.0f, 5.0f, 5.0f});  // rim, behind
   return c;
 }
 
@@ -299,23 +299,28 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
     for (int y = 0; y < ih; ++y) {
       const double t0 = kPi * y / ih, t1 = kPi * (y + 1) / ih;
       const double c0 = std::cos(t0), c1 = std::cos(t1), s0 = std::sin(t0), s1 = std::sin(t1);
-      const double i_1 = c0 - c1;                                  // Int sin t dt
-      const double i_c = 0.5 * (s1 * s1 - s0 * s0);                // Int cos t sin t dt
-      const double i_cc = (c0 * c0 * c0 - c1 * c1 * c1) / 3;       // Int cos^2 t sin t dt
-      const double i_sss = i_1 - i_cc;                             // Int sin^3 t dt
-      const double i_ssc = (s1 * s1 * s1 - s0 * s0 * s0) / 3;      // Int sin^2 t cos t dt
+      const double i_1 = c0 - c1;                              // Int sin t dt
+      const double i_c = 0.5 * (s1 * s1 - s0 * s0);            // Int cos t sin t dt
+      const double i_cc = (c0 * c0 * c0 - c1 * c1 * c1) / 3;   // Int cos^2 t sin t dt
+      const double i_sss = i_1 - i_cc;                         // Int sin^3 t dt
+      const double i_ssc = (s1 * s1 * s1 - s0 * s0 * s0) / 3;  // Int sin^2 t cos t dt
       const double i_ss = 0.5 * (t1 - t0) - 0.25 * (std::sin(2 * t1) - std::sin(2 * t0));  // sin^2
       for (int x = 0; x < iw; ++x) {
-        const double p0 = (double(x) / iw - 0.5) * 2 * kPi, p1 = (double(x + 1) / iw - 0.5) * 2 * kPi;
+        const double p0 = (double(x) / iw - 0.5) * 2 * kPi,
+                     p1 = (double(x + 1) / iw - 0.5) * 2 * kPi;
         const double dp = p1 - p0;
         const double j_s = std::cos(p0) - std::cos(p1), j_c = std::sin(p1) - std::sin(p0);
         const double j_ss = 0.5 * dp - 0.25 * (std::sin(2 * p1) - std::sin(2 * p0));
         const double j_cc = dp - j_ss;
         const double j_sc = 0.5 * (std::sin(p1) * std::sin(p1) - std::sin(p0) * std::sin(p0));
-        const double b[9] = {0.282095 * i_1 * dp,           0.488603 * i_c * dp,
-                             -0.488603 * i_ss * j_c,        0.488603 * i_ss * j_s,
-                             1.092548 * i_ssc * j_s,        -1.092548 * i_ssc * j_c,
-                             0.315392 * (3 * i_sss * j_cc - i_1 * dp), -1.092548 * i_sss * j_sc,
+        const double b[9] = {0.282095 * i_1 * dp,
+                             0.488603 * i_c * dp,
+                             -0.488603 * i_ss * j_c,
+                             0.488603 * i_ss * j_s,
+                             1.092548 * i_ssc * j_s,
+                             -1.092548 * i_ssc * j_c,
+                             0.315392 * (3 * i_sss * j_cc - i_1 * dp),
+                             -1.092548 * i_sss * j_sc,
                              0.546274 * (i_sss * j_ss - i_cc * dp)};
         const float* p = irr + (std::size_t(y) * iw + x) * 4;
         for (int k = 0; k < 9; ++k)

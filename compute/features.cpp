@@ -11,7 +11,8 @@ using api::TextureSlot;
 // TEXTURE_BASE_COLOR from "baseColorTexture".
 std::string texture_define(TextureSlot slot) {
   std::string name = api::texture_slot_name(slot);
-  if (name.size() > 7 && name.compare(name.size() - 7, 7, "Texture") == 0) name.resize(name.size() - 7);
+  if (name.size() > 7 && name.compare(name.size() - 7, 7, "Texture") == 0)
+    name.resize(name.size() - 7);
   std::string out = "TEXTURE_";
   for (char c : name) {
     if (std::isupper(static_cast<unsigned char>(c)) && out.size() > 8) out += '_';
@@ -43,8 +44,7 @@ Defines feature_defines(const SwatchJob& job) {
     use_texture(TextureSlot::Emissive);
 
   const bool dielectric = m.metallic < 1.0f || bound(TextureSlot::MetallicRoughness);
-  const bool transmission = m.transmission > 0.0f &&
-                            dielectric && job.ior != api::kInfiniteIorMode;
+  const bool transmission = m.transmission > 0.0f && dielectric && job.ior != api::kInfiniteIorMode;
   if (transmission) {
     d["FEATURE_TRANSMISSION"] = "1";
     use_texture(TextureSlot::Transmission);
@@ -75,8 +75,8 @@ Defines feature_defines(const SwatchJob& job) {
 
 Defines all_feature_defines() {
   Defines d;
-  for (const char* f : {"FEATURE_TRANSMISSION", "FEATURE_VOLUME", "FEATURE_DISPERSION", "FEATURE_CLEARCOAT",
-                        "FEATURE_SHEEN", "FEATURE_IRIDESCENCE", "TEXTURES"})
+  for (const char* f : {"FEATURE_TRANSMISSION", "FEATURE_VOLUME", "FEATURE_DISPERSION",
+                        "FEATURE_CLEARCOAT", "FEATURE_SHEEN", "FEATURE_IRIDESCENCE", "TEXTURES"})
     d[f] = "1";
   for (int s = 0; s < api::kTextureSlotCount; ++s) d[texture_define(api::TextureSlot(s))] = "1";
   return d;

@@ -13,10 +13,10 @@ namespace swatchd::compute {
 // The feature defines of one job: FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
 // FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, TEXTURES (any texture) and
 // TEXTURE_<SLOT> for each bound slot whose feature is on (TEXTURE_BASE_COLOR, ...). A feature is
-// on only where it can change the image: transmission needs a factor > 0 (textures multiply it), a dielectric
-// part (metallic < 1 or a metallic texture) and a finite IOR (ior = 0 reflects everything);
-// volume needs transmission and thicknessFactor > 0 (else thin-walled); dispersion needs a volume;
-// unlit materials need nothing but their base colour texture.
+// on only where it can change the image: transmission needs a factor > 0 (textures multiply it), a
+// dielectric part (metallic < 1 or a metallic texture) and a finite IOR (ior = 0 reflects
+// everything); volume needs transmission and thicknessFactor > 0 (else thin-walled); dispersion
+// needs a volume; unlit materials need nothing but their base colour texture.
 Defines feature_defines(const SwatchJob& job);
 
 // Every feature and texture define at once: the kernel a renderer without variants would run.

@@ -12,14 +12,15 @@ inline constexpr std::uint32_t kMaterialUnlit = 2u;
 struct alignas(16) GpuMaterial {
   std::array<float, 4> base_color;
   std::array<float, 4> emissive;
-  std::array<float, 4> specular;      // rgb colour factor, a = specular factor
-  std::array<float, 4> params;        // metallic, roughness, f0 of the IOR, 1/ior (0 = infinite)
+  std::array<float, 4> specular;  // rgb colour factor, a = specular factor
+  std::array<float, 4> params;    // metallic, roughness, f0 of the IOR, 1/ior (0 = infinite)
   std::array<std::uint32_t, 4> flags;
-  std::array<float, 4> transmission;  // transmission factor, thickness (0 = thin-walled), dispersion, ior
-  std::array<float, 4> attenuation;   // rgb extinction coefficient sigma = -ln(c)/d (finite), unused
-  std::array<float, 4> clearcoat;     // factor, roughness, 0, 0
-  std::array<float, 4> iridescence;   // factor, film ior, thickness min, max (nm)
-  std::array<float, 4> sheen;         // rgb colour, roughness
+  std::array<float, 4>
+      transmission;  // transmission factor, thickness (0 = thin-walled), dispersion, ior
+  std::array<float, 4> attenuation;  // rgb extinction coefficient sigma = -ln(c)/d (finite), unused
+  std::array<float, 4> clearcoat;    // factor, roughness, 0, 0
+  std::array<float, 4> iridescence;  // factor, film ior, thickness min, max (nm)
+  std::array<float, 4> sheen;        // rgb colour, roughness
   std::array<float, 4> reserved0;
   std::array<float, 4> reserved1;
 };
@@ -46,9 +47,9 @@ static_assert(sizeof(GpuTextureSlot) == 2 * 16, "GpuTextureSlot must match textu
 struct alignas(16) GpuEnvLayout {
   std::array<std::array<std::int32_t, 4>, 8> spec;  // (first texel, width, height, 0)
   std::array<std::int32_t, 4> irradiance;
-  std::array<std::int32_t, 4> counts;               // x = specular level count
-  std::array<std::int32_t, 4> cdf;                  // (marginal first, conditional first, w, h)
-  std::array<std::array<float, 4>, 9> sh;           // irradiance / pi, 9 SH coefficients (rgb)
+  std::array<std::int32_t, 4> counts;      // x = specular level count
+  std::array<std::int32_t, 4> cdf;         // (marginal first, conditional first, w, h)
+  std::array<std::array<float, 4>, 9> sh;  // irradiance / pi, 9 SH coefficients (rgb)
 };
 static_assert(sizeof(GpuEnvLayout) == 20 * 16, "GpuEnvLayout must match common.glsl");
 

@@ -18,8 +18,8 @@ namespace swatchd::compute {
 // An equirectangular, linear RGB radiance map (+Y up; u = 0.5 looks down -Z, see README).
 struct EnvironmentImage {
   int width = 0, height = 0;
-  std::vector<float> rgb;   // width * height * 3
-  std::string key;          // identifies the content for the prefilter cache (e.g. a hash)
+  std::vector<float> rgb;  // width * height * 3
+  std::string key;         // identifies the content for the prefilter cache (e.g. a hash)
 };
 
 // A decoded texture for the swatch shaders: 8-bit RGBA as stored in the image (sRGB-encoded or
@@ -32,7 +32,7 @@ struct TextureImage {
   std::vector<std::uint8_t> rgba;  // width * height * 4
   int mag_filter = 9729, min_filter = 9987;
   int wrap_s = 10497, wrap_t = 10497;
-  bool srgb = false;               // decoded for a colour slot: mips are averaged in linear light
+  bool srgb = false;  // decoded for a colour slot: mips are averaged in linear light
 };
 
 struct SwatchJob {
@@ -47,11 +47,11 @@ struct RenderSettings {
   api::Model model = api::Model::Physical;
   api::Background background;
   api::Tonemap tonemap = api::Tonemap::PbrNeutral;
-  bool want_display = true;   // produce the tone-mapped 8-bit sRGB images
-  bool want_linear = true;    // return the linear float images (EXR output, tests)
+  bool want_display = true;            // produce the tone-mapped 8-bit sRGB images
+  bool want_linear = true;             // return the linear float images (EXR output, tests)
   std::string environment = "studio";  // a built-in name, or the key of `custom_environment`
   std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
-  api::Quality quality;       // integrator, samples, anti-aliasing, environment, precision
+  api::Quality quality;          // integrator, samples, anti-aliasing, environment, precision
   bool want_truncation = false;  // split sum: return RenderResult::truncation per pixel
   // Benchmarks only: render every job with the all-features kernel (an "ubershader", what the
   // per-material variants save; tests/bench/bench_variants.cpp).
@@ -79,7 +79,7 @@ struct RenderResult {
   std::vector<DisplayImage> display;  // one per job when want_display, else empty
   double render_ms = 0, tonemap_ms = 0, prepare_ms = 0;
   int dispatches = 0;
-  int samples = 1;              // Monte Carlo samples per pixel taken (1 for split sum)
+  int samples = 1;  // Monte Carlo samples per pixel taken (1 for split sum)
   // The shader variants (compute/features.hpp feature keys, "" = plain) the batch used, in
   // sorted order, and how many kernels this render had to compile (0: all were cached).
   std::vector<std::string> variants;

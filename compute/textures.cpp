@@ -11,8 +11,7 @@ const std::array<float, 256>& srgb_table() {
     std::array<float, 256> out{};
     for (int i = 0; i < 256; ++i) {
       const double c = i / 255.0;
-      out[std::size_t(i)] =
-          float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      out[std::size_t(i)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
     }
     return out;
   }();
@@ -25,8 +24,7 @@ const std::array<float, 255>& srgb_thresholds() {
     std::array<float, 255> out{};
     for (int k = 0; k < 255; ++k) {
       const double c = (k + 0.5) / 255.0;
-      out[std::size_t(k)] =
-          float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      out[std::size_t(k)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
     }
     return out;
   }();
@@ -49,7 +47,9 @@ int sanitize_wrap(int w) {
   return w == kWrapClampToEdge || w == kWrapMirroredRepeat || w == kWrapRepeat ? w : kWrapRepeat;
 }
 
-float finite_or(float v, float fallback) { return std::isfinite(v) ? v : fallback; }
+float finite_or(float v, float fallback) {
+  return std::isfinite(v) ? v : fallback;
+}
 
 // Per destination index: the source range and the weights (area of overlap / footprint).
 struct Taps {
@@ -95,7 +95,9 @@ bool texture_image_valid(const TextureImage& image) {
          image.rgba.size() == std::size_t(image.width) * std::size_t(image.height) * 4;
 }
 
-float srgb8_to_linear(std::uint8_t code) { return srgb_table()[code]; }
+float srgb8_to_linear(std::uint8_t code) {
+  return srgb_table()[code];
+}
 
 std::uint8_t linear_to_srgb8(float linear) {
   if (!(linear > 0.0f)) return 0;
@@ -106,8 +108,8 @@ std::uint8_t linear_to_srgb8(float linear) {
     std::array<std::uint8_t, 4097> out{};
     const auto& t = srgb_thresholds();
     for (int i = 0; i <= 4096; ++i)
-      out[std::size_t(i)] = std::uint8_t(
-          std::upper_bound(t.begin(), t.end(), float(i) / 4096.0f) - t.begin());
+      out[std::size_t(i)] =
+          std::uint8_t(std::upper_bound(t.begin(), t.end(), float(i) / 4096.0f) - t.begin());
     return out;
   }();
   const auto& t = srgb_thresholds();
@@ -193,8 +195,7 @@ void append_mip_chain(const TextureImage& image, std::vector<std::uint32_t>& out
     }
   } else {
     std::vector<float> level0(n0 * 4);
-    for (std::size_t i = 0; i < n0 * 4; ++i)
-      level0[i] = (i % 4 < 3 ? colour : unit)[image.rgba[i]];
+    for (std::size_t i = 0; i < n0 * 4; ++i) level0[i] = (i % 4 < 3 ? colour : unit)[image.rgba[i]];
     cur = box_downsample(level0, w, h, w1, h1);
   }
   for (int k = 1; k < levels; ++k) {
@@ -238,14 +239,16 @@ GpuTextureSlot make_texture_slot(const api::TextureRef& ref, api::TextureSlot sl
   return out;
 }
 
-TextureTables build_texture_tables(const RenderBatch& batch, const std::vector<std::size_t>& job_order) {
+TextureTables build_texture_tables(const RenderBatch& batch,
+                                   const std::vector<std::size_t>& job_order) {
   TextureTables tt;
   std::vector<bool> valid(batch.textures.size(), false);
   std::size_t total = 0;
   for (const TextureImage& img : batch.textures)
-    total += texture_image_valid(img)
-                 ? texture_texel_count(img.width, img.height, texture_level_count(img.width, img.height))
-                 : 1;
+    total +=
+        texture_image_valid(img)
+            ? texture_texel_count(img.width, img.height, texture_level_count(img.width, img.height))
+            : 1;
   tt.texels.reserve(std::max<std::size_t>(total, 1));
   for (std::size_t i = 0; i < batch.textures.size(); ++i) {
     const TextureImage& img = batch.textures[i];

@@ -8,10 +8,10 @@
 //   // three storage buffers, std430, bound by the kernel as
 //   //   layout(std430, binding = A) readonly buffer TextureTable  { GpuTexture textures[]; };
 //   //   layout(std430, binding = B) readonly buffer Texels        { uint texels[]; };
-//   //   layout(std430, binding = C) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
-//   copy tt.textures (sizeof(GpuTexture) each), tt.texels (4 bytes each), tt.slots
-//   (sizeof(GpuTextureSlot) each) into them; jobs are indexed as in the batch, so a kernel that
-//   renders job `j` calls sample_slot(uint(j), TEXTURE_SLOT_x, uv, footprint). If a dispatch
+//   //   layout(std430, binding = C) readonly buffer MaterialSlots { GpuTextureSlot
+//   material_slots[]; }; copy tt.textures (sizeof(GpuTexture) each), tt.texels (4 bytes each),
+//   tt.slots (sizeof(GpuTextureSlot) each) into them; jobs are indexed as in the batch, so a kernel
+//   that renders job `j` calls sample_slot(uint(j), TEXTURE_SLOT_x, uv, footprint). If a dispatch
 //   covers jobs [job_base, job_base + n), pass job_base + local index, not the local index.
 //
 // Every vector has at least one element (a 1x1 white texture, one white texel, one unbound
@@ -94,15 +94,16 @@ std::uint8_t linear_to_srgb8(float linear);
 
 // Every level of a valid image, level 0 first (the words as stored in TextureTables::texels).
 std::vector<std::uint32_t> build_mip_chain(const TextureImage& image);
-void append_mip_chain(const TextureImage& image, std::vector<std::uint32_t>& out);  // same, appended
+void append_mip_chain(const TextureImage& image,
+                      std::vector<std::uint32_t>& out);  // same, appended
 
 // Area-weighted (box) resampling of 4-channel float pixels, w x h -> nw x nh, nw <= w, nh <= h.
 std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, int nw, int nh);
 
 // The two rows of KHR_texture_transform's uv' = T * R * S * (u, v, 1) with the sample
-// renderer's R (columns (cos, -sin), (sin, cos)): row0 = (c sx, s sy, ox), row1 = (-s sx, c sy, oy).
-// Rotation pi/2 maps (1, 0) to (0, -1). Non-finite components fall back to the identity's.
-// The texCoord override is ignored: the sphere has one UV set, every TEXCOORD_n is it.
+// renderer's R (columns (cos, -sin), (sin, cos)): row0 = (c sx, s sy, ox), row1 = (-s sx, c sy,
+// oy). Rotation pi/2 maps (1, 0) to (0, -1). Non-finite components fall back to the identity's. The
+// texCoord override is ignored: the sphere has one UV set, every TEXCOORD_n is it.
 std::array<std::array<float, 3>, 2> texture_transform_rows(const api::TextureTransform& t);
 
 // One slot entry; texture_index < 0 gives an unbound slot (identity, scale 1, index -1).

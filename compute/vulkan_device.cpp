@@ -68,9 +68,9 @@ api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_
     d->device_ = vk::raii::Device(d->physical_, device_info);
     d->queue_ = vk::raii::Queue(d->device_, d->queue_family_, 0);
     d->command_pool_ = vk::raii::CommandPool(
-        d->device_, vk::CommandPoolCreateInfo{
-                        .flags = vk::CommandPoolCreateFlagBits::eResetCommandBuffer,
-                        .queueFamilyIndex = d->queue_family_});
+        d->device_,
+        vk::CommandPoolCreateInfo{.flags = vk::CommandPoolCreateFlagBits::eResetCommandBuffer,
+                                  .queueFamilyIndex = d->queue_family_});
 
     const auto memory = d->physical_.getMemoryProperties();
     const auto wanted =
@@ -88,8 +88,9 @@ api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_
                              "the Vulkan device has no host-visible coherent memory");
 
     const auto props = d->physical_.getProperties();
-    auto chain = d->physical_.getProperties2<vk::PhysicalDeviceProperties2,
-                                             vk::PhysicalDeviceDriverProperties>();
+    auto chain =
+        d->physical_
+            .getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties>();
     const auto& drv = chain.get<vk::PhysicalDeviceDriverProperties>();
     d->info_.device_name = props.deviceName.data();
     d->info_.driver_name = drv.driverName.data();
@@ -110,17 +111,17 @@ api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_
 api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) {
   bytes = std::max<std::size_t>(bytes, 16);
   try {
-    vk::raii::Buffer buffer(device_, vk::BufferCreateInfo{
-                                         .size = bytes,
-                                         .usage = vk::BufferUsageFlagBits::eStorageBuffer,
-                                         .sharingMode = vk::SharingMode::eExclusive});
+    vk::raii::Buffer buffer(device_,
+                            vk::BufferCreateInfo{.size = bytes,
+                                                 .usage = vk::BufferUsageFlagBits::eStorageBuffer,
+                                                 .sharingMode = vk::SharingMode::eExclusive});
     const auto req = buffer.getMemoryRequirements();
     if (!(req.memoryTypeBits & (1u << host_memory_type_)))
       return api::make_error(api::ErrorCode::RenderFailed,
                              "storage buffers cannot live in host-visible memory on this device");
     vk::raii::DeviceMemory memory(
-        device_, vk::MemoryAllocateInfo{.allocationSize = req.size,
-                                        .memoryTypeIndex = host_memory_type_});
+        device_,
+        vk::MemoryAllocateInfo{.allocationSize = req.size, .memoryTypeIndex = host_memory_type_});
     buffer.bindMemory(*memory, 0);
     void* mapped = memory.mapMemory(0, bytes);
     return std::unique_ptr<Buffer>(new Buffer(std::move(buffer), std::move(memory), mapped, bytes));
@@ -130,8 +131,7 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
 }
 
 api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Defines& defines,
-                                            std::uint32_t buffer_count,
-                                            std::uint32_t push_size) {
+                                            std::uint32_t buffer_count, std::uint32_t push_size) {
   const std::string key = variant_key(shader, defines);
   std::lock_guard<std::mutex> lock(kernels_mutex_);
   if (auto it = kernels_.find(key); it != kernels_.end()) return it->second.get();
@@ -190,11 +190,11 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
     vk::DescriptorPoolSize pool_size{.type = vk::DescriptorType::eStorageBuffer,
                                      .descriptorCount = std::max(buffer_total, 1u)};
     vk::raii::DescriptorPool pool(
-        device_, vk::DescriptorPoolCreateInfo{
-                     .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
-                     .maxSets = static_cast<std::uint32_t>(dispatches.size()),
-                     .poolSizeCount = 1,
-                     .pPoolSizes = &pool_size});
+        device_,
+        vk::DescriptorPoolCreateInfo{.flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
+                                     .maxSets = static_cast<std::uint32_t>(dispatches.size()),
+                                     .poolSizeCount = 1,
+                                     .pPoolSizes = &pool_size});
 
     std::vector<vk::raii::DescriptorSet> sets;
     for (const auto& d : dispatches) {
@@ -226,9 +226,9 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
       const Dispatch& d = dispatches[i];
       if (i > 0) {
         // The previous kernel's writes (a level, the linear image) are this kernel's reads.
-        vk::MemoryBarrier barrier{.srcAccessMask = vk::AccessFlagBits::eShaderWrite,
-                                  .dstAccessMask = vk::AccessFlagBits::eShaderRead |
-                                                   vk::AccessFlagBits::eShaderWrite};
+        vk::MemoryBarrier barrier{
+            .srcAccessMask = vk::AccessFlagBits::eShaderWrite,
+            .dstAccessMask = vk::AccessFlagBits::eShaderRead | vk::AccessFlagBits::eShaderWrite};
         cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader,
                            vk::PipelineStageFlagBits::eComputeShader, {}, barrier, nullptr,
                            nullptr);
@@ -244,8 +244,8 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
     // Make the shader writes visible to the host reading the mapped buffers after the fence.
     vk::MemoryBarrier to_host{.srcAccessMask = vk::AccessFlagBits::eShaderWrite,
                               .dstAccessMask = vk::AccessFlagBits::eHostRead};
-    cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader,
-                       vk::PipelineStageFlagBits::eHost, {}, to_host, nullptr, nullptr);
+    cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eHost,
+                       {}, to_host, nullptr, nullptr);
     cb.end();
 
     vk::raii::Fence fence(device_, vk::FenceCreateInfo{});

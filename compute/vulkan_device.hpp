@@ -34,7 +34,9 @@ class Buffer {
   std::size_t size() const { return size_; }
   void* data() const { return mapped_; }
   template <class T>
-  T* as() const { return static_cast<T*>(mapped_); }
+  T* as() const {
+    return static_cast<T*>(mapped_);
+  }
 
  private:
   friend class Device;

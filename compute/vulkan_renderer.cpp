@@ -1,8 +1,8 @@
 // The Vulkan implementation of compute::Renderer.
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <list>
 #include <map>
 #include <mutex>
@@ -10,16 +10,16 @@
 
 #include "compute/environment.hpp"
 #include "compute/features.hpp"
-#include "compute/textures.hpp"
 #include "compute/gpu_types.hpp"
 #include "compute/renderer.hpp"
+#include "compute/textures.hpp"
 #include "compute/vulkan_device.hpp"
 
 namespace swatchd::compute {
 namespace {
 
-constexpr int kLutSize = 65;          // grid points per axis: roughness 0.25, 0.5 ... fall on it
-constexpr int kSheenLutSize = 32;     // sheen albedo: N.V x sheen roughness in [0.07, 1]
+constexpr int kLutSize = 65;       // grid points per axis: roughness 0.25, 0.5 ... fall on it
+constexpr int kSheenLutSize = 32;  // sheen albedo: N.V x sheen roughness in [0.07, 1]
 // llvmpipe ends a loop nest after 65,535 iterations of its inner loops in all (README): the
 // sample, anti-aliasing and interior-bounce loops together stay below this.
 constexpr std::uint64_t kLoopNestBudget = 60000;
@@ -88,9 +88,12 @@ GpuMaterial to_gpu(const SwatchJob& job) {
     const double c = std::clamp(double(m.attenuation_color[i]), 0.0, 1.0);
     const double d = m.attenuation_distance;
     double sigma = 0;
-    if (!(d > 0)) sigma = 0;
-    else if (c <= 0) sigma = 1e30;
-    else if (std::isfinite(d)) sigma = -std::log(c) / d;
+    if (!(d > 0))
+      sigma = 0;
+    else if (c <= 0)
+      sigma = 1e30;
+    else if (std::isfinite(d))
+      sigma = -std::log(c) / d;
     g.attenuation[i] = float(std::min(sigma, 1e30));
   }
   g.clearcoat = {finite_or(m.clearcoat, 0, 1), finite_or(m.clearcoat_roughness, 0, 1), 0, 0};
@@ -115,10 +118,14 @@ PrefilterSettings prefilter_settings(const api::Quality& q) {
 
 int background_code(const api::Background& b) {
   switch (b.kind) {
-    case api::Background::Kind::Checker: return 0;
-    case api::Background::Kind::Environment: return 1;
-    case api::Background::Kind::Pattern: return 3;
-    default: return 2;  // transparent or a colour: a matte composited after tone mapping
+    case api::Background::Kind::Checker:
+      return 0;
+    case api::Background::Kind::Environment:
+      return 1;
+    case api::Background::Kind::Pattern:
+      return 3;
+    default:
+      return 2;  // transparent or a colour: a matte composited after tone mapping
   }
 }
 
@@ -188,16 +195,19 @@ class VulkanRenderer final : public Renderer {
     // As few chunks as the buffer range and workgroup-count limits allow.
     const DeviceInfo& info = device_->info();
     const std::size_t bytes_per_pixel = monte_carlo ? 40 : 16;  // fp64 accumulator + moments
-    const std::size_t range = std::min<std::size_t>(kMaxDispatchBytes, info.max_storage_buffer_range);
+    const std::size_t range =
+        std::min<std::size_t>(kMaxDispatchBytes, info.max_storage_buffer_range);
     const std::size_t per_chunk = std::max<std::size_t>(
-        1, std::min<std::size_t>({range / (pixels * bytes_per_pixel), info.max_workgroup_count_z, n}));
+        1,
+        std::min<std::size_t>({range / (pixels * bytes_per_pixel), info.max_workgroup_count_z, n}));
     std::vector<Chunk> chunks;
     for (std::size_t first = 0; first < n;) {
       Chunk c;
       c.first = first;
       c.features = features[order[first]];
       c.count = 1;
-      while (c.count < per_chunk && first + c.count < n && features[order[first + c.count]] == c.features)
+      while (c.count < per_chunk && first + c.count < n &&
+             features[order[first + c.count]] == c.features)
         ++c.count;
       first += c.count;
       auto linear = device_->create_buffer(c.count * pixels * 16);
@@ -220,7 +230,8 @@ class VulkanRenderer final : public Renderer {
     for (std::size_t i = 0; i < n; ++i) result.job_variants.push_back(feature_key(features[i]));
     result.variants = result.job_variants;
     std::sort(result.variants.begin(), result.variants.end());
-    result.variants.erase(std::unique(result.variants.begin(), result.variants.end()), result.variants.end());
+    result.variants.erase(std::unique(result.variants.begin(), result.variants.end()),
+                          result.variants.end());
     const std::size_t kernels_before = device_->compiled_kernels();
     result.prepare_ms = ms_since(t_prepare);
     const auto t_render = std::chrono::steady_clock::now();
@@ -245,12 +256,18 @@ class VulkanRenderer final : public Renderer {
           for (int i = 0; i < 3; ++i) push.matte_color[i] = srgb_decode(s.background.srgb[i]);
         push.count = count;
         push.row_pitch = pitch;
-        push.tonemap = s.tonemap == api::Tonemap::PbrNeutral ? 0 : s.tonemap == api::Tonemap::Aces ? 1 : 2;
+        push.tonemap = s.tonemap == api::Tonemap::PbrNeutral ? 0
+                       : s.tonemap == api::Tonemap::Aces     ? 1
+                                                             : 2;
         push.matte = s.background.kind == api::Background::Kind::Transparent ? 1
                      : s.background.kind == api::Background::Kind::Color     ? 2
                                                                              : 0;
-        pass.push_back({*tonemap, {c.linear.get(), c.display.get()}, push_bytes(push), 1024u,
-                        (count + pitch - 1) / pitch, 1u});
+        pass.push_back({*tonemap,
+                        {c.linear.get(), c.display.get()},
+                        push_bytes(push),
+                        1024u,
+                        (count + pitch - 1) / pitch,
+                        1u});
       }
       const auto t_tonemap = std::chrono::steady_clock::now();
       if (auto st = device_->run(pass); !st) return st.error();
@@ -343,12 +360,14 @@ class VulkanRenderer final : public Renderer {
       auto kernel = device_->kernel("swatch.comp", defines, 10, sizeof(SwatchPush));
       if (!kernel) return kernel.error();
       pass.push_back({*kernel,
-                      {&t.materials, c.linear.get(), t.env.texels.get(), t.env.layout.get(), lut_.get(),
-                       &t.sheen, c.truncation.get(), t.textures.textures.get(), t.textures.texels.get(),
-                       t.textures.slots.get()},
+                      {&t.materials, c.linear.get(), t.env.texels.get(), t.env.layout.get(),
+                       lut_.get(), &t.sheen, c.truncation.get(), t.textures.textures.get(),
+                       t.textures.texels.get(), t.textures.slots.get()},
                       push_bytes(SwatchPush{s.size, int(c.first), background_code(s.background), aa,
                                             paths, bounces, 0, 0}),
-                      groups, groups, std::uint32_t(c.count)});
+                      groups,
+                      groups,
+                      std::uint32_t(c.count)});
     }
     result.dispatches += int(pass.size());
     return device_->run(pass);
@@ -368,8 +387,8 @@ class VulkanRenderer final : public Renderer {
       kernels.push_back(*kernel);
     }
     const int bounces = std::clamp(s.quality.bounces, 1, 256);
-    const std::uint32_t max_per_dispatch =
-        std::uint32_t(std::min<std::uint64_t>(kMonteCarloMaxPerDispatch, kLoopNestBudget / bounces));
+    const std::uint32_t max_per_dispatch = std::uint32_t(
+        std::min<std::uint64_t>(kMonteCarloMaxPerDispatch, kLoopNestBudget / bounces));
     const std::size_t real_bytes = fp64 ? 8 : 4;
     for (Chunk& c : chunks) {
       auto acc = device_->create_buffer(c.count * pixels * 4 * real_bytes);
@@ -396,22 +415,26 @@ class VulkanRenderer final : public Renderer {
       // The largest power-of-two step within the work bound; it divides the batch, or is a
       // whole number of batches, so batches close inside a dispatch.
       std::uint64_t work = 0;
-      for (const Chunk& c : chunks) work = std::max<std::uint64_t>(work, std::uint64_t(c.count) * pixels);
+      for (const Chunk& c : chunks)
+        work = std::max<std::uint64_t>(work, std::uint64_t(c.count) * pixels);
       std::uint32_t step = 1;
-      while (step * 2 <= max_per_dispatch && std::uint64_t(step) * 2 * work <= kMonteCarloWorkPerDispatch &&
+      while (step * 2 <= max_per_dispatch &&
+             std::uint64_t(step) * 2 * work <= kMonteCarloWorkPerDispatch &&
              step * 2 <= total - done)
         step *= 2;
       if (step > batch) step = step / batch * batch;
       for (std::size_t k = 0; k < chunks.size(); ++k) {
         const Chunk& c = chunks[k];
-        round.push_back({kernels[k],
-                         {&t.materials, c.accumulator.get(), c.moments.get(), t.env.texels.get(),
-                          t.env.layout.get(), lut_.get(), t.env.cdf.get(), c.batch_sum.get(),
-                          &t.sheen, t.textures.textures.get(), t.textures.texels.get(),
-                          t.textures.slots.get()},
-                         push_bytes(MonteCarloPush{s.size, int(c.first), background_code(s.background),
-                                                   s.quality.seed, done, step, batch, bounces}),
-                         groups, groups, std::uint32_t(c.count)});
+        round.push_back(
+            {kernels[k],
+             {&t.materials, c.accumulator.get(), c.moments.get(), t.env.texels.get(),
+              t.env.layout.get(), lut_.get(), t.env.cdf.get(), c.batch_sum.get(), &t.sheen,
+              t.textures.textures.get(), t.textures.texels.get(), t.textures.slots.get()},
+             push_bytes(MonteCarloPush{s.size, int(c.first), background_code(s.background),
+                                       s.quality.seed, done, step, batch, bounces}),
+             groups,
+             groups,
+             std::uint32_t(c.count)});
       }
       if (auto st = device_->run(round); !st) return st;
       result.dispatches += int(round.size());
@@ -419,14 +442,16 @@ class VulkanRenderer final : public Renderer {
       const std::uint32_t batches = done / batch;
       if (s.quality.target_error > 0 && done % batch == 0 && batches >= 8) {
         std::tie(result.std_error_rms, result.std_error_max) =
-            fp64 ? std_errors<double>(chunks, pixels, batches) : std_errors<float>(chunks, pixels, batches);
+            fp64 ? std_errors<double>(chunks, pixels, batches)
+                 : std_errors<float>(chunks, pixels, batches);
         if (result.std_error_rms < s.quality.target_error) break;
       }
     }
     const std::uint32_t batches = done / batch;
     if (s.quality.target_error <= 0 && batches > 1)
       std::tie(result.std_error_rms, result.std_error_max) =
-          fp64 ? std_errors<double>(chunks, pixels, batches) : std_errors<float>(chunks, pixels, batches);
+          fp64 ? std_errors<double>(chunks, pixels, batches)
+               : std_errors<float>(chunks, pixels, batches);
     result.samples = int(done);
     // Resolve: the mean of the batch means is the linear image (premultiplied by coverage).
     // A pixel can come out a hair below 0 only through the gltf model's negative residual near
@@ -474,8 +499,12 @@ class VulkanRenderer final : public Renderer {
     if (!lut) return lut.error();
     lut_ = std::move(*lut);
     const std::uint32_t groups = (kLutSize + 7) / 8;
-    if (auto st = device_->run({{*kernel, {lut_.get()}, push_bytes(LutPush{kLutSize, kLutSamples}),
-                                 groups, groups, 1}});
+    if (auto st = device_->run({{*kernel,
+                                 {lut_.get()},
+                                 push_bytes(LutPush{kLutSize, kLutSamples}),
+                                 groups,
+                                 groups,
+                                 1}});
         !st)
       return st;
     // Channel w: E_avg(roughness) = 2 Int_0^1 E(mu) mu dmu, E = A + B (trapezoid over the row),
@@ -489,7 +518,8 @@ class VulkanRenderer final : public Renderer {
         const float* b = &t[(j * kLutSize + i + 1) * 4];
         e_avg += 0.5 * ((a[0] + a[1]) * m0 + (b[0] + b[1]) * m1) * (m1 - m0);
       }
-      for (int i = 0; i < kLutSize; ++i) t[(j * kLutSize + i) * 4 + 3] = float(std::min(2 * e_avg, 1.0));
+      for (int i = 0; i < kLutSize; ++i)
+        t[(j * kLutSize + i) * 4 + 3] = float(std::min(2 * e_avg, 1.0));
     }
     return api::ok_status();
   }
@@ -498,8 +528,9 @@ class VulkanRenderer final : public Renderer {
   // that has a FEATURE_SHEEN variant (about 0.5 s of CPU that no other material should pay at
   // start-up), or, for variants that never read it, any buffer (the GGX table).
   api::Expected<const Buffer*> sheen_binding(const std::vector<Chunk>& chunks) {
-    const bool needed = std::any_of(chunks.begin(), chunks.end(),
-                                    [](const Chunk& c) { return c.features.count("FEATURE_SHEEN") > 0; });
+    const bool needed = std::any_of(chunks.begin(), chunks.end(), [](const Chunk& c) {
+      return c.features.count("FEATURE_SHEEN") > 0;
+    });
     if (!needed) return lut_.get();
     std::lock_guard<std::mutex> lock(sheen_mutex_);
     if (!sheen_lut_)
@@ -530,7 +561,8 @@ class VulkanRenderer final : public Renderer {
             double hx = vx + sl * std::cos(phi), hy = sl * std::sin(phi), hz = vz + mu_l;
             const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
             const double nh = hz / len;
-            const double d = (2 + inv_alpha) * std::pow(std::max(1 - nh * nh, 0.0), 0.5 * inv_alpha) / (2 * M_PI);
+            const double d = (2 + inv_alpha) *
+                             std::pow(std::max(1 - nh * nh, 0.0), 0.5 * inv_alpha) / (2 * M_PI);
             const double v = 1 / (4 * (mu_l + mu_v - mu_l * mu_v));
             e += d * v * mu_l;  // dl = d(mu_l) d(phi)
           }

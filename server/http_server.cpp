@@ -1,18 +1,18 @@
 #include "server/http_server.hpp"
 
+#include <arpa/inet.h>
 #include <httplib.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
-#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <cerrno>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -30,7 +30,8 @@ namespace swatchd::server {
 // ---- RenderGate -----------------------------------------------------------------------------
 
 RenderGate::RenderGate(int max_active, int max_waiting, std::chrono::milliseconds max_wait)
-    : max_active_(std::max(1, max_active)), max_waiting_(std::max(0, max_waiting)),
+    : max_active_(std::max(1, max_active)),
+      max_waiting_(std::max(0, max_waiting)),
       max_wait_(max_wait) {}
 
 RenderGate::Ticket& RenderGate::Ticket::operator=(Ticket&& o) noexcept {
@@ -253,8 +254,7 @@ std::pair<std::string, int> socket_address(int fd, bool peer) {
 class DeadlineStream final : public httplib::Stream {
  public:
   DeadlineStream(int fd, Millis read_timeout, Millis write_timeout, Clock::time_point deadline)
-      : fd_(fd), read_timeout_(read_timeout), write_timeout_(write_timeout),
-        deadline_(deadline) {}
+      : fd_(fd), read_timeout_(read_timeout), write_timeout_(write_timeout), deadline_(deadline) {}
 
   bool is_readable() const override { return pos_ < end_ || wait_for(fd_, POLLIN, read_budget()); }
   bool is_writable() const override { return wait_for(fd_, POLLOUT, write_timeout_); }
@@ -387,7 +387,9 @@ constexpr Route kRoutes[] = {
 // and its parsed ranges are dropped so that the refusal itself is not sliced or multiplied.
 // `req` is httplib's non-const local Request (process_request), handed to handlers as const&;
 // modifying it through const_cast is well defined.
-void drop_ranges(const Request& req) { const_cast<Request&>(req).ranges.clear(); }
+void drop_ranges(const Request& req) {
+  const_cast<Request&>(req).ranges.clear();
+}
 
 std::string lower(std::string_view s) {
   std::string out(s);
@@ -411,7 +413,8 @@ std::string json_text(const nlohmann::json& j) {
 
 struct HttpServer::Impl {
   Impl(SwatchService& s, HttpConfig c)
-      : service(s), config(std::move(c)),
+      : service(s),
+        config(std::move(c)),
         gate(config.max_concurrent_renders, config.max_queued, config.max_queue_wait) {}
 
   SwatchService& service;
@@ -495,10 +498,10 @@ struct HttpServer::Impl {
             ErrorCode::MalformedUpload, "the request has more than one Content-Length header"));
       }
       const std::string value = trim(req.get_header_value("Content-Length"));
-      const bool digits =
-          !value.empty() && value.size() <= 19 &&
-          std::all_of(value.begin(), value.end(),
-                      [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+      const bool digits = !value.empty() && value.size() <= 19 &&
+                          std::all_of(value.begin(), value.end(), [](char c) {
+                            return std::isdigit(static_cast<unsigned char>(c)) != 0;
+                          });
       if (!digits) {
         return problem_from_error(api::make_error(
             ErrorCode::MalformedUpload, "Content-Length must be a decimal number of bytes"));
@@ -506,9 +509,9 @@ struct HttpServer::Impl {
       const unsigned long long length = std::stoull(value);
       if (length > body_limit()) {
         return problem_from_error(api::make_error(
-            ErrorCode::PayloadTooLarge,
-            "the request body is " + std::to_string(length) + " bytes; the limit is " +
-                std::to_string(body_limit()) + " bytes (SWATCHD_MAX_BODY_BYTES)"));
+            ErrorCode::PayloadTooLarge, "the request body is " + std::to_string(length) +
+                                            " bytes; the limit is " + std::to_string(body_limit()) +
+                                            " bytes (SWATCHD_MAX_BODY_BYTES)"));
       }
     }
     return std::nullopt;
@@ -527,25 +530,25 @@ struct HttpServer::Impl {
         return problem_from_error(
             api::make_error(ErrorCode::LengthRequired, "a Content-Length header is required"));
       case 413:
-        return problem_from_error(api::make_error(
-            ErrorCode::PayloadTooLarge,
-            "the request body is over the limit of " + std::to_string(body_limit()) +
-                " bytes (SWATCHD_MAX_BODY_BYTES)"));
+        return problem_from_error(
+            api::make_error(ErrorCode::PayloadTooLarge, "the request body is over the limit of " +
+                                                            std::to_string(body_limit()) +
+                                                            " bytes (SWATCHD_MAX_BODY_BYTES)"));
       case 414:
-        return protocol_problem(414, "uri_too_long",
-                                "the request target is over 8192 bytes (the HTTP library's fixed limit); "
-                                "long ior or material lists are refused here before their own limits apply");
+        return protocol_problem(
+            414, "uri_too_long",
+            "the request target is over 8192 bytes (the HTTP library's fixed limit); "
+            "long ior or material lists are refused here before their own limits apply");
       case 415:
         return problem_from_error(
             api::make_error(ErrorCode::UnsupportedMediaType, "unsupported media type"));
       case 416:
-        return problem_from_error(api::make_error(ErrorCode::RangeNotSatisfiable,
-                                                  "Range requests are not served"));
+        return problem_from_error(
+            api::make_error(ErrorCode::RangeNotSatisfiable, "Range requests are not served"));
       case 417:
         return protocol_problem(417, "expectation_failed", "the Expect header is not supported");
       case 503:
-        return problem_from_error(
-            api::make_error(ErrorCode::NotReady, "the service is not ready"));
+        return problem_from_error(api::make_error(ErrorCode::NotReady, "the service is not ready"));
       default:
         if (status >= 500) {
           return problem_from_error(
@@ -632,13 +635,13 @@ struct HttpServer::Impl {
       request.upload = std::move(upload->upload);
       request.environment_bytes = std::move(upload->environment_bytes);
     } else {
-      send_error(res, api::make_error(
-                          ErrorCode::UnsupportedMediaType,
-                          type.empty()
-                              ? "the request has no Content-Type header; accepted: "
-                                "model/gltf-binary, model/gltf+json, multipart/form-data"
-                              : "Content-Type is not accepted; accepted: model/gltf-binary, "
-                                "model/gltf+json, multipart/form-data"));
+      send_error(res,
+                 api::make_error(ErrorCode::UnsupportedMediaType,
+                                 type.empty()
+                                     ? "the request has no Content-Type header; accepted: "
+                                       "model/gltf-binary, model/gltf+json, multipart/form-data"
+                                     : "Content-Type is not accepted; accepted: model/gltf-binary, "
+                                       "model/gltf+json, multipart/form-data"));
       return;
     }
 
@@ -679,10 +682,9 @@ struct HttpServer::Impl {
     svr.set_payload_max_length(body_limit());
 
     const std::size_t threads =
-        c.worker_threads > 0
-            ? static_cast<std::size_t>(c.worker_threads)
-            : static_cast<std::size_t>(std::max(1, c.max_concurrent_renders) +
-                                       std::max(0, c.max_queued) + 4);
+        c.worker_threads > 0 ? static_cast<std::size_t>(c.worker_threads)
+                             : static_cast<std::size_t>(std::max(1, c.max_concurrent_renders) +
+                                                        std::max(0, c.max_queued) + 4);
     const std::size_t pending = static_cast<std::size_t>(std::max(1, c.max_pending_connections));
     svr.new_task_queue = [threads, pending] { return new BoundedPool(threads, pending); };
 
@@ -711,25 +713,25 @@ struct HttpServer::Impl {
     });
 
     // Runs for every answer >= 400 (httplib's and ours) just before it is written.
-    svr.set_error_handler(httplib::Server::HandlerWithResponse([this](const Request& req,
-                                                                       Response& res) {
-      drop_ranges(req);
-      if (res.get_header_value("Content-Type") == kProblemContentType) {
-        return HandlerResponse::Handled;
-      }
-      try {
-        const int status = res.status;
-        res.headers.clear();
-        send_problem(res, problem_for_status(status));
-      } catch (...) {
-        res.headers.clear();
-        res.status = 500;
-        res.body = R"({"type":"about:blank","title":"Internal Server Error","status":500,)"
-                   R"("code":"internal","detail":"the request could not be handled"})";
-        res.set_header("Content-Type", kProblemContentType);
-      }
-      return HandlerResponse::Handled;
-    }));
+    svr.set_error_handler(
+        httplib::Server::HandlerWithResponse([this](const Request& req, Response& res) {
+          drop_ranges(req);
+          if (res.get_header_value("Content-Type") == kProblemContentType) {
+            return HandlerResponse::Handled;
+          }
+          try {
+            const int status = res.status;
+            res.headers.clear();
+            send_problem(res, problem_for_status(status));
+          } catch (...) {
+            res.headers.clear();
+            res.status = 500;
+            res.body = R"({"type":"about:blank","title":"Internal Server Error","status":500,)"
+                       R"("code":"internal","detail":"the request could not be handled"})";
+            res.set_header("Content-Type", kProblemContentType);
+          }
+          return HandlerResponse::Handled;
+        }));
 
     // Replaces httplib's default, which copies e.what() into an EXCEPTION_WHAT header.
     svr.set_exception_handler([this](const Request&, Response& res, std::exception_ptr ep) {
@@ -743,18 +745,17 @@ struct HttpServer::Impl {
       for (char& ch : what) {
         if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = ' ';
       }
-      std::fprintf(stderr, "swatchd: unhandled exception in a request handler: %s\n",
-                   what.c_str());
+      std::fprintf(stderr, "swatchd: unhandled exception in a request handler: %s\n", what.c_str());
       res.headers.clear();
       res.body.clear();
       send_error(res, api::make_error(api::ErrorCode::Internal,
                                       "an unexpected error occurred while handling the request"));
     });
 
-    svr.Post(kSwatchesPath, [this](const Request& req, Response& res,
-                                   const httplib::ContentReader& reader) {
-      handle_swatches(req, res, reader);
-    });
+    svr.Post(kSwatchesPath,
+             [this](const Request& req, Response& res, const httplib::ContentReader& reader) {
+               handle_swatches(req, res, reader);
+             });
     svr.Get("/healthz", [this](const Request&, Response& res) {
       send_json(res, 200, {{"status", "ok"}});
     });
@@ -765,9 +766,8 @@ struct HttpServer::Impl {
         send_error(res, api::make_error(api::ErrorCode::NotReady, "the service is stopping"));
       }
     });
-    svr.Get("/v1/info", [this](const Request&, Response& res) {
-      send_json(res, 200, service.info());
-    });
+    svr.Get("/v1/info",
+            [this](const Request&, Response& res) { send_json(res, 200, service.info()); });
   }
 };
 
@@ -776,7 +776,9 @@ HttpServer::HttpServer(SwatchService& service, HttpConfig config)
   impl_->install();
 }
 
-HttpServer::~HttpServer() { stop(); }
+HttpServer::~HttpServer() {
+  stop();
+}
 
 bool HttpServer::bind_to_port(const std::string& host, int port) {
   if (port == 0) {
@@ -831,15 +833,29 @@ bool HttpServer::wait_until_ready(std::chrono::milliseconds timeout) const {
   return true;
 }
 
-bool HttpServer::is_running() const { return impl_->svr.is_running(); }
-int HttpServer::port() const { return impl_->port; }
-void HttpServer::set_ready(bool ready) { impl_->ready = ready; }
-bool HttpServer::ready() const { return impl_->ready; }
+bool HttpServer::is_running() const {
+  return impl_->svr.is_running();
+}
+int HttpServer::port() const {
+  return impl_->port;
+}
+void HttpServer::set_ready(bool ready) {
+  impl_->ready = ready;
+}
+bool HttpServer::ready() const {
+  return impl_->ready;
+}
 HttpServer::RenderLoad HttpServer::render_load() const {
   return RenderLoad{impl_->gate.active(), impl_->gate.waiting()};
 }
-const HttpConfig& HttpServer::config() const { return impl_->config; }
-const std::string& HttpServer::config_host() const { return impl_->config.host; }
-int HttpServer::config_port() const { return impl_->config.port; }
+const HttpConfig& HttpServer::config() const {
+  return impl_->config;
+}
+const std::string& HttpServer::config_host() const {
+  return impl_->config.host;
+}
+int HttpServer::config_port() const {
+  return impl_->config.port;
+}
 
 }  // namespace swatchd::server

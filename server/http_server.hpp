@@ -42,22 +42,22 @@ namespace swatchd::server {
 
 struct HttpConfig {
   std::string host = "127.0.0.1";
-  int port = 8080;                                   // 0 = an ephemeral port (see port())
-  std::chrono::milliseconds read_timeout{5000};      // per recv (httplib has no per-request one)
-  std::chrono::milliseconds write_timeout{5000};     // per send
+  int port = 8080;                                // 0 = an ephemeral port (see port())
+  std::chrono::milliseconds read_timeout{5000};   // per recv (httplib has no per-request one)
+  std::chrono::milliseconds write_timeout{5000};  // per send
   std::chrono::milliseconds request_read_deadline{60000};  // all of request line, headers and
-                                                     // body must arrive within this
-  std::chrono::milliseconds linger_timeout{1000};    // after the answer: drain what the client
-                                                     // still sends, at most this long
-  int max_concurrent_renders = 1;                    // one device: renders run one at a time
-  int max_queued = 8;                                // renders waiting for a slot; more -> 503
-  std::chrono::milliseconds max_queue_wait{30000};   // a queued render gives up (503) after this
-  int retry_after_seconds = 1;                       // Retry-After of 503 busy / not_ready
-  int worker_threads = 0;                            // 0 = max_concurrent + max_queued + 4
-  int max_pending_connections = 64;                  // accepted, waiting for a worker; past it
-                                                     // the accept loop waits (kernel backlog)
-  std::chrono::milliseconds stop_grace{0};           // stop(): time /readyz answers 503 before
-                                                     // the listener closes
+                                                           // body must arrive within this
+  std::chrono::milliseconds linger_timeout{1000};   // after the answer: drain what the client
+                                                    // still sends, at most this long
+  int max_concurrent_renders = 1;                   // one device: renders run one at a time
+  int max_queued = 8;                               // renders waiting for a slot; more -> 503
+  std::chrono::milliseconds max_queue_wait{30000};  // a queued render gives up (503) after this
+  int retry_after_seconds = 1;                      // Retry-After of 503 busy / not_ready
+  int worker_threads = 0;                           // 0 = max_concurrent + max_queued + 4
+  int max_pending_connections = 64;                 // accepted, waiting for a worker; past it
+                                                    // the accept loop waits (kernel backlog)
+  std::chrono::milliseconds stop_grace{0};          // stop(): time /readyz answers 503 before
+                                                    // the listener closes
 };
 
 // Counting semaphore with a bounded wait queue.

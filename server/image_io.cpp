@@ -55,7 +55,9 @@ api::Expected<std::string> encode(const char* fake_name, const OIIO::ImageSpec& 
   std::vector<unsigned char> bytes;
   IOVecOutput proxy(bytes);
   auto out = OIIO::ImageOutput::create(fake_name, &proxy);
-  if (!out) return api::make_error(api::ErrorCode::Internal, "no OIIO writer for " + std::string(fake_name));
+  if (!out)
+    return api::make_error(api::ErrorCode::Internal,
+                           "no OIIO writer for " + std::string(fake_name));
   if (!out->open(fake_name, spec) || !out->write_image(data_type, data) || !out->close())
     return api::make_error(api::ErrorCode::Internal, "encoding failed: " + out->geterror());
   return std::string(bytes.begin(), bytes.end());
@@ -67,7 +69,7 @@ api::Expected<std::string> encode_png(const std::uint8_t* rgba, int width, int h
   OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
   spec.attribute("oiio:UnassociatedAlpha", 1);  // our alpha is straight: OIIO must not divide by it
-  spec.attribute("png:compressionLevel", 3);  // fast, still well compressed for swatches
+  spec.attribute("png:compressionLevel", 3);    // fast, still well compressed for swatches
   auto png = encode("swatch.png", spec, OIIO::TypeDesc::UINT8, rgba);
   if (!png) return png.error();
   return with_srgb_chunk(std::move(*png));
@@ -90,7 +92,8 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
                                std::to_string(limits.max_environment_bytes),
                            field);
   const char* name = nullptr;
-  if (bytes.rfind("#?RADIANCE", 0) == 0 || bytes.rfind("#?RGBE", 0) == 0) name = "environment.hdr";
+  if (bytes.rfind("#?RADIANCE", 0) == 0 || bytes.rfind("#?RGBE", 0) == 0)
+    name = "environment.hdr";
   else if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
     name = "environment.exr";
   if (!name)
@@ -100,9 +103,9 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
                            field);
   OIIO::ImageSpec config;
   config.attribute("limits:channels", 16);
-  config.attribute("limits:imagesize_MB", int(limits.max_environment_side) *
-                                              int(limits.max_environment_side / 2) * 16 /
-                                              (1 << 20) + 1);
+  config.attribute(
+      "limits:imagesize_MB",
+      int(limits.max_environment_side) * int(limits.max_environment_side / 2) * 16 / (1 << 20) + 1);
   MemoryImageInput opened = open_image_in_memory(bytes, name, config);
   using Failure = MemoryImageInput::Failure;
   if (opened.failure == Failure::NoReader)
@@ -111,7 +114,8 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
     return api::make_error(api::ErrorCode::Internal, "the OIIO reader takes no IOProxy");
   if (opened.failure == Failure::Open)
     return api::make_error(api::ErrorCode::InvalidOption,
-                           "environment: the file could not be decoded (" + opened.error + ")", field);
+                           "environment: the file could not be decoded (" + opened.error + ")",
+                           field);
   const OIIO::ImageSpec& spec = opened.spec;
   OIIO::ImageInput* in = opened.in.get();
   if (spec.width < 2 || spec.height < 1 || spec.width > limits.max_environment_side ||
@@ -125,10 +129,9 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
                            field);
   std::vector<float> all(std::size_t(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-    return api::make_error(api::ErrorCode::InvalidOption,
-                           "environment: reading the pixels failed (" +
-                               in->geterror().substr(0, 120) + ")",
-                           field);
+    return api::make_error(
+        api::ErrorCode::InvalidOption,
+        "environment: reading the pixels failed (" + in->geterror().substr(0, 120) + ")", field);
   auto img = std::make_shared<compute::EnvironmentImage>();
   img->width = spec.width;
   img->height = spec.height;
@@ -141,7 +144,8 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
 
 api::Expected<DecodedImage> decode_image(const std::string& bytes) {
   const char* name = nullptr;
-  if (bytes.rfind("\x89PNG", 0) == 0) name = "image.png";
+  if (bytes.rfind("\x89PNG", 0) == 0)
+    name = "image.png";
   else if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
     name = "image.exr";
   if (!name) return api::make_error(api::ErrorCode::InvalidOption, "not a PNG or EXR");

@@ -41,7 +41,7 @@ api::Expected<DecodedImage> decode_image(const std::string& bytes);
 struct MemoryImageInput {
   enum class Failure { None, NoReader, NoProxy, Open };
   std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;  // outlives `in` (destroyed after it)
-  std::unique_ptr<OIIO::ImageInput> in;                   // open when failure == None
+  std::unique_ptr<OIIO::ImageInput> in;                  // open when failure == None
   OIIO::ImageSpec spec;
   Failure failure = Failure::None;
   std::string error;  // OIIO's message when the header could not be read (at most 120 chars)

@@ -1,12 +1,12 @@
 // swatchd: the HTTP service (`swatchd serve`) and the same renderer without HTTP
 // (`swatchd render`), both front doors onto server::SwatchService.
+#include <pthread.h>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <pthread.h>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -34,23 +34,33 @@ struct LimitFlag {
 };
 
 const std::vector<LimitFlag>& limit_flags() {
-#define SWATCHD_LIMIT(flag, env, field, help)                                                \
-  LimitFlag {                                                                                \
+#define SWATCHD_LIMIT(flag, env, field, help)                                                      \
+  LimitFlag {                                                                                      \
     flag, env, help, [](api::Limits& l, unsigned long long v) { l.field = decltype(l.field)(v); }, \
-        [](const api::Limits& l) { return (unsigned long long)l.field; }                     \
+        [](const api::Limits& l) { return (unsigned long long)l.field; }                           \
   }
   static const std::vector<LimitFlag> flags = {
-      SWATCHD_LIMIT("max-body-bytes", "SWATCHD_MAX_BODY_BYTES", max_body_bytes, "request body size"),
-      SWATCHD_LIMIT("max-json-depth", "SWATCHD_MAX_JSON_DEPTH", max_json_depth, "glTF JSON nesting depth"),
-      SWATCHD_LIMIT("max-image-pixels", "SWATCHD_MAX_IMAGE_PIXELS", max_image_pixels, "pixels of one decoded texture"),
-      SWATCHD_LIMIT("max-total-pixels", "SWATCHD_MAX_TOTAL_PIXELS", max_total_pixels, "decoded texture pixels per request"),
-      SWATCHD_LIMIT("max-materials", "SWATCHD_MAX_MATERIALS", max_materials, "materials in one upload"),
+      SWATCHD_LIMIT("max-body-bytes", "SWATCHD_MAX_BODY_BYTES", max_body_bytes,
+                    "request body size"),
+      SWATCHD_LIMIT("max-json-depth", "SWATCHD_MAX_JSON_DEPTH", max_json_depth,
+                    "glTF JSON nesting depth"),
+      SWATCHD_LIMIT("max-image-pixels", "SWATCHD_MAX_IMAGE_PIXELS", max_image_pixels,
+                    "pixels of one decoded texture"),
+      SWATCHD_LIMIT("max-total-pixels", "SWATCHD_MAX_TOTAL_PIXELS", max_total_pixels,
+                    "decoded texture pixels per request"),
+      SWATCHD_LIMIT("max-materials", "SWATCHD_MAX_MATERIALS", max_materials,
+                    "materials in one upload"),
       SWATCHD_LIMIT("max-ior-values", "SWATCHD_MAX_IOR_VALUES", max_ior_values, "entries of ior="),
-      SWATCHD_LIMIT("max-swatches", "SWATCHD_MAX_SWATCHES", max_swatches, "materials x IORs per request"),
-      SWATCHD_LIMIT("max-output-pixels", "SWATCHD_MAX_OUTPUT_PIXELS", max_output_pixels, "swatches x size^2 per request"),
-      SWATCHD_LIMIT("max-parts", "SWATCHD_MAX_PARTS", max_multipart_parts, "parts of a multipart upload"),
-      SWATCHD_LIMIT("max-environment-bytes", "SWATCHD_MAX_ENVIRONMENT_BYTES", max_environment_bytes, "an uploaded .hdr/.exr"),
-      SWATCHD_LIMIT("max-environment-side", "SWATCHD_MAX_ENVIRONMENT_SIDE", max_environment_side, "environment width/height"),
+      SWATCHD_LIMIT("max-swatches", "SWATCHD_MAX_SWATCHES", max_swatches,
+                    "materials x IORs per request"),
+      SWATCHD_LIMIT("max-output-pixels", "SWATCHD_MAX_OUTPUT_PIXELS", max_output_pixels,
+                    "swatches x size^2 per request"),
+      SWATCHD_LIMIT("max-parts", "SWATCHD_MAX_PARTS", max_multipart_parts,
+                    "parts of a multipart upload"),
+      SWATCHD_LIMIT("max-environment-bytes", "SWATCHD_MAX_ENVIRONMENT_BYTES", max_environment_bytes,
+                    "an uploaded .hdr/.exr"),
+      SWATCHD_LIMIT("max-environment-side", "SWATCHD_MAX_ENVIRONMENT_SIDE", max_environment_side,
+                    "environment width/height"),
   };
 #undef SWATCHD_LIMIT
   return flags;
@@ -104,7 +114,8 @@ std::string serve_help() {
          "  --max-concurrent N  renders at once (default 1); --max-queued N  waiting renders\n"
          "                  before 503 busy (default 8)\n"
          "Vulkan device: SWATCHD_VK_DEVICE=<name substring>, else the first with a compute queue.\n"
-         "Limits:\n" + limits_help();
+         "Limits:\n" +
+         limits_help();
 }
 
 std::string render_help() {
@@ -247,40 +258,60 @@ int run_render(int argc, char** argv) {
   api::Params params;
   fs::path out_dir = ".";
   std::optional<std::string> env_file;
-  static const std::vector<std::string> option_flags = {
-      "ior",     "material", "size",    "format",    "environment",       "background",
-      "tonemap", "model",    "quality", "integrator", "samples",          "aa",
-      "env_width", "prefilter_samples", "specular_levels", "precision", "seed", "lighting",
-      "bounces", "transmission_samples"};
-  const int flags = walk_flags(argc, argv, render_help(), config.limits,
-                               [&](const std::string& a, const char* next, int& i) {
-    if (a == "--strict") {
-      params.push_back({"strict", "true"});
-      return true;
-    }
-    const bool takes_value =
-        a == "--out" || a == "--env-file" || a == "--env-dir" ||
-        (a.rfind("--", 0) == 0 &&
-         std::find(option_flags.begin(), option_flags.end(), a.substr(2)) != option_flags.end());
-    if (takes_value) {
-      if (!next) {
-        std::cerr << "swatchd: " << a << " needs a value\n";
-        return false;
-      }
-      if (a == "--out") out_dir = next;
-      else if (a == "--env-dir") config.environment_dir = next;
-      else if (a == "--env-file") env_file = next;
-      else params.push_back({a.substr(2), next});
-      ++i;
-      return true;
-    }
-    if (a.rfind("--", 0) == 0) {
-      std::cerr << "swatchd: unknown option " << a << "\n" << render_help();
-      return false;
-    }
-    files.push_back(a);
-    return true;
-  });
+  static const std::vector<std::string> option_flags = {"ior",
+                                                        "material",
+                                                        "size",
+                                                        "format",
+                                                        "environment",
+                                                        "background",
+                                                        "tonemap",
+                                                        "model",
+                                                        "quality",
+                                                        "integrator",
+                                                        "samples",
+                                                        "aa",
+                                                        "env_width",
+                                                        "prefilter_samples",
+                                                        "specular_levels",
+                                                        "precision",
+                                                        "seed",
+                                                        "lighting",
+                                                        "bounces",
+                                                        "transmission_samples"};
+  const int flags =
+      walk_flags(argc, argv, render_help(), config.limits,
+                 [&](const std::string& a, const char* next, int& i) {
+                   if (a == "--strict") {
+                     params.push_back({"strict", "true"});
+                     return true;
+                   }
+                   const bool takes_value =
+                       a == "--out" || a == "--env-file" || a == "--env-dir" ||
+                       (a.rfind("--", 0) == 0 && std::find(option_flags.begin(), option_flags.end(),
+                                                           a.substr(2)) != option_flags.end());
+                   if (takes_value) {
+                     if (!next) {
+                       std::cerr << "swatchd: " << a << " needs a value\n";
+                       return false;
+                     }
+                     if (a == "--out")
+                       out_dir = next;
+                     else if (a == "--env-dir")
+                       config.environment_dir = next;
+                     else if (a == "--env-file")
+                       env_file = next;
+                     else
+                       params.push_back({a.substr(2), next});
+                     ++i;
+                     return true;
+                   }
+                   if (a.rfind("--", 0) == 0) {
+                     std::cerr << "swatchd: unknown option " << a << "\n" << render_help();
+                     return false;
+                   }
+                   files.push_back(a);
+                   return true;
+                 });
   if (flags >= 0) return flags;
   if (files.empty()) {
     std::cerr << render_help();
@@ -338,9 +369,11 @@ int run_render(int argc, char** argv) {
       }
       const fs::path p = out_dir / (stem + "_m" + std::to_string(s.material) + "_ior" + ior + ext);
       if (!write(p, *img)) ++failures;
-      for (const auto& w : s.warnings) std::cerr << p.string() << ": warning " << w.code << ": " << w.detail << "\n";
+      for (const auto& w : s.warnings)
+        std::cerr << p.string() << ": warning " << w.code << ": " << w.detail << "\n";
     }
-    for (const auto& w : r->asset.warnings) std::cerr << file << ": warning " << w.code << ": " << w.detail << "\n";
+    for (const auto& w : r->asset.warnings)
+      std::cerr << file << ": warning " << w.code << ": " << w.detail << "\n";
     auto sheet = service.encode_sheet(*r);
     if (!sheet) {
       print_error(sheet.error());
@@ -363,26 +396,33 @@ int run_serve(int argc, char** argv) {
   if (const char* h = std::getenv("SWATCHD_HOST")) http.host = h;
   if (const char* p = std::getenv("SWATCHD_PORT")) http.port = std::atoi(p);
   if (const char* d = std::getenv("SWATCHD_ENV_DIR")) config.environment_dir = d;
-  const int flags = walk_flags(argc, argv, serve_help(), config.limits,
-                               [&](const std::string& a, const char* next, int& i) {
-    if (!next) {
-      std::cerr << "swatchd: unknown or incomplete option " << a << "\n" << serve_help();
-      return false;
-    }
-    unsigned long long n = 0;
-    if (a == "--host") http.host = next;
-    else if (a == "--env-dir") config.environment_dir = next;
-    else if ((a == "--port" || a == "--max-concurrent" || a == "--max-queued") && parse_count(next, n)) {
-      if (a == "--port") http.port = int(n);
-      else if (a == "--max-concurrent") http.max_concurrent_renders = std::max(1, int(n));
-      else http.max_queued = int(n);
-    } else {
-      std::cerr << "swatchd: unknown or bad option " << a << " " << next << "\n" << serve_help();
-      return false;
-    }
-    ++i;
-    return true;
-  });
+  const int flags = walk_flags(
+      argc, argv, serve_help(), config.limits, [&](const std::string& a, const char* next, int& i) {
+        if (!next) {
+          std::cerr << "swatchd: unknown or incomplete option " << a << "\n" << serve_help();
+          return false;
+        }
+        unsigned long long n = 0;
+        if (a == "--host")
+          http.host = next;
+        else if (a == "--env-dir")
+          config.environment_dir = next;
+        else if ((a == "--port" || a == "--max-concurrent" || a == "--max-queued") &&
+                 parse_count(next, n)) {
+          if (a == "--port")
+            http.port = int(n);
+          else if (a == "--max-concurrent")
+            http.max_concurrent_renders = std::max(1, int(n));
+          else
+            http.max_queued = int(n);
+        } else {
+          std::cerr << "swatchd: unknown or bad option " << a << " " << next << "\n"
+                    << serve_help();
+          return false;
+        }
+        ++i;
+        return true;
+      });
   if (flags >= 0) return flags;
 
   // SIGINT/SIGTERM are taken by a thread with sigwait: a graceful stop, not async-signal code.

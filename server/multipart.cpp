@@ -23,8 +23,19 @@ std::string lower(std::string_view s) {
 bool is_bchar(char c) {
   if (std::isalnum(static_cast<unsigned char>(c))) return true;
   switch (c) {
-    case '\'': case '(': case ')': case '+': case '_': case ',': case '-': case '.': case '/':
-    case ':': case '=': case '?': case ' ':
+    case '\'':
+    case '(':
+    case ')':
+    case '+':
+    case '_':
+    case ',':
+    case '-':
+    case '.':
+    case '/':
+    case ':':
+    case '=':
+    case '?':
+    case ' ':
       return true;
     default:
       return false;
@@ -130,8 +141,7 @@ bool MultipartCollector::on_part(const std::string& name, const std::string& fil
 bool MultipartCollector::on_data(const char* data, std::size_t size) {
   if (error_) return false;
   if (sink_ == nullptr) return true;  // preamble bytes, if the parser ever hands us any
-  if (target_ == Target::Environment &&
-      sink_->size() + size > limits_.max_environment_bytes) {
+  if (target_ == Target::Environment && sink_->size() + size > limits_.max_environment_bytes) {
     return fail(api::make_error(api::ErrorCode::LimitExceeded,
                                 "the environment part is over " +
                                     std::to_string(limits_.max_environment_bytes) +

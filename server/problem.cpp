@@ -7,48 +7,84 @@ namespace swatchd::server {
 const char* problem_title(api::ErrorCode code) {
   using api::ErrorCode;
   switch (code) {
-    case ErrorCode::MalformedOption: return "Malformed option";
-    case ErrorCode::MalformedUpload: return "Malformed upload";
-    case ErrorCode::LengthRequired: return "Content-Length required";
-    case ErrorCode::PayloadTooLarge: return "Payload too large";
-    case ErrorCode::RangeNotSatisfiable: return "Range requests are not served";
-    case ErrorCode::UnsupportedMediaType: return "Unsupported media type";
-    case ErrorCode::InvalidOption: return "Invalid option";
-    case ErrorCode::InvalidGltf: return "Invalid glTF";
-    case ErrorCode::UnsafeUri: return "Unsafe uri";
-    case ErrorCode::MissingResource: return "Missing resource";
-    case ErrorCode::UnsupportedExtension: return "Unsupported extension";
-    case ErrorCode::LimitExceeded: return "Limit exceeded";
-    case ErrorCode::StrictWarning: return "Warning in strict mode";
-    case ErrorCode::NotFound: return "Not found";
-    case ErrorCode::Busy: return "Service busy";
-    case ErrorCode::NotReady: return "Service not ready";
-    case ErrorCode::RenderFailed: return "Render failed";
-    case ErrorCode::Internal: return "Internal error";
+    case ErrorCode::MalformedOption:
+      return "Malformed option";
+    case ErrorCode::MalformedUpload:
+      return "Malformed upload";
+    case ErrorCode::LengthRequired:
+      return "Content-Length required";
+    case ErrorCode::PayloadTooLarge:
+      return "Payload too large";
+    case ErrorCode::RangeNotSatisfiable:
+      return "Range requests are not served";
+    case ErrorCode::UnsupportedMediaType:
+      return "Unsupported media type";
+    case ErrorCode::InvalidOption:
+      return "Invalid option";
+    case ErrorCode::InvalidGltf:
+      return "Invalid glTF";
+    case ErrorCode::UnsafeUri:
+      return "Unsafe uri";
+    case ErrorCode::MissingResource:
+      return "Missing resource";
+    case ErrorCode::UnsupportedExtension:
+      return "Unsupported extension";
+    case ErrorCode::LimitExceeded:
+      return "Limit exceeded";
+    case ErrorCode::StrictWarning:
+      return "Warning in strict mode";
+    case ErrorCode::NotFound:
+      return "Not found";
+    case ErrorCode::Busy:
+      return "Service busy";
+    case ErrorCode::NotReady:
+      return "Service not ready";
+    case ErrorCode::RenderFailed:
+      return "Render failed";
+    case ErrorCode::Internal:
+      return "Internal error";
   }
   return "Internal error";
 }
 
 const char* reason_phrase(int status) {
   switch (status) {
-    case 400: return "Bad Request";
-    case 403: return "Forbidden";
-    case 404: return "Not Found";
-    case 405: return "Method Not Allowed";
-    case 408: return "Request Timeout";
-    case 411: return "Length Required";
-    case 413: return "Payload Too Large";
-    case 414: return "URI Too Long";
-    case 415: return "Unsupported Media Type";
-    case 416: return "Range Not Satisfiable";
-    case 417: return "Expectation Failed";
-    case 422: return "Unprocessable Content";
-    case 429: return "Too Many Requests";
-    case 431: return "Request Header Fields Too Large";
-    case 500: return "Internal Server Error";
-    case 501: return "Not Implemented";
-    case 503: return "Service Unavailable";
-    default: return "Error";
+    case 400:
+      return "Bad Request";
+    case 403:
+      return "Forbidden";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    case 408:
+      return "Request Timeout";
+    case 411:
+      return "Length Required";
+    case 413:
+      return "Payload Too Large";
+    case 414:
+      return "URI Too Long";
+    case 415:
+      return "Unsupported Media Type";
+    case 416:
+      return "Range Not Satisfiable";
+    case 417:
+      return "Expectation Failed";
+    case 422:
+      return "Unprocessable Content";
+    case 429:
+      return "Too Many Requests";
+    case 431:
+      return "Request Header Fields Too Large";
+    case 500:
+      return "Internal Server Error";
+    case 501:
+      return "Not Implemented";
+    case 503:
+      return "Service Unavailable";
+    default:
+      return "Error";
   }
 }
 
@@ -76,8 +112,8 @@ Problem protocol_problem(int status, std::string code, std::string detail) {
 
 nlohmann::json to_json(const Problem& problem) {
   nlohmann::json j = {
-      {"type", problem.type},     {"title", problem.title},   {"status", problem.status},
-      {"code", problem.code},     {"detail", problem.detail},
+      {"type", problem.type}, {"title", problem.title},   {"status", problem.status},
+      {"code", problem.code}, {"detail", problem.detail},
   };
   if (!problem.field.empty()) j["field"] = problem.field;
   if (!problem.pointer.empty()) j["pointer"] = problem.pointer;

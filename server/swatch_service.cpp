@@ -69,8 +69,9 @@ std::vector<float> linear_for_output(const compute::LinearImage& img, const api:
 
 std::string server_timing(const Timings& t) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "parse;dur=%.2f, render;dur=%.2f, tonemap;dur=%.2f, encode;dur=%.2f",
-                t.parse_ms, t.render_ms, t.tonemap_ms, t.encode_ms);
+  std::snprintf(buf, sizeof buf,
+                "parse;dur=%.2f, render;dur=%.2f, tonemap;dur=%.2f, encode;dur=%.2f", t.parse_ms,
+                t.render_ms, t.tonemap_ms, t.encode_ms);
   return buf;
 }
 
@@ -116,7 +117,8 @@ api::Expected<std::shared_ptr<const compute::EnvironmentImage>> SwatchService::r
         std::fclose(f);
       }
       api::Limits file_limits = config_.limits;
-      file_limits.max_environment_bytes = std::max<std::size_t>(file_limits.max_environment_bytes, 1u << 30);
+      file_limits.max_environment_bytes =
+          std::max<std::size_t>(file_limits.max_environment_bytes, 1u << 30);
       auto img = decode_environment(bytes, file_limits, key);
       if (!img) return img.error();
       if (env_files_.size() >= 16) env_files_.clear();
@@ -186,8 +188,8 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
       std::string codes;
       for (const auto& w : warnings) codes += (codes.empty() ? "" : ", ") + w.code;
       return api::make_error(api::ErrorCode::StrictWarning,
-                             "strict=true and the request has warnings: " + codes + " (first: " +
-                                 warnings.front().detail + ")",
+                             "strict=true and the request has warnings: " + codes +
+                                 " (first: " + warnings.front().detail + ")",
                              "strict", warnings.front().pointer);
     }
   }
@@ -250,9 +252,8 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
     resp.content_type = image_type;
   } else {
     nlohmann::json manifest;
-    manifest["grid"] = {{"rows", r.plan.rows},
-                        {"columns", r.plan.columns},
-                        {"cell_size", r.options.size}};
+    manifest["grid"] = {
+        {"rows", r.plan.rows}, {"columns", r.plan.columns}, {"cell_size", r.options.size}};
     manifest["quality"] = api::quality_json(r.options.quality);
     manifest["quality"]["samples_taken"] = r.images.samples;
     manifest["quality"]["std_error_rms"] = r.images.std_error_rms;
@@ -268,17 +269,18 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
       const auto& m = r.asset.materials[s.material];
       auto image = encode_swatch(r, i);
       if (!image) return image.error();
-      swatches.push_back({{"row", s.row},
-                          {"column", s.column},
-                          {"material", {{"index", m.index}, {"name", m.name}}},
-                          {"ior", s.ior},
-                          {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
-                          {"f0", s.f0},
-                          {"warnings", warnings_json(s.warnings)},
-                          {"variant", i < r.images.job_variants.size() ? r.images.job_variants[i] : ""},
-                          {"transmission_truncated",
-                           i < r.images.truncation_max.size() ? r.images.truncation_max[i] : 0.0f},
-                          {"image", {{"media_type", image_type}, {"base64", api::base64_encode(*image)}}}});
+      swatches.push_back(
+          {{"row", s.row},
+           {"column", s.column},
+           {"material", {{"index", m.index}, {"name", m.name}}},
+           {"ior", s.ior},
+           {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
+           {"f0", s.f0},
+           {"warnings", warnings_json(s.warnings)},
+           {"variant", i < r.images.job_variants.size() ? r.images.job_variants[i] : ""},
+           {"transmission_truncated",
+            i < r.images.truncation_max.size() ? r.images.truncation_max[i] : 0.0f},
+           {"image", {{"media_type", image_type}, {"base64", api::base64_encode(*image)}}}});
     }
     manifest["swatches"] = std::move(swatches);
     resp.body = manifest.dump();
@@ -292,8 +294,9 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
   for (int c = 0; c < r.plan.columns; ++c)
     iors += (c ? "," : "") + format_number(r.plan.swatches[c].ior);
   for (int row = 0; row < r.plan.rows; ++row)
-    materials += (row ? "," : "") +
-                 std::to_string(r.asset.materials[r.plan.swatches[row * r.plan.columns].material].index);
+    materials +=
+        (row ? "," : "") +
+        std::to_string(r.asset.materials[r.plan.swatches[row * r.plan.columns].material].index);
   resp.headers = {{"Swatch-Grid-Rows", std::to_string(r.plan.rows)},
                   {"Swatch-Grid-Columns", std::to_string(r.plan.columns)},
                   {"Swatch-Cell-Size", std::to_string(r.options.size)},
@@ -320,31 +323,35 @@ nlohmann::json SwatchService::info() const {
   for (const auto& f : environment_files()) envs.push_back(f);
   return {
       {"service", "swatchd"},
-      {"device", {{"name", d.device_name},
-                  {"driver", d.driver_name},
-                  {"driver_info", d.driver_info},
-                  {"vulkan_api", d.api_version},
-                  {"shader_float64", d.shader_float64},
-                  {"max_workgroup_count_z", d.max_workgroup_count_z},
-                  {"max_storage_buffer_range", d.max_storage_buffer_range}}},
-      {"limits", {{"max_body_bytes", l.max_body_bytes},
-                  {"max_json_depth", l.max_json_depth},
-                  {"max_image_pixels", l.max_image_pixels},
-                  {"max_total_pixels", l.max_total_pixels},
-                  {"max_materials", l.max_materials},
-                  {"max_ior_values", l.max_ior_values},
-                  {"max_swatches", l.max_swatches},
-                  {"max_output_pixels", l.max_output_pixels},
-                  {"max_multipart_parts", l.max_multipart_parts},
-                  {"max_environment_bytes", l.max_environment_bytes},
-                  {"max_environment_side", l.max_environment_side},
-                  {"size", {{"min", 16}, {"max", 2048}, {"default", 256}}}}},
+      {"device",
+       {{"name", d.device_name},
+        {"driver", d.driver_name},
+        {"driver_info", d.driver_info},
+        {"vulkan_api", d.api_version},
+        {"shader_float64", d.shader_float64},
+        {"max_workgroup_count_z", d.max_workgroup_count_z},
+        {"max_storage_buffer_range", d.max_storage_buffer_range}}},
+      {"limits",
+       {{"max_body_bytes", l.max_body_bytes},
+        {"max_json_depth", l.max_json_depth},
+        {"max_image_pixels", l.max_image_pixels},
+        {"max_total_pixels", l.max_total_pixels},
+        {"max_materials", l.max_materials},
+        {"max_ior_values", l.max_ior_values},
+        {"max_swatches", l.max_swatches},
+        {"max_output_pixels", l.max_output_pixels},
+        {"max_multipart_parts", l.max_multipart_parts},
+        {"max_environment_bytes", l.max_environment_bytes},
+        {"max_environment_side", l.max_environment_side},
+        {"size", {{"min", 16}, {"max", 2048}, {"default", 256}}}}},
       {"environments", envs},
       {"models", {"physical", "gltf"}},
-      {"extensions", {{"rendered", api::rendered_extensions()},
-                      {"ignored_when_required", api::ignorable_required_extensions()}}},
+      {"extensions",
+       {{"rendered", api::rendered_extensions()},
+        {"ignored_when_required", api::ignorable_required_extensions()}}},
       {"backgrounds", {"checker", "pattern", "environment", "transparent", "#rrggbb"}},
-      {"quality", [] {
+      {"quality",
+       [] {
          nlohmann::json presets = nlohmann::json::array();
          for (const auto& q : api::quality_presets()) presets.push_back(api::quality_json(q));
          return nlohmann::json{{"default", "preview"}, {"presets", presets}};

@@ -28,7 +28,7 @@ struct ServiceConfig {
 
 struct SwatchRequest {
   api::Upload upload;
-  api::Params params;                          // query string / CLI flags
+  api::Params params;                            // query string / CLI flags
   std::optional<std::string> environment_bytes;  // multipart part "environment" (.hdr / .exr)
 };
 

@@ -30,7 +30,9 @@ int valid_filter(int f, bool mag) {
   if (!mag && f >= 9984 && f <= 9987) return f;
   return mag ? kMagLinear : kMinLinearMipmapLinear;
 }
-int valid_wrap(int w) { return w == 33071 || w == 33648 || w == 10497 ? w : kRepeat; }
+int valid_wrap(int w) {
+  return w == 33071 || w == 33648 || w == 10497 ? w : kRepeat;
+}
 
 // glTF: "When undefined, a sampler with repeat wrapping and auto filtering SHOULD be used";
 // auto = LINEAR magnification, LINEAR_MIPMAP_LINEAR minification (trilinear), which is also
@@ -142,22 +144,31 @@ std::string slot_pointer(int material, api::TextureSlot slot) {
   const auto ext = [&](const char* e) { return m + "/extensions/" + e + "/" + name; };
   switch (slot) {
     case api::TextureSlot::BaseColor:
-    case api::TextureSlot::MetallicRoughness: return m + "/pbrMetallicRoughness/" + name;
+    case api::TextureSlot::MetallicRoughness:
+      return m + "/pbrMetallicRoughness/" + name;
     case api::TextureSlot::Normal:
     case api::TextureSlot::Occlusion:
-    case api::TextureSlot::Emissive: return m + "/" + name;
+    case api::TextureSlot::Emissive:
+      return m + "/" + name;
     case api::TextureSlot::Specular:
-    case api::TextureSlot::SpecularColor: return ext("KHR_materials_specular");
-    case api::TextureSlot::Transmission: return ext("KHR_materials_transmission");
-    case api::TextureSlot::Thickness: return ext("KHR_materials_volume");
+    case api::TextureSlot::SpecularColor:
+      return ext("KHR_materials_specular");
+    case api::TextureSlot::Transmission:
+      return ext("KHR_materials_transmission");
+    case api::TextureSlot::Thickness:
+      return ext("KHR_materials_volume");
     case api::TextureSlot::Clearcoat:
     case api::TextureSlot::ClearcoatRoughness:
-    case api::TextureSlot::ClearcoatNormal: return ext("KHR_materials_clearcoat");
+    case api::TextureSlot::ClearcoatNormal:
+      return ext("KHR_materials_clearcoat");
     case api::TextureSlot::Iridescence:
-    case api::TextureSlot::IridescenceThickness: return ext("KHR_materials_iridescence");
+    case api::TextureSlot::IridescenceThickness:
+      return ext("KHR_materials_iridescence");
     case api::TextureSlot::SheenColor:
-    case api::TextureSlot::SheenRoughness: return ext("KHR_materials_sheen");
-    case api::TextureSlot::Count: break;
+    case api::TextureSlot::SheenRoughness:
+      return ext("KHR_materials_sheen");
+    case api::TextureSlot::Count:
+      break;
   }
   return m;
 }
@@ -215,7 +226,8 @@ std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba,
           const Taps& t = tx[std::size_t(x)];
           float c4[4] = {0, 0, 0, 0};
           for (std::size_t j = 0; j < t.w.size(); ++j)
-            for (int c = 0; c < 4; ++c) c4[c] += t.w[j] * src_row[(std::size_t(t.first) + j) * 4 + c];
+            for (int c = 0; c < 4; ++c)
+              c4[c] += t.w[j] * src_row[(std::size_t(t.first) + j) * 4 + c];
           for (int c = 0; c < 4; ++c) h_row[std::size_t(x) * 4 + c] = c4[c];
         }
       }
@@ -268,13 +280,14 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // straight alpha, as stored
   config.attribute("limits:channels", 8);
-  config.attribute("limits:imagesize_MB", int(std::min<std::size_t>(
-                                              max_pixels * 8 / (1u << 20) + 1, 1u << 20)));
+  config.attribute("limits:imagesize_MB",
+                   int(std::min<std::size_t>(max_pixels * 8 / (1u << 20) + 1, 1u << 20)));
   MemoryImageInput opened = open_image_in_memory(bytes, name, config);
   using Failure = MemoryImageInput::Failure;
   if (opened.failure == Failure::NoReader)
     return fail("texture_undecodable", std::string("no ") + (png ? "PNG" : "JPEG") + " decoder");
-  if (opened.failure == Failure::NoProxy) return fail("texture_undecodable", "the decoder takes no IOProxy");
+  if (opened.failure == Failure::NoProxy)
+    return fail("texture_undecodable", "the decoder takes no IOProxy");
   if (opened.failure == Failure::Open)
     return fail("texture_undecodable", "the header could not be read (" + opened.error + ")");
   const OIIO::ImageSpec& spec = opened.spec;
@@ -302,10 +315,14 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t* s = &raw[i * std::size_t(nch)];
       std::uint8_t* d = &out.rgba[i * 4];
-      if (nch == 1) d[0] = d[1] = d[2] = s[0], d[3] = 255;
-      else if (nch == 2) d[0] = d[1] = d[2] = s[0], d[3] = s[1];
-      else if (nch == 3) d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = 255;
-      else d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = s[3];
+      if (nch == 1)
+        d[0] = d[1] = d[2] = s[0], d[3] = 255;
+      else if (nch == 2)
+        d[0] = d[1] = d[2] = s[0], d[3] = s[1];
+      else if (nch == 3)
+        d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = 255;
+      else
+        d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = s[3];
     }
   }
   in->close();
@@ -325,10 +342,10 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
   const auto warn = [&](std::size_t job, int slot, const std::string& code,
                         const std::string& what) {
     const api::Material& m = jobs[job].material;
-    api::Warning w{code,
-                   material_label(m) + ": " + api::texture_slot_name(api::TextureSlot(slot)) +
-                       " " + what,
-                   slot_pointer(m.index, api::TextureSlot(slot))};
+    api::Warning w{
+        code,
+        material_label(m) + ": " + api::texture_slot_name(api::TextureSlot(slot)) + " " + what,
+        slot_pointer(m.index, api::TextureSlot(slot))};
     res.job_warnings[job].push_back(w);
     jobs[job].material.warnings.push_back(std::move(w));
   };
@@ -354,8 +371,8 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
       const api::TextureSource& src = asset.textures[std::size_t(ref.texture)];
       if (src.image < 0 || std::size_t(src.image) >= asset.images.size()) {
         clear_slot(j, s, "texture_missing",
-                   "uses texture " + std::to_string(ref.texture) +
-                       " (" + tex_ptr + "), which has no PNG or JPEG source image");
+                   "uses texture " + std::to_string(ref.texture) + " (" + tex_ptr +
+                       "), which has no PNG or JPEG source image");
         continue;
       }
       const api::ImageSource& img = asset.images[std::size_t(src.image)];
@@ -373,12 +390,13 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
     }
 
   // 2. Decode each image once, then one TextureImage per (image, sampler, colour space).
-  std::map<UseKey, int> stored;                  // -> index into res.textures
-  std::map<int, ImageFailure> failed;            // image -> why
+  std::map<UseKey, int> stored;        // -> index into res.textures
+  std::map<int, ImageFailure> failed;  // image -> why
   for (const int image : image_order) {
     const api::ImageSource& img = asset.images[std::size_t(image)];
-    const std::size_t remaining =
-        limits.max_total_pixels > res.decoded_pixels ? limits.max_total_pixels - res.decoded_pixels : 0;
+    const std::size_t remaining = limits.max_total_pixels > res.decoded_pixels
+                                      ? limits.max_total_pixels - res.decoded_pixels
+                                      : 0;
     DecodedTexture d = decode_texture_rgba8(img.bytes, std::min(limits.max_image_pixels, remaining),
                                             options.max_declared_side);
     if (!d.ok) {
@@ -442,7 +460,8 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
   for (const SlotUse& u : uses) {
     const api::ImageSource& img = asset.images[std::size_t(u.key.image)];
     if (auto f = failed.find(u.key.image); f != failed.end()) {
-      clear_slot(u.job, u.slot, f->second.code, "uses image " + img.pointer + ": " + f->second.reason);
+      clear_slot(u.job, u.slot, f->second.code,
+                 "uses image " + img.pointer + ": " + f->second.reason);
       continue;
     }
     const int index = stored.at(u.key);

@@ -10,7 +10,8 @@
 //   batch.textures = std::move(tex->textures);
 //   for (std::size_t i = 0; i < batch.jobs.size(); ++i)   // jobs are built from plan.swatches
 //     append tex->job_warnings[i] to r.plan.swatches[i].warnings;  // (also already appended to
-//                                                                  //  batch.jobs[i].material.warnings)
+//                                                                  //
+//                                                                  batch.jobs[i].material.warnings)
 //   log tex->images_decoded, tex->decoded_pixels, tex->decoded_bytes, tex->decode_ms
 //
 // Call it once per batch: on input every slot's TextureRef::texture indexes api::Asset::textures;
@@ -60,8 +61,8 @@
 namespace swatchd::server {
 
 struct TextureDecodeOptions {
-  int max_side = 1024;                    // stored level 0: neither side exceeds this
-  int max_declared_side = 16384;          // header check, with Limits::max_image_pixels
+  int max_side = 1024;                      // stored level 0: neither side exceeds this
+  int max_declared_side = 16384;            // header check, with Limits::max_image_pixels
   std::size_t max_texel_bytes = 96u << 20;  // all textures of the batch with mips (4 B/texel)
 };
 
@@ -89,14 +90,14 @@ struct DecodedTexture {
   std::string reason;  // on failure: why, for the warning detail
   int declared_width = 0, declared_height = 0;  // from the header, once read (also on failure)
   int width = 0, height = 0;
-  std::vector<std::uint8_t> rgba;  // width * height * 4, straight alpha, as stored (no colour conversion)
+  std::vector<std::uint8_t>
+      rgba;  // width * height * 4, straight alpha, as stored (no colour conversion)
 };
 
 // PNG or JPEG bytes (by magic) -> 8-bit RGBA: grey -> (g, g, g, 255), grey+alpha -> (g, g, g, a),
 // RGB -> (r, g, b, 255), 16-bit -> 8-bit (rounded). The declared size is checked against
 // max_pixels and max_side before any pixel is decoded (PNG: its IHDR is read by hand first).
-DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pixels,
-                                    int max_side);
+DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pixels, int max_side);
 
 // Area-weighted downscale of RGBA8 to nw x nh (<= w x h); colour (srgb) rgb is averaged in
 // linear light, alpha linearly.

@@ -7,7 +7,8 @@
 namespace swatchd::api {
 
 TEST(Base64, RoundTripsEveryLengthModuloThree) {
-  for (const std::string& s : std::vector<std::string>{"", "f", "fo", "foo", "foob", "fooba", "foobar", std::string("\0\xff\x10", 3)}) {
+  for (const std::string& s : std::vector<std::string>{"", "f", "fo", "foo", "foob", "fooba",
+                                                       "foobar", std::string("\0\xff\x10", 3)}) {
     const std::string e = base64_encode(s);
     EXPECT_EQ(e.size() % 4, 0u);
     auto d = base64_decode(e);

@@ -30,14 +30,17 @@ std::optional<fs::path> assets_dir() {
   if (!var##_opt) GTEST_SKIP() << swatchd::test::kNoSharedDir; \
   const fs::path var = *var##_opt
 
-api::Upload upload_for(const fs::path& file) { return test::sample_asset_upload(file.string()); }
+api::Upload upload_for(const fs::path& file) {
+  return test::sample_asset_upload(file.string());
+}
 
 std::vector<fs::path> model_files(const fs::path& gltf_dir) {
   std::vector<fs::path> files;
   for (const auto& model : fs::directory_iterator(gltf_dir)) {
     if (!model.is_directory() || model.path().filename() == "glTF-Validator-tests") continue;
     for (const auto& variant : fs::directory_iterator(model.path())) {
-      if (!variant.is_directory() || variant.path().filename().string().rfind("glTF", 0) != 0) continue;
+      if (!variant.is_directory() || variant.path().filename().string().rfind("glTF", 0) != 0)
+        continue;
       for (const auto& f : fs::directory_iterator(variant.path())) {
         const std::string ext = f.path().extension().string();
         if (ext == ".glb" || ext == ".gltf") files.push_back(f.path());
@@ -165,8 +168,8 @@ TEST(GltfAssets, SpecGlossVsMetalRoughIsRefusedAsItRequiresSpecGloss) {
 
 TEST(GltfAssets, BoxTexturedSpecGlossUsesNotRequiresAndRendersTheFallback) {
   REQUIRE_ASSETS(dir);
-  auto r = api::load_gltf(upload_for(dir / "BoxTextured/glTF-pbrSpecularGlossiness/BoxTextured.gltf"),
-                          api::Limits{});
+  auto r = api::load_gltf(
+      upload_for(dir / "BoxTextured/glTF-pbrSpecularGlossiness/BoxTextured.gltf"), api::Limits{});
   ASSERT_TRUE(r.ok()) << r.error().detail;
   ASSERT_FALSE(r->materials.empty());
   EXPECT_TRUE(r->materials[0].spec_gloss);
@@ -199,14 +202,16 @@ TEST(GltfAssets, AttenuationTestReadsTransmissionAndVolume) {
 
 TEST(GltfAssets, ClearCoatTestReadsTheCoat) {
   REQUIRE_ASSETS(dir);
-  auto r = api::load_gltf(upload_for(dir / "ClearCoatTest/glTF-Binary/ClearCoatTest.glb"), api::Limits{});
+  auto r = api::load_gltf(upload_for(dir / "ClearCoatTest/glTF-Binary/ClearCoatTest.glb"),
+                          api::Limits{});
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::Material* m = by_name(*r, "Simple_Coated");
   ASSERT_NE(m, nullptr);
   EXPECT_FLOAT_EQ(m->clearcoat, 1.0f);
   EXPECT_FLOAT_EQ(m->clearcoat_roughness, 0.03f);
   int with_coat_normal = 0;
-  for (const auto& mm : r->materials) with_coat_normal += mm.texture(api::TextureSlot::ClearcoatNormal).present();
+  for (const auto& mm : r->materials)
+    with_coat_normal += mm.texture(api::TextureSlot::ClearcoatNormal).present();
   EXPECT_GT(with_coat_normal, 0);
 }
 
@@ -225,7 +230,8 @@ TEST(GltfAssets, IridescenceModelsReadTheFilm) {
   EXPECT_FLOAT_EQ(r->materials[0].iridescence_thickness_min, 100.0f);  // default
 
   auto spheres = api::load_gltf(
-      upload_for(dir / "IridescenceDielectricSpheres/glTF/IridescenceDielectricSpheres.gltf"), api::Limits{});
+      upload_for(dir / "IridescenceDielectricSpheres/glTF/IridescenceDielectricSpheres.gltf"),
+      api::Limits{});
   ASSERT_TRUE(spheres.ok()) << spheres.error().detail;
   EXPECT_FLOAT_EQ(spheres->materials.at(1).iridescence_ior, 1.17f);
   EXPECT_FLOAT_EQ(spheres->materials.at(1).iridescence_thickness_max, 100.0f);
@@ -244,13 +250,16 @@ TEST(GltfAssets, TextureTransformTestReadsEveryTransform) {
   EXPECT_EQ(t.scale, (std::array<float, 2>{1.0f, 1.0f}));
   const api::Material* rot = by_name(*r, "Rotation");
   ASSERT_NE(rot, nullptr);
-  EXPECT_FLOAT_EQ(rot->texture(api::TextureSlot::BaseColor).transform.rotation, 0.39269908169872414f);
+  EXPECT_FLOAT_EQ(rot->texture(api::TextureSlot::BaseColor).transform.rotation,
+                  0.39269908169872414f);
   ASSERT_FALSE(r->samplers.empty());
   EXPECT_EQ(r->samplers[0].wrap_s, api::SamplerSpec::kClampToEdge);
   EXPECT_EQ(r->samplers[0].min_filter, api::SamplerSpec::kLinear);
 }
 
-fs::path validator(const fs::path& dir) { return dir / "glTF-Validator-tests" / "test"; }
+fs::path validator(const fs::path& dir) {
+  return dir / "glTF-Validator-tests" / "test";
+}
 
 TEST(GltfAssets, ValidatorIorOutOfRangeIsRejected) {
   REQUIRE_ASSETS(dir);
@@ -275,8 +284,9 @@ TEST(GltfAssets, ValidatorIorValidLoadsWithZeroTwoAndDefault) {
 
 TEST(GltfAssets, ValidatorClearcoatAndTextureTransformValidFilesLoad) {
   REQUIRE_ASSETS(dir);
-  auto cc = api::load_gltf(upload_for(validator(dir) / "ext/KHR_materials_clearcoat/data/material/valid.gltf"),
-                           api::Limits{});
+  auto cc = api::load_gltf(
+      upload_for(validator(dir) / "ext/KHR_materials_clearcoat/data/material/valid.gltf"),
+      api::Limits{});
   ASSERT_TRUE(cc.ok()) << cc.error().detail;
   const api::Material& m = cc->materials.at(0);
   EXPECT_FLOAT_EQ(m.clearcoat, 0.5f);
@@ -288,8 +298,9 @@ TEST(GltfAssets, ValidatorClearcoatAndTextureTransformValidFilesLoad) {
   for (const auto& w : m.warnings) missing |= w.code == "texture_missing";
   EXPECT_TRUE(missing);
 
-  auto tt = api::load_gltf(upload_for(validator(dir) / "ext/KHR_texture_transform/data/textureInfo/valid.gltf"),
-                           api::Limits{});
+  auto tt = api::load_gltf(
+      upload_for(validator(dir) / "ext/KHR_texture_transform/data/textureInfo/valid.gltf"),
+      api::Limits{});
   ASSERT_TRUE(tt.ok()) << tt.error().detail;
   const auto& t = tt->materials.at(0).texture(api::TextureSlot::Emissive).transform;
   EXPECT_TRUE(t.present);
@@ -301,13 +312,13 @@ TEST(GltfAssets, ValidatorClearcoatAndTextureTransformValidFilesLoad) {
 
 TEST(GltfAssets, ValidatorOutOfRangeFactorsAreRejected) {
   REQUIRE_ASSETS(dir);
-  for (const char* file : {"ext/KHR_materials_specular/data/material/out_of_range.gltf",
-                           "ext/KHR_materials_emissive_strength/data/material/out_of_range.gltf",
-                           "base/data/material/unresolved_basecolor.gltf",
-                           "base/data/material/unresolved_emissive.gltf",
-                           "base/data/material/unresolved_mr.gltf",
-                           "base/data/material/unresolved_normal.gltf",
-                           "base/data/material/unresolved_occlusion.gltf"}) {
+  for (const char* file :
+       {"ext/KHR_materials_specular/data/material/out_of_range.gltf",
+        "ext/KHR_materials_emissive_strength/data/material/out_of_range.gltf",
+        "base/data/material/unresolved_basecolor.gltf",
+        "base/data/material/unresolved_emissive.gltf", "base/data/material/unresolved_mr.gltf",
+        "base/data/material/unresolved_normal.gltf",
+        "base/data/material/unresolved_occlusion.gltf"}) {
     SCOPED_TRACE(file);
     auto r = api::load_gltf(upload_for(validator(dir) / file), api::Limits{});
     ASSERT_FALSE(r.ok());
@@ -334,7 +345,8 @@ TEST(GltfAssets, ValidatorFilesLoadOrFailAndGlbErrorsAreMalformedUpload) {
     const int errors = report["issues"]["numErrors"].get<int>();
     bool glb_error = false;
     for (const auto& msg : report["issues"]["messages"]) {
-      if (msg.value("severity", 1) == 0 && msg.value("code", "").rfind("GLB_", 0) == 0) glb_error = true;
+      if (msg.value("severity", 1) == 0 && msg.value("code", "").rfind("GLB_", 0) == 0)
+        glb_error = true;
     }
     if (errors > 0 && glb_error && file.parent_path().filename() == "glb") {
       ++glb_error_files;

@@ -1,10 +1,10 @@
 // load_gltf on generated fixtures: input kinds, the threats T1-T7 of
 // shared/research/reliability.md as regression tests, material validation and defaults.
 #include <chrono>
-#include <random>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -17,13 +17,17 @@ namespace {
 
 using namespace swatchd;
 using api::ErrorCode;
+using api::TextureSlot;
 using test::GltfBuilder;
 using test::Json;
-using api::TextureSlot;
 
-api::Limits limits() { return api::Limits{}; }
+api::Limits limits() {
+  return api::Limits{};
+}
 
-api::Expected<api::Asset> load(const api::Upload& up) { return api::load_gltf(up, limits()); }
+api::Expected<api::Asset> load(const api::Upload& up) {
+  return api::load_gltf(up, limits());
+}
 
 api::Upload gltf_text(std::string text) {
   api::Upload up;
@@ -53,11 +57,11 @@ const api::Warning* find_warning(const api::Warnings& warnings, const std::strin
   return nullptr;
 }
 
-#define EXPECT_ERROR(result, expected_code)                                                  \
-  do {                                                                                       \
-    ASSERT_FALSE((result).ok()) << "expected " << api::code_name(expected_code);             \
-    EXPECT_EQ((result).error().code, (expected_code))                                        \
-        << api::code_name((result).error().code) << ": " << (result).error().detail;         \
+#define EXPECT_ERROR(result, expected_code)                                          \
+  do {                                                                               \
+    ASSERT_FALSE((result).ok()) << "expected " << api::code_name(expected_code);     \
+    EXPECT_EQ((result).error().code, (expected_code))                                \
+        << api::code_name((result).error().code) << ": " << (result).error().detail; \
   } while (0)
 
 // A temp file with known content, removed at scope exit.
@@ -91,7 +95,8 @@ TEST(GltfUpload, LoadsTheSameMaterialsAndImageFromGlbDataUriAndMultipart) {
 
   GltfBuilder external;
   external.material("red").base_color(1, 0, 0, 1).ior(1.33);
-  external.material("tex").base_color_texture(external.texture(external.image_external("tex.png", png)));
+  external.material("tex").base_color_texture(
+      external.texture(external.image_external("tex.png", png)));
 
   GltfBuilder data;
   data.material("red").base_color(1, 0, 0, 1).ior(1.33);
@@ -270,9 +275,7 @@ TEST(GltfUpload, RelativeUriIsServedOnlyFromTheUploadNeverFromTheWorkingDirector
   // A file that exists relative to the working directory must not be read.
   const std::string name = "swatchd_gltf_cwd_secret.png";
   const std::string png = test::make_png(2, 2);
-  {
-    std::ofstream(name, std::ios::binary) << png;
-  }
+  { std::ofstream(name, std::ios::binary) << png; }
   auto r = load_with_image_uri(name);
   std::error_code ec;
   std::filesystem::remove(name, ec);
@@ -339,7 +342,9 @@ TEST(GltfUpload, HonoursAConfiguredDepthLimit) {
 
 // ---- T3: GLB container -----------------------------------------------------------------------
 
-std::string minimal_json() { return R"({"asset":{"version":"2.0"},"materials":[{"name":"a"}]})"; }
+std::string minimal_json() {
+  return R"({"asset":{"version":"2.0"},"materials":[{"name":"a"}]})";
+}
 
 std::string padded(std::string s, char pad = ' ') {
   while (s.size() % 4 != 0) s += pad;
@@ -393,7 +398,8 @@ TEST(GltfUpload, RejectsBinChunkLengthPastEndByItsHeaderSize) {
   const std::string json = padded(minimal_json());
   const std::string bin(16, '\x7f');
   const auto len = static_cast<std::uint32_t>(bin.size() + 8);  // claims its header as data
-  auto r = load(glb_bytes(test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkBin, bin, len}})));
+  auto r =
+      load(glb_bytes(test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkBin, bin, len}})));
   EXPECT_ERROR(r, ErrorCode::MalformedUpload);
   EXPECT_NE(r.error().detail.find("past the end"), std::string::npos) << r.error().detail;
   // And a JSON chunk whose length runs past the end; and a huge one (no overflow).
@@ -427,8 +433,9 @@ TEST(GltfUpload, RejectsGlbWithoutJsonChunk) {
 TEST(GltfUpload, RejectsDuplicateAndMisplacedGlbChunks) {
   const std::string json = padded(minimal_json());
   const std::string bin(8, '\0');
-  EXPECT_ERROR(load(glb_bytes(test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkJson, json}}))),
-               ErrorCode::MalformedUpload);
+  EXPECT_ERROR(
+      load(glb_bytes(test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkJson, json}}))),
+      ErrorCode::MalformedUpload);
   EXPECT_ERROR(load(glb_bytes(test::make_glb_raw(
                    {{test::kChunkJson, json}, {test::kChunkBin, bin}, {test::kChunkBin, bin}}))),
                ErrorCode::MalformedUpload);
@@ -579,7 +586,7 @@ TEST(GltfUpload, DoesNotDecodeABombPngHeader) {
   ASSERT_LT(bomb.size(), 10'000u);
   for (int kind = 0; kind < 3; ++kind) {
     GltfBuilder b;
-    int image = kind == 0 ? b.image_embedded(bomb)
+    int image = kind == 0   ? b.image_embedded(bomb)
                 : kind == 1 ? b.image_data_uri(bomb)
                             : b.image_external("bomb.png", bomb);
     b.material().base_color_texture(b.texture(image));
@@ -617,7 +624,8 @@ TEST(GltfUpload, AcceptsJpegMagicAndWarnsOnMismatchedMime) {
 
 TEST(GltfUpload, MarksNonPngNonJpegImagesUnavailableWithAWarning) {
   GltfBuilder b;
-  b.material().base_color_texture(b.texture(b.image_external("a.gif", std::string("GIF89a\x01\0\x01\0", 10), "image/gif")));
+  b.material().base_color_texture(
+      b.texture(b.image_external("a.gif", std::string("GIF89a\x01\0\x01\0", 10), "image/gif")));
   auto r = load(b.upload_gltf());
   ASSERT_TRUE(r.ok()) << r.error().detail;
   EXPECT_FALSE(r->images[0].available);
@@ -701,25 +709,34 @@ void expect_invalid_field(const api::Expected<api::Asset>& r, const std::string&
 
 TEST(GltfUpload, RejectsRoughnessOutsideZeroToOne) {
   expect_invalid_field(load_material([](auto& m) { m.roughness(-0.1); }),
-                       "/materials/1/pbrMetallicRoughness/roughnessFactor", "roughnessFactor", "-0.1");
+                       "/materials/1/pbrMetallicRoughness/roughnessFactor", "roughnessFactor",
+                       "-0.1");
   expect_invalid_field(load_material([](auto& m) { m.roughness(1.1); }),
-                       "/materials/1/pbrMetallicRoughness/roughnessFactor", "roughnessFactor", "1.1");
+                       "/materials/1/pbrMetallicRoughness/roughnessFactor", "roughnessFactor",
+                       "1.1");
   expect_invalid_field(load_material([](auto& m) { m.metallic(2); }),
                        "/materials/1/pbrMetallicRoughness/metallicFactor", "metallicFactor", "2");
 }
 
 TEST(GltfUpload, RejectsBaseColorWithThreeComponents) {
-  auto r = load_material([](auto& m) { m.set("/pbrMetallicRoughness/baseColorFactor", {1, 0, 0}); });
-  expect_invalid_field(r, "/materials/1/pbrMetallicRoughness/baseColorFactor", "baseColorFactor", "4");
+  auto r = load_material([](auto& m) {
+    m.set("/pbrMetallicRoughness/baseColorFactor", {1, 0, 0});
+  });
+  expect_invalid_field(r, "/materials/1/pbrMetallicRoughness/baseColorFactor", "baseColorFactor",
+                       "4");
   auto r2 = load_material([](auto& m) { m.base_color(1, 0, 1.5, 1); });
-  expect_invalid_field(r2, "/materials/1/pbrMetallicRoughness/baseColorFactor/2", "baseColorFactor[2]", "1.5");
-  auto r3 = load_material([](auto& m) { m.set("/pbrMetallicRoughness/baseColorFactor", {1, 0, "0", 1}); });
+  expect_invalid_field(r2, "/materials/1/pbrMetallicRoughness/baseColorFactor/2",
+                       "baseColorFactor[2]", "1.5");
+  auto r3 = load_material([](auto& m) {
+    m.set("/pbrMetallicRoughness/baseColorFactor", {1, 0, "0", 1});
+  });
   EXPECT_ERROR(r3, ErrorCode::InvalidGltf);
 }
 
 TEST(GltfUpload, RejectsNonNumericFactors) {
   auto r = load_material([](auto& m) { m.set("/pbrMetallicRoughness/roughnessFactor", "0.5"); });
-  expect_invalid_field(r, "/materials/1/pbrMetallicRoughness/roughnessFactor", "roughnessFactor", "not a number");
+  expect_invalid_field(r, "/materials/1/pbrMetallicRoughness/roughnessFactor", "roughnessFactor",
+                       "not a number");
   auto r2 = load_material([](auto& m) { m.set("/pbrMetallicRoughness/roughnessFactor", true); });
   EXPECT_ERROR(r2, ErrorCode::InvalidGltf);
   auto r3 = load_material([](auto& m) { m.set("/pbrMetallicRoughness/roughnessFactor", nullptr); });
@@ -727,8 +744,8 @@ TEST(GltfUpload, RejectsNonNumericFactors) {
 }
 
 TEST(GltfUpload, RejectsEmissiveOutOfRangeOrWrongArity) {
-  expect_invalid_field(load_material([](auto& m) { m.emissive(0, 2, 0); }), "/materials/1/emissiveFactor/1",
-                       "emissiveFactor[1]", "2");
+  expect_invalid_field(load_material([](auto& m) { m.emissive(0, 2, 0); }),
+                       "/materials/1/emissiveFactor/1", "emissiveFactor[1]", "2");
   auto r = load_material([](auto& m) { m.set("/emissiveFactor", {1, 1, 1, 1}); });
   expect_invalid_field(r, "/materials/1/emissiveFactor", "emissiveFactor", "3");
   expect_invalid_field(load_material([](auto& m) { m.emissive_strength(-1); }),
@@ -740,7 +757,8 @@ TEST(GltfUpload, RejectsIorBetweenZeroAndOneOrNegative) {
   for (double ior : {0.5, -1.0, 0.999999}) {
     SCOPED_TRACE(ior);
     auto r = load_material([ior](auto& m) { m.ior(ior); });
-    expect_invalid_field(r, "/materials/1/extensions/KHR_materials_ior/ior", "ior", Json(ior).dump());
+    expect_invalid_field(r, "/materials/1/extensions/KHR_materials_ior/ior", "ior",
+                         Json(ior).dump());
   }
   auto r = load_material([](auto& m) { m.set("/extensions/KHR_materials_ior/ior", "1.5"); });
   EXPECT_ERROR(r, ErrorCode::InvalidGltf);
@@ -761,7 +779,8 @@ TEST(GltfUpload, ValidatesSpecular) {
   EXPECT_FLOAT_EQ(ok->materials[1].specular, 0.25f);
   EXPECT_EQ(ok->materials[1].specular_color, (std::array<float, 3>{2, 0.5f, 10}));
   expect_invalid_field(load_material([](auto& m) { m.specular(1.5); }),
-                       "/materials/1/extensions/KHR_materials_specular/specularFactor", "specularFactor", "1.5");
+                       "/materials/1/extensions/KHR_materials_specular/specularFactor",
+                       "specularFactor", "1.5");
   expect_invalid_field(load_material([](auto& m) { m.specular_color(1, -1, 1); }),
                        "/materials/1/extensions/KHR_materials_specular/specularColorFactor/1",
                        "specularColorFactor[1]", "-1");
@@ -790,7 +809,8 @@ TEST(GltfUpload, AppliesGltfDefaultsWhenFieldsAreAbsent) {
   EXPECT_TRUE(m.warnings.empty());
 
   // An empty KHR_materials_ior / specular object keeps the defaults too.
-  auto r2 = load_material([](auto& m2) { m2.extension("KHR_materials_ior").extension("KHR_materials_specular"); });
+  auto r2 = load_material(
+      [](auto& m2) { m2.extension("KHR_materials_ior").extension("KHR_materials_specular"); });
   ASSERT_TRUE(r2.ok()) << r2.error().detail;
   EXPECT_EQ(r2->materials[1].ior, 1.5);
   EXPECT_EQ(r2->materials[1].specular, 1.0f);
@@ -815,7 +835,8 @@ TEST(GltfUpload, ReadsAllFactorsAndTextureSlots) {
       .occlusion_texture(t, 0.25)
       .emissive_texture(t)
       .set("/extensions/KHR_materials_specular/specularTexture", {{"index", t}})
-      .set("/extensions/KHR_materials_specular/specularColorTexture", {{"index", t}, {"texCoord", 2}});
+      .set("/extensions/KHR_materials_specular/specularColorTexture",
+           {{"index", t}, {"texCoord", 2}});
   auto r = load(b.upload_glb());
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::Material& m = r->materials.at(0);
@@ -835,8 +856,9 @@ TEST(GltfUpload, ReadsAllFactorsAndTextureSlots) {
   EXPECT_EQ(m.texture(TextureSlot::Emissive).texture, t);
   EXPECT_EQ(m.texture(TextureSlot::Specular).texture, t);
   EXPECT_EQ(m.texture(TextureSlot::SpecularColor).tex_coord, 2);
-  EXPECT_EQ(m.extensions, (std::vector<std::string>{"KHR_materials_emissive_strength", "KHR_materials_ior",
-                                                     "KHR_materials_specular", "KHR_materials_transmission"}));
+  EXPECT_EQ(m.extensions,
+            (std::vector<std::string>{"KHR_materials_emissive_strength", "KHR_materials_ior",
+                                      "KHR_materials_specular", "KHR_materials_transmission"}));
 }
 
 TEST(GltfUpload, RejectsTextureIndexThatDoesNotExist) {
@@ -845,7 +867,9 @@ TEST(GltfUpload, RejectsTextureIndexThatDoesNotExist) {
   auto r2 = load_material([](auto& m) { m.set("/normalTexture", {{"texCoord", 0}}); });
   EXPECT_ERROR(r2, ErrorCode::InvalidGltf);
   EXPECT_EQ(r2.error().pointer, "/materials/1/normalTexture/index");
-  auto r3 = load_material([](auto& m) { m.set("/extensions/KHR_materials_specular/specularTexture", {{"index", 0}}); });
+  auto r3 = load_material([](auto& m) {
+    m.set("/extensions/KHR_materials_specular/specularTexture", {{"index", 0}});
+  });
   EXPECT_ERROR(r3, ErrorCode::InvalidGltf);
 }
 
@@ -892,9 +916,9 @@ TEST(GltfUpload, WarnsThatSpecGlossIsRenderedAsTheMetalRoughFallback) {
 // ---- extensionsRequired ----------------------------------------------------------------------
 
 TEST(GltfUpload, RejectsRequiredExtensionThatChangesTheLook) {
-  for (const char* ext : {"KHR_texture_basisu", "EXT_texture_webp", "KHR_materials_anisotropy",
-                          "KHR_materials_diffuse_transmission", "KHR_materials_pbrSpecularGlossiness",
-                          "VENDOR_x"}) {
+  for (const char* ext :
+       {"KHR_texture_basisu", "EXT_texture_webp", "KHR_materials_anisotropy",
+        "KHR_materials_diffuse_transmission", "KHR_materials_pbrSpecularGlossiness", "VENDOR_x"}) {
     SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();
@@ -908,9 +932,10 @@ TEST(GltfUpload, RejectsRequiredExtensionThatChangesTheLook) {
 }
 
 TEST(GltfUpload, AcceptsRequiredExtensionsTheRendererNowDraws) {
-  for (const char* ext : {"KHR_texture_transform", "KHR_materials_transmission", "KHR_materials_volume",
-                          "KHR_materials_dispersion", "KHR_materials_clearcoat",
-                          "KHR_materials_iridescence", "KHR_materials_sheen"}) {
+  for (const char* ext :
+       {"KHR_texture_transform", "KHR_materials_transmission", "KHR_materials_volume",
+        "KHR_materials_dispersion", "KHR_materials_clearcoat", "KHR_materials_iridescence",
+        "KHR_materials_sheen"}) {
     SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();
@@ -928,7 +953,8 @@ TEST(GltfUpload, WarnsAboutUsedExtensionsItDoesNotRender) {
   ASSERT_TRUE(r.ok()) << r.error().detail;
   ASSERT_EQ(r->materials[0].warnings.size(), 1u);
   EXPECT_EQ(r->materials[0].warnings[0].code, "extension_not_rendered");
-  EXPECT_EQ(r->materials[0].warnings[0].pointer, "/materials/0/extensions/KHR_materials_anisotropy");
+  EXPECT_EQ(r->materials[0].warnings[0].pointer,
+            "/materials/0/extensions/KHR_materials_anisotropy");
 }
 
 TEST(GltfUpload, AcceptsRequiredExtensionsItRendersOrIgnores) {
@@ -983,7 +1009,9 @@ TEST(GltfUpload, AcceptsGlbJsonChunkPaddedWithNuls) {
 }
 
 TEST(GltfUpload, ParserMessagesAreSanitisedBeforeTheyReachAnError) {
-  EXPECT_EQ(api::gltf_detail::sanitize_text("a\x01" "b\nsecond line"), "a?b");
+  EXPECT_EQ(api::gltf_detail::sanitize_text("a\x01"
+                                            "b\nsecond line"),
+            "a?b");
   EXPECT_EQ(api::gltf_detail::sanitize_text(std::string(500, 'x'), 10), "xxxxxxxxxx...");
 }
 
@@ -1004,10 +1032,18 @@ TEST(GltfUpload, SurvivesRandomByteMutations) {
       for (int e = 0; e < edits && !doc.empty(); ++e) {
         const std::size_t pos = rng() % doc.size();
         switch (rng() % 4) {
-          case 0: doc[pos] = static_cast<char>(rng() & 0xff); break;
-          case 1: doc.resize(pos); break;
-          case 2: doc.insert(pos, doc.substr(pos, rng() % 16)); break;
-          default: doc[pos] = "[]{}\":,0-9e"[rng() % 12]; break;
+          case 0:
+            doc[pos] = static_cast<char>(rng() & 0xff);
+            break;
+          case 1:
+            doc.resize(pos);
+            break;
+          case 2:
+            doc.insert(pos, doc.substr(pos, rng() % 16));
+            break;
+          default:
+            doc[pos] = "[]{}\":,0-9e"[rng() % 12];
+            break;
         }
       }
       api::Upload up = s == 0 ? glb_bytes(doc) : gltf_text(doc);

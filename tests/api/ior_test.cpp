@@ -45,7 +45,8 @@ TEST(Ior, F0IsStableNearOneAndAtTheLargestFloats) {
 }
 
 TEST(Ior, ValuesBetweenZeroAndOneAndNonFiniteAreInvalid) {
-  for (double bad : {0.5, -1.0, 0.999999, -1e-30, double(NAN), double(INFINITY)}) EXPECT_FALSE(is_valid_ior(bad)) << bad;
+  for (double bad : {0.5, -1.0, 0.999999, -1e-30, double(NAN), double(INFINITY)})
+    EXPECT_FALSE(is_valid_ior(bad)) << bad;
   for (double good : {1.0, 1.0000001, 1.5, 1e30}) EXPECT_TRUE(is_valid_ior(good)) << good;
 }
 

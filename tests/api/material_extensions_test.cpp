@@ -24,7 +24,9 @@ using test::GltfBuilder;
 using test::Json;
 using test::MaterialBuilder;
 
-api::Expected<api::Asset> load(const api::Upload& up) { return api::load_gltf(up, api::Limits{}); }
+api::Expected<api::Asset> load(const api::Upload& up) {
+  return api::load_gltf(up, api::Limits{});
+}
 
 const api::Warning* find_warning(const api::Warnings& warnings, const std::string& code) {
   for (const auto& w : warnings) {
@@ -42,7 +44,9 @@ api::Expected<api::Asset> load_material(const std::function<void(MaterialBuilder
   return load(b.upload_glb());
 }
 
-const api::Material& material_of(const api::Expected<api::Asset>& r) { return r->materials.at(1); }
+const api::Material& material_of(const api::Expected<api::Asset>& r) {
+  return r->materials.at(1);
+}
 
 void expect_rejected(const api::Expected<api::Asset>& r, const std::string& pointer,
                      const std::string& field, const std::string& rule) {
@@ -84,8 +88,9 @@ TEST(MaterialExtensions, DefaultsWithoutAnyExtension) {
 
 TEST(MaterialExtensions, EmptyExtensionObjectsKeepTheDefaults) {
   auto r = load_material([](MaterialBuilder& m) {
-    for (const char* e : {"KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_clearcoat",
-                          "KHR_materials_iridescence", "KHR_materials_sheen"})
+    for (const char* e :
+         {"KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_clearcoat",
+          "KHR_materials_iridescence", "KHR_materials_sheen"})
       m.extension(e, Json::object());
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
@@ -108,7 +113,9 @@ TEST(MaterialExtensions, EmptyExtensionObjectsKeepTheDefaults) {
 
 TEST(MaterialExtensions, ReadsTransmission) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.extension("KHR_materials_transmission", {{"transmissionFactor", 0.75}, {"transmissionTexture", {{"index", 0}, {"texCoord", 1}}}});
+    m.extension(
+        "KHR_materials_transmission",
+        {{"transmissionFactor", 0.75}, {"transmissionTexture", {{"index", 0}, {"texCoord", 1}}}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::Material& m = material_of(r);
@@ -135,7 +142,9 @@ TEST(MaterialExtensions, ReadsVolume) {
 
 TEST(MaterialExtensions, ReadsDispersionOnAVolume) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.transmission(1).extension("KHR_materials_volume", {{"thicknessFactor", 1}}).extension("KHR_materials_dispersion", {{"dispersion", 2.04}});
+    m.transmission(1)
+        .extension("KHR_materials_volume", {{"thicknessFactor", 1}})
+        .extension("KHR_materials_dispersion", {{"dispersion", 2.04}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   EXPECT_FLOAT_EQ(material_of(r).dispersion, 2.04f);  // > 1 is valid (exaggerated)
@@ -144,11 +153,12 @@ TEST(MaterialExtensions, ReadsDispersionOnAVolume) {
 
 TEST(MaterialExtensions, ReadsClearcoat) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.extension("KHR_materials_clearcoat", {{"clearcoatFactor", 0.5},
-                                            {"clearcoatTexture", {{"index", 0}}},
-                                            {"clearcoatRoughnessFactor", 0.25},
-                                            {"clearcoatRoughnessTexture", {{"index", 0}, {"texCoord", 2}}},
-                                            {"clearcoatNormalTexture", {{"index", 0}, {"scale", -0.5}}}});
+    m.extension("KHR_materials_clearcoat",
+                {{"clearcoatFactor", 0.5},
+                 {"clearcoatTexture", {{"index", 0}}},
+                 {"clearcoatRoughnessFactor", 0.25},
+                 {"clearcoatRoughnessTexture", {{"index", 0}, {"texCoord", 2}}},
+                 {"clearcoatNormalTexture", {{"index", 0}, {"scale", -0.5}}}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::Material& m = material_of(r);
@@ -182,7 +192,8 @@ TEST(MaterialExtensions, ReadsIridescence) {
 TEST(MaterialExtensions, IridescenceMinimumAboveMaximumIsAllowed) {
   // The schema bounds each at >= 0 only; the thickness interpolates between them either way.
   auto r = load_material([](MaterialBuilder& m) {
-    m.extension("KHR_materials_iridescence", {{"iridescenceThicknessMinimum", 500}, {"iridescenceThicknessMaximum", 100}});
+    m.extension("KHR_materials_iridescence",
+                {{"iridescenceThicknessMinimum", 500}, {"iridescenceThicknessMaximum", 100}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   EXPECT_EQ(material_of(r).iridescence_thickness_min, 500.0f);
@@ -254,15 +265,18 @@ TEST(MaterialExtensions, RejectsColourArraysOutOfRangeOrWrongArityAtTheElement) 
   auto r = load_material([](MaterialBuilder& m) {
     m.extension("KHR_materials_volume", {{"attenuationColor", {0.5, 1.5, 0.5}}});
   });
-  expect_rejected(r, kM + "KHR_materials_volume/attenuationColor/1", "attenuationColor[1]", "outside [0.0, 1.0]");
+  expect_rejected(r, kM + "KHR_materials_volume/attenuationColor/1", "attenuationColor[1]",
+                  "outside [0.0, 1.0]");
   auto r2 = load_material([](MaterialBuilder& m) {
     m.extension("KHR_materials_volume", {{"attenuationColor", {0.5, 0.5}}});
   });
-  expect_rejected(r2, kM + "KHR_materials_volume/attenuationColor", "attenuationColor", "exactly 3");
+  expect_rejected(r2, kM + "KHR_materials_volume/attenuationColor", "attenuationColor",
+                  "exactly 3");
   auto r3 = load_material([](MaterialBuilder& m) {
     m.extension("KHR_materials_sheen", {{"sheenColorFactor", {0, 0, -0.1}}});
   });
-  expect_rejected(r3, kM + "KHR_materials_sheen/sheenColorFactor/2", "sheenColorFactor[2]", "outside [0.0, 1.0]");
+  expect_rejected(r3, kM + "KHR_materials_sheen/sheenColorFactor/2", "sheenColorFactor[2]",
+                  "outside [0.0, 1.0]");
   auto r4 = load_material([](MaterialBuilder& m) {
     m.extension("KHR_materials_sheen", {{"sheenColorFactor", {1, 1, 1, 1}}});
   });
@@ -285,21 +299,26 @@ TEST(MaterialExtensions, RejectsBadTextureInfosInExtensions) {
     SCOPED_TRACE(std::string(ext) + "." + key);
     auto r = load_material([&](MaterialBuilder& m) { m.extension(ext, {{key, {{"index", 5}}}}); });
     expect_rejected(r, kM + ext + "/" + key + "/index", "index", "names no texture");
-    auto r2 = load_material([&](MaterialBuilder& m) { m.extension(ext, {{key, {{"texCoord", 0}}}}); });
+    auto r2 = load_material([&](MaterialBuilder& m) {
+      m.extension(ext, {{key, {{"texCoord", 0}}}});
+    });
     expect_rejected(r2, kM + ext + "/" + key + "/index", "index", "required");
     auto r3 = load_material([&](MaterialBuilder& m) { m.extension(ext, {{key, 0}}); });
     expect_rejected(r3, kM + ext + "/" + key, key, "not an object");
   }
   auto r = load_material([](MaterialBuilder& m) {
-    m.extension("KHR_materials_clearcoat", {{"clearcoatNormalTexture", {{"index", 0}, {"scale", "2"}}}});
+    m.extension("KHR_materials_clearcoat",
+                {{"clearcoatNormalTexture", {{"index", 0}, {"scale", "2"}}}});
   });
-  expect_rejected(r, kM + "KHR_materials_clearcoat/clearcoatNormalTexture/scale", "scale", "not a number");
+  expect_rejected(r, kM + "KHR_materials_clearcoat/clearcoatNormalTexture/scale", "scale",
+                  "not a number");
 }
 
 // ---- KHR_texture_transform -------------------------------------------------------------------
 
 TEST(MaterialExtensions, ReadsTextureTransformOnEveryTextureInfo) {
-  const Json transform = {{"offset", {0.25, -1.5}}, {"rotation", 1.5707963}, {"scale", {2, -0.5}}, {"texCoord", 1}};
+  const Json transform = {
+      {"offset", {0.25, -1.5}}, {"rotation", 1.5707963}, {"scale", {2, -0.5}}, {"texCoord", 1}};
   auto with = [&](Json info) {
     info["extensions"]["KHR_texture_transform"] = transform;
     return info;
@@ -308,7 +327,8 @@ TEST(MaterialExtensions, ReadsTextureTransformOnEveryTextureInfo) {
     m.set("/pbrMetallicRoughness/baseColorTexture", with({{"index", 0}}))
         .set("/normalTexture", with({{"index", 0}, {"scale", 0.5}}))
         .extension("KHR_materials_clearcoat", {{"clearcoatNormalTexture", with({{"index", 0}})}})
-        .extension("KHR_materials_sheen", {{"sheenRoughnessTexture", with({{"index", 0}, {"texCoord", 3}})}});
+        .extension("KHR_materials_sheen",
+                   {{"sheenRoughnessTexture", with({{"index", 0}, {"texCoord", 3}})}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::Material& m = material_of(r);
@@ -332,7 +352,8 @@ TEST(MaterialExtensions, ReadsTextureTransformOnEveryTextureInfo) {
 
 TEST(MaterialExtensions, TextureTransformDefaultsAreIdentity) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.set("/emissiveTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", Json::object()}}}});
+    m.set("/emissiveTexture",
+          {{"index", 0}, {"extensions", {{"KHR_texture_transform", Json::object()}}}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::TextureTransform& t = material_of(r).texture(TextureSlot::Emissive).transform;
@@ -353,18 +374,22 @@ TEST(MaterialExtensions, RejectsBadTextureTransforms) {
   expect_rejected(load_tt({{"offset", {1}}}), p + "/offset", "offset", "exactly 2");
   expect_rejected(load_tt({{"offset", {0, "1"}}}), p + "/offset/1", "offset[1]", "not a number");
   expect_rejected(load_tt({{"scale", {1, 1, 1}}}), p + "/scale", "scale", "exactly 2");
-  expect_rejected(load_tt({{"scale", {1e300, 1}}}), p + "/scale/0", "scale[0]", "does not fit a float");
+  expect_rejected(load_tt({{"scale", {1e300, 1}}}), p + "/scale/0", "scale[0]",
+                  "does not fit a float");
   expect_rejected(load_tt({{"rotation", "0.5"}}), p + "/rotation", "rotation", "not a number");
   expect_rejected(load_tt({{"texCoord", -1}}), p + "/texCoord", "texCoord", "negative");
   expect_rejected(load_tt({{"texCoord", 1.5}}), p + "/texCoord", "texCoord", "not an integer");
   expect_rejected(load_tt(Json::array()), p, "KHR_texture_transform", "not an object");
-  auto r = load_material([](MaterialBuilder& m) { m.set("/emissiveTexture", {{"index", 0}, {"extensions", 1}}); });
+  auto r = load_material([](MaterialBuilder& m) {
+    m.set("/emissiveTexture", {{"index", 0}, {"extensions", 1}});
+  });
   expect_rejected(r, "/materials/1/emissiveTexture/extensions", "extensions", "not an object");
 }
 
 TEST(MaterialExtensions, OtherTextureInfoExtensionsAreWarnedNotRendered) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.set("/emissiveTexture", {{"index", 0}, {"extensions", {{"VENDOR_uv_magic", Json::object()}}}});
+    m.set("/emissiveTexture",
+          {{"index", 0}, {"extensions", {{"VENDOR_uv_magic", Json::object()}}}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const auto* w = find_warning(material_of(r).warnings, "extension_not_rendered");
@@ -377,7 +402,11 @@ TEST(MaterialExtensions, OtherTextureInfoExtensionsAreWarnedNotRendered) {
 TEST(MaterialExtensions, ReadsSamplersAndDefaults) {
   GltfBuilder b;
   const int s0 = b.sampler(Json::object());
-  const int s1 = b.sampler({{"magFilter", 9728}, {"minFilter", 9984}, {"wrapS", 33071}, {"wrapT", 33648}, {"name", "n"}});
+  const int s1 = b.sampler({{"magFilter", 9728},
+                            {"minFilter", 9984},
+                            {"wrapS", 33071},
+                            {"wrapT", 33648},
+                            {"name", "n"}});
   const int s2 = b.sampler({{"minFilter", 9729.0}});  // an integral float is an integer
   const int img = b.image_embedded(test::make_png(2, 2));
   b.material().base_color_texture(b.texture(img, s1));
@@ -402,9 +431,9 @@ TEST(MaterialExtensions, ReadsSamplersAndDefaults) {
 
 TEST(MaterialExtensions, RejectsSamplerValuesOutsideTheGltfEnums) {
   const std::pair<const char*, Json> cases[] = {
-      {"magFilter", 9984},   // a mipmap filter is not a magnification filter
-      {"magFilter", 0},      {"minFilter", 9730}, {"minFilter", "9729"},
-      {"wrapS", 10496},      {"wrapT", -1},       {"wrapT", 33071.5},
+      {"magFilter", 9984},  // a mipmap filter is not a magnification filter
+      {"magFilter", 0},    {"minFilter", 9730}, {"minFilter", "9729"},
+      {"wrapS", 10496},    {"wrapT", -1},       {"wrapT", 33071.5},
   };
   for (const auto& [key, value] : cases) {
     SCOPED_TRACE(std::string(key) + " = " + value.dump());
@@ -426,9 +455,10 @@ TEST(MaterialExtensions, RejectsSamplerValuesOutsideTheGltfEnums) {
 // ---- extensionsRequired policy ---------------------------------------------------------------
 
 TEST(MaterialExtensions, RequiredExtensionsOnlyAboutMeshesLightsAnimationOrMetadataWarn) {
-  for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_mesh_quantization",
-                          "EXT_mesh_gpu_instancing", "KHR_lights_punctual", "KHR_materials_variants",
-                          "KHR_animation_pointer", "KHR_xmp_json_ld", "KHR_xmp"}) {
+  for (const char* ext :
+       {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_mesh_quantization",
+        "EXT_mesh_gpu_instancing", "KHR_lights_punctual", "KHR_materials_variants",
+        "KHR_animation_pointer", "KHR_xmp_json_ld", "KHR_xmp"}) {
     SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material("m").base_color(0.5, 0.5, 0.5, 1);
@@ -528,7 +558,9 @@ TEST(MaterialExtensions, IorZeroOnAVolumeWarnsButThinWalledDoesNot) {
 
 TEST(MaterialExtensions, IorAndDispersionWithUnlitOrSpecGlossWarn) {
   auto r = load_material([](MaterialBuilder& m) {
-    m.unlit().ior(1.4).extension("KHR_materials_volume", {{"thicknessFactor", 1}})
+    m.unlit()
+        .ior(1.4)
+        .extension("KHR_materials_volume", {{"thicknessFactor", 1}})
         .extension("KHR_materials_dispersion", {{"dispersion", 0.1}});
   });
   ASSERT_TRUE(r.ok()) << r.error().detail;
@@ -553,7 +585,8 @@ TEST(MaterialExtensions, TextureWhoseImageIsNotUploadedIsDroppedWithTextureMissi
   b.material("wood")
       .base_color_texture(present)
       .normal_texture(missing, 0.5)
-      .extension("KHR_materials_clearcoat", {{"clearcoatFactor", 1}, {"clearcoatNormalTexture", {{"index", missing}}}});
+      .extension("KHR_materials_clearcoat",
+                 {{"clearcoatFactor", 1}, {"clearcoatNormalTexture", {{"index", missing}}}});
   auto r = load(b.upload_gltf());  // a .gltf sent with wood.png but without bump.png
   ASSERT_TRUE(r.ok()) << r.error().detail;
   const api::Material& m = r->materials[0];
@@ -572,7 +605,8 @@ TEST(MaterialExtensions, TextureWhoseImageIsNotUploadedIsDroppedWithTextureMissi
   ASSERT_NE(normal, nullptr);
   EXPECT_EQ(normal->pointer, "/materials/0/normalTexture");
   EXPECT_NE(normal->detail.find("normalTexture"), std::string::npos) << normal->detail;
-  EXPECT_EQ(m.warnings.back().pointer, "/materials/0/extensions/KHR_materials_clearcoat/clearcoatNormalTexture");
+  EXPECT_EQ(m.warnings.back().pointer,
+            "/materials/0/extensions/KHR_materials_clearcoat/clearcoatNormalTexture");
   EXPECT_NE(m.warnings.back().detail.find("clearcoatNormalTexture"), std::string::npos);
   // The asset-level warning about the image itself stays.
   const auto* image = find_warning(r->warnings, "image_missing");
@@ -592,7 +626,8 @@ TEST(MaterialExtensions, TextureWithoutSourceOrUndecodableImageIsDropped) {
   EXPECT_EQ(w->pointer, "/materials/0/extensions/KHR_materials_sheen/sheenColorTexture");
 
   GltfBuilder gif;
-  gif.material().emissive_texture(gif.texture(gif.image_external("a.gif", std::string("GIF89a\x01\0\x01\0", 10), "image/gif")));
+  gif.material().emissive_texture(
+      gif.texture(gif.image_external("a.gif", std::string("GIF89a\x01\0\x01\0", 10), "image/gif")));
   auto r2 = load(gif.upload_gltf());
   ASSERT_TRUE(r2.ok()) << r2.error().detail;
   EXPECT_FALSE(r2->materials[0].texture(TextureSlot::Emissive).present());
@@ -603,7 +638,8 @@ TEST(MaterialExtensions, TextureWithoutSourceOrUndecodableImageIsDropped) {
 TEST(MaterialExtensions, DropUnavailableTexturesIsIdempotentAndCanBeRerun) {
   GltfBuilder b;
   const int t = b.texture(b.image_embedded(test::make_png(2, 2)));
-  b.material().base_color_texture(t).extension("KHR_materials_transmission", {{"transmissionTexture", {{"index", t}}}});
+  b.material().base_color_texture(t).extension("KHR_materials_transmission",
+                                               {{"transmissionTexture", {{"index", t}}}});
   auto r = load(b.upload_glb());
   ASSERT_TRUE(r.ok()) << r.error().detail;
   api::Asset asset = std::move(*r);

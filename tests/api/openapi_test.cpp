@@ -12,7 +12,9 @@
 namespace swatchd::test {
 namespace {
 
-std::string openapi() { return read_file(std::string(SWATCHD_SOURCE_DIR) + "/api/openapi.yaml"); }
+std::string openapi() {
+  return read_file(std::string(SWATCHD_SOURCE_DIR) + "/api/openapi.yaml");
+}
 
 // The names of the query parameters of POST /v1/swatches ("- name: x" followed by "in: query").
 std::set<std::string> documented_query_parameters(const std::string& yaml) {
@@ -28,8 +30,10 @@ TEST(OpenApi, DocumentsExactlyTheQueryParametersTheParserAccepts) {
   ASSERT_FALSE(yaml.empty());
   const auto documented = documented_query_parameters(yaml);
   const std::set<std::string> accepted(api::option_names().begin(), api::option_names().end());
-  for (const auto& name : accepted) EXPECT_TRUE(documented.count(name)) << name << " is not in openapi.yaml";
-  for (const auto& name : documented) EXPECT_TRUE(accepted.count(name)) << name << " is documented but refused";
+  for (const auto& name : accepted)
+    EXPECT_TRUE(documented.count(name)) << name << " is not in openapi.yaml";
+  for (const auto& name : documented)
+    EXPECT_TRUE(accepted.count(name)) << name << " is documented but refused";
 }
 
 TEST(OpenApi, EveryDocumentedBackgroundParses) {

@@ -5,7 +5,9 @@
 namespace swatchd::api {
 namespace {
 
-Expected<SwatchOptions> parse(Params p) { return parse_options(p, Limits{}); }
+Expected<SwatchOptions> parse(Params p) {
+  return parse_options(p, Limits{});
+}
 
 void expect_error(Params p, ErrorCode code, const std::string& field, const std::string& text) {
   auto r = parse(p);
@@ -105,7 +107,8 @@ TEST(Options, EnvironmentNamesCannotNameAPath) {
 }
 
 TEST(Options, EnumsListTheirChoices) {
-  expect_error({{"tonemap", "reinhard"}}, ErrorCode::InvalidOption, "tonemap", "pbr-neutral, aces, none");
+  expect_error({{"tonemap", "reinhard"}}, ErrorCode::InvalidOption, "tonemap",
+               "pbr-neutral, aces, none");
   expect_error({{"model", "pbr"}}, ErrorCode::InvalidOption, "model", "physical, gltf");
   expect_error({{"format", "jpg"}}, ErrorCode::InvalidOption, "format", "png, exr");
 }

@@ -115,10 +115,14 @@ int main(int argc, char** argv) {
   std::string shared = "../shared", out = "docs";
   int error_size = 96, runs = 3, time_size = 256;
   for (int i = 1; i + 1 < argc; ++i) {
-    if (!std::strcmp(argv[i], "--shared")) shared = argv[++i];
-    else if (!std::strcmp(argv[i], "--error-size")) error_size = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--out")) out = argv[++i];
+    if (!std::strcmp(argv[i], "--shared"))
+      shared = argv[++i];
+    else if (!std::strcmp(argv[i], "--error-size"))
+      error_size = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--runs"))
+      runs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--out"))
+      out = argv[++i];
   }
   // --quick: studio and model=physical only (for trying a change; the published run has both).
   bool quick = false;
@@ -139,8 +143,10 @@ int main(int argc, char** argv) {
   std::vector<Env> envs = {{"studio", nullptr}};
   const std::string hdr = shared + "/assets/env/empty_warehouse_01_1k.hdr";
   if (quick) {
-  } else if (std::filesystem::exists(hdr)) envs.push_back({"empty_warehouse_01_1k.hdr", load_hdr(hdr)});
-  else std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
+  } else if (std::filesystem::exists(hdr))
+    envs.push_back({"empty_warehouse_01_1k.hdr", load_hdr(hdr)});
+  else
+    std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
 
   const auto& presets = api::quality_presets();
   auto settings_for = [&](const api::Quality& q, api::Model model, const Env& env, int size) {
@@ -185,7 +191,8 @@ int main(int argc, char** argv) {
       }
     }
     // Alone: a few panel materials one by one (the reference: one, once; it takes a minute).
-    for (std::size_t m = 0; m < jobs.size(); m += reference ? jobs.size() : std::max<std::size_t>(1, jobs.size() / 5)) {
+    for (std::size_t m = 0; m < jobs.size();
+         m += reference ? jobs.size() : std::max<std::size_t>(1, jobs.size() / 5)) {
       auto a = render({jobs[m + (reference ? 4 : 0)]}, s);
       alone.push_back(a.prepare_ms + a.render_ms);
       samples = std::max(samples, a.samples);
@@ -197,7 +204,8 @@ int main(int argc, char** argv) {
 
   // ---- error against the reference, per environment and model
   std::ofstream csv(out + "/quality.csv");
-  csv << "environment,model,material,preset,ms_per_swatch_batch,ms_alone,rmse_linear,max_linear,rmse_8bit,psnr_8bit,share_off_1_255\n";
+  csv << "environment,model,material,preset,ms_per_swatch_batch,ms_alone,rmse_linear,max_linear,"
+         "rmse_8bit,psnr_8bit,share_off_1_255\n";
   std::ostringstream detail;
   std::map<std::string, std::vector<double>> worst8;  // preset -> worst 8-bit RMSE per (env, model)
   bool ladder_monotone = true, final_ok = true;
@@ -207,15 +215,18 @@ int main(int argc, char** argv) {
       if (quick && model == api::Model::Gltf) continue;
       const auto t0 = std::chrono::steady_clock::now();
       auto ref = render(jobs, settings_for(presets.back(), model, env, error_size));
-      const double ref_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double ref_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::fprintf(stderr, "reference %s/%s: %d spp, RMS standard error %.4f (max %.3f), %.1f s\n",
                    env.name.c_str(), api::to_string(model), ref.samples, ref.std_error_rms,
                    ref.std_error_max, ref_s);
-      detail << "\n### " << env.name << ", model=" << api::to_string(model) << "\n\nReference: "
-             << ref.samples << " samples per pixel, RMS relative standard error " << ref.std_error_rms
-             << " (largest pixel " << ref.std_error_max << "), " << error_size << " x " << error_size
-             << ".\n\n| material |";
-      for (std::size_t p = 0; p + 1 < presets.size(); ++p) detail << " " << presets[p].preset << " |";
+      detail << "\n### " << env.name << ", model=" << api::to_string(model)
+             << "\n\nReference: " << ref.samples
+             << " samples per pixel, RMS relative standard error " << ref.std_error_rms
+             << " (largest pixel " << ref.std_error_max << "), " << error_size << " x "
+             << error_size << ".\n\n| material |";
+      for (std::size_t p = 0; p + 1 < presets.size(); ++p)
+        detail << " " << presets[p].preset << " |";
       detail << "\n|---|";
       for (std::size_t p = 0; p + 1 < presets.size(); ++p) detail << "---|";
       detail << "\n";
@@ -228,7 +239,8 @@ int main(int argc, char** argv) {
           const auto& t = timing[presets[p].preset];
           csv << env.name << "," << api::to_string(model) << "," << materials[m].name << ","
               << presets[p].preset << "," << t.batch_ms << "," << t.alone_ms << "," << e.rmse_linear
-              << "," << e.max_linear << "," << e.rmse8 << "," << e.psnr8 << "," << e.share_off << "\n";
+              << "," << e.max_linear << "," << e.rmse8 << "," << e.psnr8 << "," << e.share_off
+              << "\n";
         }
       }
       for (std::size_t m = 0; m < jobs.size(); ++m) {
@@ -240,8 +252,9 @@ int main(int argc, char** argv) {
           detail << cell;
           if (p > 0 && errs[p][m].rmse8 >= errs[p - 1][m].rmse8) {
             ladder_monotone = false;
-            ladder_notes += "- " + env.name + "/" + api::to_string(model) + ", " + materials[m].name +
-                            ": " + presets[p].preset + " is not better than " + presets[p - 1].preset + "\n";
+            ladder_notes += "- " + env.name + "/" + api::to_string(model) + ", " +
+                            materials[m].name + ": " + presets[p].preset + " is not better than " +
+                            presets[p - 1].preset + "\n";
           }
         }
         detail << "\n";
@@ -265,22 +278,28 @@ int main(int argc, char** argv) {
         "tests/bench/plot_quality.py docs/quality.csv docs/quality.png`). Machine: 2-core x86_64 "
         "Debian 12 container, Mesa 22.3.6 lavapipe (llvmpipe, LLVM 15, 256-bit), noisy: medians of "
      << runs << " runs.\n\n"
-     << "Split-sum presets: medians of " << runs << " runs; Monte Carlo presets: one run (a batch takes minutes).\n\n"
-     << "Time: `render` of Server-Timing (prepare + dispatches, no tone map or encode), per swatch, "
+     << "Split-sum presets: medians of " << runs
+     << " runs; Monte Carlo presets: one run (a batch takes minutes).\n\n"
+     << "Time: `render` of Server-Timing (prepare + dispatches, no tone map or encode), per "
+        "swatch, "
      << time_size << " x " << time_size << ", in one batch of the " << jobs.size()
      << " panel materials and alone. Error: against `reference` of the same material model and "
         "environment at "
      << error_size << " x " << error_size
      << " (the sphere's pixels only, over black), 8-bit after PBR Neutral + sRGB.\n\n"
-     << "| preset | integrator | samples/pixel | ms/swatch (batch) | ms/swatch (alone) | worst 8-bit RMSE over the panel, per environment x model |\n"
+     << "| preset | integrator | samples/pixel | ms/swatch (batch) | ms/swatch (alone) | worst "
+        "8-bit RMSE over the panel, per environment x model |\n"
      << "|---|---|---|---|---|---|\n";
   for (const auto& q : presets) {
     md << "| " << q.preset << " | "
        << (q.integrator == api::Integrator::SplitSum ? "split sum" : "Monte Carlo (RQMC, MIS)")
        << (q.precision == api::Precision::Fp64 ? ", fp64" : "") << " | " << timing[q.preset].samples
-       << " | " << (q.preset == "reference" ? std::string("not measured") : std::to_string(timing[q.preset].batch_ms))
+       << " | "
+       << (q.preset == "reference" ? std::string("not measured")
+                                   : std::to_string(timing[q.preset].batch_ms))
        << " | " << timing[q.preset].alone_ms << " | ";
-    if (q.preset == "reference") md << "0 (the yardstick)";
+    if (q.preset == "reference")
+      md << "0 (the yardstick)";
     else
       for (double w : worst8[q.preset]) {
         char b[32];
@@ -292,13 +311,17 @@ int main(int argc, char** argv) {
   md << "\nColumns of the last cell: ";
   for (const auto& env : envs) md << env.name << "/physical, " << env.name << "/gltf; ";
   md << "\n\n## Ladder conditions\n\n"
-     << "- every step up lowers every panel material's error: " << (ladder_monotone ? "**holds**" : "**does not hold**") << "\n"
-     << "- `final` within 1/255 8-bit RMSE of `reference` on every panel material: " << (final_ok ? "**holds**" : "**does not hold**") << "\n"
+     << "- every step up lowers every panel material's error: "
+     << (ladder_monotone ? "**holds**" : "**does not hold**") << "\n"
+     << "- `final` within 1/255 8-bit RMSE of `reference` on every panel material: "
+     << (final_ok ? "**holds**" : "**does not hold**") << "\n"
      << "- `draft` at most half of `preview`'s render time: " << draft << " vs " << preview
-     << " ms/swatch, ratio " << draft / preview << ": " << (draft <= 0.5 * preview ? "**holds**" : "**does not hold**") << "\n";
+     << " ms/swatch, ratio " << draft / preview << ": "
+     << (draft <= 0.5 * preview ? "**holds**" : "**does not hold**") << "\n";
   if (!ladder_notes.empty()) md << "\nWhere not:\n" << ladder_notes;
   md << "\n## Presets\n\n| preset | parameters |\n|---|---|\n";
-  for (const auto& q : presets) md << "| " << q.preset << " | `" << api::quality_json(q).dump() << "` |\n";
+  for (const auto& q : presets)
+    md << "| " << q.preset << " | `" << api::quality_json(q).dump() << "` |\n";
   md << "\n## Per material (8-bit RMSE, share of pixels off by more than 1/255)\n" << detail.str();
   std::fprintf(stderr, "wrote %s/quality.md and %s/quality.csv\n", out.c_str(), out.c_str());
   return 0;

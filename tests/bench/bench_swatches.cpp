@@ -27,13 +27,12 @@ std::string materials_gltf(int count) {
   nlohmann::json doc = {{"asset", {{"version", "2.0"}}}, {"materials", nlohmann::json::array()}};
   for (int i = 0; i < count; ++i) {
     const float t = count > 1 ? float(i) / float(count - 1) : 0.5f;
-    doc["materials"].push_back(
-        {{"name", "m" + std::to_string(i)},
-         {"pbrMetallicRoughness",
-          {{"baseColorFactor", {0.8, 0.3 + 0.5 * t, 0.2, 1.0}},
-           {"metallicFactor", i % 2 ? 1.0 : 0.0},
-           {"roughnessFactor", t}}},
-         {"extensions", {{"KHR_materials_ior", {{"ior", 1.2 + t}}}}}});
+    doc["materials"].push_back({{"name", "m" + std::to_string(i)},
+                                {"pbrMetallicRoughness",
+                                 {{"baseColorFactor", {0.8, 0.3 + 0.5 * t, 0.2, 1.0}},
+                                  {"metallicFactor", i % 2 ? 1.0 : 0.0},
+                                  {"roughnessFactor", t}}},
+                                {"extensions", {{"KHR_materials_ior", {{"ior", 1.2 + t}}}}}});
   }
   return doc.dump();
 }
@@ -44,7 +43,8 @@ std::map<std::string, double> parse_server_timing(const std::string& h) {
   std::size_t pos = 0;
   while (pos < h.size()) {
     const auto end = h.find(',', pos);
-    const std::string item = h.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+    const std::string item =
+        h.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
     const auto semi = item.find(";dur=");
     if (semi != std::string::npos) {
       std::string name = item.substr(0, semi);
@@ -67,8 +67,10 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   int runs = 9, size = 256;
   for (int i = 1; i + 1 < argc; ++i) {
-    if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--runs"))
+      runs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--size"))
+      size = std::atoi(argv[++i]);
   }
   auto renderer = compute::create_vulkan_renderer({});
   if (!renderer) {
@@ -94,7 +96,9 @@ int main(int argc, char** argv) {
       {"single swatch (1 material x 1 IOR)", 1, "1.5"},
       {"batch of 64 (8 materials x 8 IORs)", 8, "1.0,1.2,1.33,1.5,1.76,2.0,2.42,0"},
   };
-  std::printf("| request | swatches | end to end (ms) | render (ms) | tone map (ms) | PNG encode (ms) | parse (ms) | swatches/s |\n");
+  std::printf(
+      "| request | swatches | end to end (ms) | render (ms) | tone map (ms) | PNG encode (ms) | "
+      "parse (ms) | swatches/s |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const auto& c : cases) {
     const std::string body = materials_gltf(c.materials);

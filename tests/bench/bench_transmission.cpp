@@ -127,8 +127,9 @@ int main(int argc, char** argv) {
     std::printf("\n");
     std::fflush(stdout);
   }
-  std::printf("\nError: 8-bit RMSE (of 255) at %d x %d against Monte Carlo at %d samples per pixel "
-              "and 128 chords; studio, checker backdrop, model=physical.\n",
-              error_size, error_size, ref_samples);
+  std::printf(
+      "\nError: 8-bit RMSE (of 255) at %d x %d against Monte Carlo at %d samples per pixel "
+      "and 128 chords; studio, checker backdrop, model=physical.\n",
+      error_size, error_size, ref_samples);
   return 0;
 }

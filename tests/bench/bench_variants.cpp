@@ -31,7 +31,8 @@ api::Material material(const std::string& kind) {
   m.metallic = 0;
   m.roughness = 0.4f;
   if (kind == "clearcoat") m.clearcoat = 1, m.clearcoat_roughness = 0.1f;
-  if (kind == "glass") m.transmission = 1, m.thickness = 1, m.roughness = 0, m.base_color = {1, 1, 1, 1};
+  if (kind == "glass")
+    m.transmission = 1, m.thickness = 1, m.roughness = 0, m.base_color = {1, 1, 1, 1};
   return m;
 }
 
@@ -72,7 +73,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   compute::Renderer& r = **renderer;
-  std::printf("| material | own variant, ms/swatch | all-features kernel, ms/swatch | ratio |\n|---|---|---|---|\n");
+  std::printf(
+      "| material | own variant, ms/swatch | all-features kernel, ms/swatch | ratio "
+      "|\n|---|---|---|---|\n");
   for (const char* kind : {"plain", "clearcoat", "glass"}) {
     const api::Material m = material(kind);
     const double own = ms_per_swatch(r, m, false, size, batch, runs);
@@ -82,9 +85,13 @@ int main(int argc, char** argv) {
 
   // Compile cost: distinct feature sets, each rendered once fresh and once cached (one swatch).
   std::vector<double> first, cached;
-  const std::vector<std::vector<std::string>> sets = {
-      {"clearcoat"}, {"sheen"}, {"iridescence"}, {"clearcoat", "sheen"}, {"sheen", "iridescence"},
-      {"clearcoat", "iridescence"}, {"clearcoat", "sheen", "iridescence"}};
+  const std::vector<std::vector<std::string>> sets = {{"clearcoat"},
+                                                      {"sheen"},
+                                                      {"iridescence"},
+                                                      {"clearcoat", "sheen"},
+                                                      {"sheen", "iridescence"},
+                                                      {"clearcoat", "iridescence"},
+                                                      {"clearcoat", "sheen", "iridescence"}};
   for (const auto& set : sets) {
     api::Material m = material("plain");
     for (const auto& f : set) {
@@ -105,8 +112,10 @@ int main(int argc, char** argv) {
     first.push_back(a->render_ms);
     cached.push_back(c->render_ms);
   }
-  std::printf("\n| variant use | render call, ms (median of %zu feature sets) |\n|---|---|\n", sets.size());
-  std::printf("| first (compile + pipeline + render) | %.1f |\n| cached | %.1f |\n", median(first), median(cached));
+  std::printf("\n| variant use | render call, ms (median of %zu feature sets) |\n|---|---|\n",
+              sets.size());
+  std::printf("| first (compile + pipeline + render) | %.1f |\n| cached | %.1f |\n", median(first),
+              median(cached));
 
   // One batch whose swatches need 6 variants no earlier row compiled (model=gltf): what a first
   // request with many feature sets pays (variants compile one after another).
@@ -126,7 +135,8 @@ int main(int argc, char** argv) {
   auto fresh = r.render(b);
   auto warm = r.render(b);
   if (!fresh || !warm) return 1;
-  std::printf("| a batch needing %d new variants: first | %.1f |\n| the same batch: cached | %.1f |\n",
-              fresh->variants_compiled, fresh->render_ms, warm->render_ms);
+  std::printf(
+      "| a batch needing %d new variants: first | %.1f |\n| the same batch: cached | %.1f |\n",
+      fresh->variants_compiled, fresh->render_ms, warm->render_ms);
   return 0;
 }

@@ -23,13 +23,17 @@
 namespace swatchd::test::albedo {
 
 inline constexpr int kGrid = 65;  // = the renderer's kLutSize
-inline double grid_mu(int i) { return std::max(double(i) / (kGrid - 1), 1e-4); }
+inline double grid_mu(int i) {
+  return std::max(double(i) / (kGrid - 1), 1e-4);
+}
 
 struct Integrals {
   double a = 0, b = 0, dd = 0;
 };
 
-inline double schlick_weight(double c) { return std::pow(std::clamp(1 - c, 0.0, 1.0), 5); }
+inline double schlick_weight(double c) {
+  return std::pow(std::clamp(1 - c, 0.0, 1.0), 5);
+}
 
 // The cosine-lobe mean of the Schlick weight at N.V = mu (independent of roughness).
 inline double diffuse_schlick_mean(double mu, int n) {
@@ -77,7 +81,8 @@ inline Integrals specular_integrals(double mu, double roughness, int n) {
       const double t2 = (1 - s) * std::sqrt(std::max(1 - t1 * t1, 0.0)) + s * r * std::sin(phi);
       const double t3 = std::sqrt(std::max(1 - t1 * t1 - t2 * t2, 0.0));
       // Nh = t1 T1 + t2 T2 + t3 Vh, then unstretched.
-      double nx = alpha * (-t2 * hz + t3 * hx), ny = alpha * t1, nz = std::max(t2 * hx + t3 * hz, 0.0);
+      double nx = alpha * (-t2 * hz + t3 * hx), ny = alpha * t1,
+             nz = std::max(t2 * hx + t3 * hz, 0.0);
       const double nl = std::sqrt(nx * nx + ny * ny + nz * nz);
       if (nl == 0) continue;
       nx /= nl, ny /= nl, nz /= nl;
@@ -86,7 +91,8 @@ inline Integrals specular_integrals(double mu, double roughness, int n) {
       const double lz = 2 * vh * nz - vz;
       if (lz <= 0) continue;
       const double a2 = alpha * alpha;
-      const double av = std::sqrt(mu * mu + a2 * (1 - mu * mu)), al = std::sqrt(lz * lz + a2 * (1 - lz * lz));
+      const double av = std::sqrt(mu * mu + a2 * (1 - mu * mu)),
+                   al = std::sqrt(lz * lz + a2 * (1 - lz * lz));
       const double w = lz * (mu + av) / (lz * av + mu * al);  // G2 / G1(V), height-correlated
       const double sw = schlick_weight(vh);
       out.a += (1 - sw) * w;
@@ -123,7 +129,8 @@ inline const Table& table(double roughness, int n = 160) {
   }
   for (int i = 0; i + 1 < kGrid; ++i) {
     const double m0 = double(i) / (kGrid - 1), m1 = double(i + 1) / (kGrid - 1);
-    t.e_avg += 0.5 * ((t.at[i].a + t.at[i].b) * m0 + (t.at[i + 1].a + t.at[i + 1].b) * m1) * (m1 - m0);
+    t.e_avg +=
+        0.5 * ((t.at[i].a + t.at[i].b) * m0 + (t.at[i + 1].a + t.at[i + 1].b) * m1) * (m1 - m0);
   }
   t.e_avg = std::min(2 * t.e_avg, 1.0);
   return cache.emplace(roughness, t).first->second;
@@ -132,8 +139,8 @@ inline const Table& table(double roughness, int n = 160) {
 // A grey material as both models see it (every channel equal).
 struct Grey {
   double base = 1, metallic = 0, roughness = 0.5;
-  double f0 = 0.04;     // dielectric min(f0_ior * specularColor, 1), before the specular weight
-  double weight = 1;    // specularFactor
+  double f0 = 0.04;   // dielectric min(f0_ior * specularColor, 1), before the specular weight
+  double weight = 1;  // specularFactor
 };
 
 // model=gltf (Appendix B + KHR_materials_specular, single scattering): the furnace value.
@@ -193,7 +200,8 @@ inline Envelope envelope(const Grey& m, Model model) {
   for (double r : roughness_bracket(m.roughness)) {
     const Table& t = table(r);
     for (int i = 0; i < kGrid; ++i) {
-      const double v = model == Model::Gltf ? gltf_albedo(m, t.at[i]) : physical_albedo(m, t.at[i], t.e_avg);
+      const double v =
+          model == Model::Gltf ? gltf_albedo(m, t.at[i]) : physical_albedo(m, t.at[i], t.e_avg);
       e.lo[i] = std::min(e.lo[i], v);
       e.hi[i] = std::max(e.hi[i], v);
     }

@@ -101,9 +101,8 @@ TEST(Sheen, WhiteFurnaceStaysOneAndSheenShowsAtTheRim) {
   m.sheen_roughness = 0.3f;
   auto r = render_or_die({SwatchJob{m, 1.5}}, s);
   ASSERT_EQ(r.linear.size(), 1u);
-  for_covered(r.linear[0], [&](int x, int y, const Rgba& p) {
-    ASSERT_NEAR(p.g, 1.0f, 2e-3f) << x << "," << y;
-  });
+  for_covered(r.linear[0],
+              [&](int x, int y, const Rgba& p) { ASSERT_NEAR(p.g, 1.0f, 2e-3f) << x << "," << y; });
   // On a black base the sheen alone: brighter at grazing angles than at the centre.
   m.base_color = {0, 0, 0, 1};
   compute::RenderSettings env = furnace_settings(64, api::Model::Physical);
@@ -111,7 +110,8 @@ TEST(Sheen, WhiteFurnaceStaysOneAndSheenShowsAtTheRim) {
   ASSERT_EQ(dark.linear.size(), 1u);
   const float centre = pixel(dark.linear[0], 32, 32).g;
   float rim = 0;
-  for (int x = 2; x < 10; ++x) rim = std::max(rim, pixel(dark.linear[0], x, 32).g * (pixel(dark.linear[0], x, 32).a >= 1.0f));
+  for (int x = 2; x < 10; ++x)
+    rim = std::max(rim, pixel(dark.linear[0], x, 32).g * (pixel(dark.linear[0], x, 32).a >= 1.0f));
   EXPECT_GT(rim, 2 * centre);
 }
 
@@ -183,18 +183,22 @@ TEST(Variants, FeatureSetsSelectKernelsAndTheCacheReusesThem) {
   api::Material glass = plain;
   glass.transmission = 1.0f;
   // The same feature set, whatever the factors.
-  EXPECT_EQ(compute::feature_defines(SwatchJob{coat, 1.5}), compute::feature_defines(SwatchJob{coat2, 1.5}));
-  EXPECT_NE(compute::feature_defines(SwatchJob{plain, 1.5}), compute::feature_defines(SwatchJob{coat, 1.5}));
+  EXPECT_EQ(compute::feature_defines(SwatchJob{coat, 1.5}),
+            compute::feature_defines(SwatchJob{coat2, 1.5}));
+  EXPECT_NE(compute::feature_defines(SwatchJob{plain, 1.5}),
+            compute::feature_defines(SwatchJob{coat, 1.5}));
   // Transmission is off where nothing can be transmitted: a metal, or the ior = 0 mode.
   api::Material metal_glass = glass;
   metal_glass.metallic = 1.0f;
-  EXPECT_EQ(compute::feature_defines(SwatchJob{metal_glass, 1.5}).count("FEATURE_TRANSMISSION"), 0u);
+  EXPECT_EQ(compute::feature_defines(SwatchJob{metal_glass, 1.5}).count("FEATURE_TRANSMISSION"),
+            0u);
   EXPECT_EQ(compute::feature_defines(SwatchJob{glass, 0.0}).count("FEATURE_TRANSMISSION"), 0u);
   EXPECT_EQ(compute::feature_defines(SwatchJob{glass, 1.5}).count("FEATURE_TRANSMISSION"), 1u);
 
   // A batch of mixed materials is grouped by variant, in job order on the way out.
   s.quality.seed = 777;  // a different seed does not change split sum, but keep the test's own
-  auto first = render_or_die({SwatchJob{coat, 1.5}, SwatchJob{plain, 1.5}, SwatchJob{coat2, 1.5}}, s);
+  auto first =
+      render_or_die({SwatchJob{coat, 1.5}, SwatchJob{plain, 1.5}, SwatchJob{coat2, 1.5}}, s);
   ASSERT_EQ(first.variants.size(), 2u);
   EXPECT_EQ(first.variants[0], "");
   EXPECT_EQ(first.variants[1], "FEATURE_CLEARCOAT");

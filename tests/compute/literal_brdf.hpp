@@ -6,11 +6,15 @@
 
 namespace swatchd::test {
 
-inline double f0_of(double ior) { return ior == 0 ? 1.0 : std::pow((ior - 1) / (ior + 1), 2); }
+inline double f0_of(double ior) {
+  return ior == 0 ? 1.0 : std::pow((ior - 1) / (ior + 1), 2);
+}
 
 // ---- The literal glTF BRDF, integrated numerically (independent of the shader's method) ----
 
-inline double schlick(double f0, double c) { return f0 + (1 - f0) * std::pow(1 - c, 5); }
+inline double schlick(double f0, double c) {
+  return f0 + (1 - f0) * std::pow(1 - c, 5);
+}
 
 // Smith height-correlated visibility V = G2 / (4 N.L N.V) of Appendix B.
 inline double visibility(double nl, double nv, double a) {
@@ -25,7 +29,7 @@ inline double visibility(double nl, double nv, double a) {
 // specular). Midpoint rule over a grid in the GGX half-vector CDF (specular) and in the cosine
 // CDF (diffuse), n x n points each.
 inline double gltf_albedo(double mu, double roughness, double base, double metallic, double ior,
-                   int n = 400) {
+                          int n = 400) {
   const double f0_d = f0_of(ior);
   const double a = roughness * roughness;
   const double sv = std::sqrt(1 - mu * mu);

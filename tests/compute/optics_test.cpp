@@ -5,8 +5,8 @@
 // tilted microfacets of a rough ball reflect totally, which transmission_test's truncation shows.)
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -17,7 +17,9 @@
 namespace swatchd::compute {
 namespace {
 
-Device& device() { return probe_device(); }
+Device& device() {
+  return probe_device();
+}
 
 struct Optics {
   float fresnel, refracted, snell, cos_t;
@@ -31,8 +33,12 @@ std::vector<Optics> probe(const std::vector<std::array<float, 2>>& q) {
   EXPECT_TRUE(in && out);
   std::memcpy((*in)->data(), q.data(), q.size() * 8);
   const std::int32_t count = std::int32_t(q.size());
-  auto st = device().run({{*kernel, {in->get(), out->get()}, push_bytes(count),
-                           std::uint32_t((q.size() + 63) / 64), 1, 1}});
+  auto st = device().run({{*kernel,
+                           {in->get(), out->get()},
+                           push_bytes(count),
+                           std::uint32_t((q.size() + 63) / 64),
+                           1,
+                           1}});
   EXPECT_TRUE(st);
   std::vector<Optics> r(q.size());
   std::memcpy(r.data(), (*out)->data(), q.size() * 16);
@@ -66,7 +72,8 @@ TEST(Optics, FresnelAndSnellMatchTheTextbookBothWays) {
       EXPECT_EQ(r[i].refracted == 1.0f, !tir);
       if (tir) EXPECT_EQ(r[i].fresnel, 1.0f);  // total: exactly 1
     }
-    if (r[i].refracted == 1.0f && cos_i < 0.999) EXPECT_NEAR(r[i].snell, 1.0, 1e-4);  // n_i sin_i = n_t sin_t
+    if (r[i].refracted == 1.0f && cos_i < 0.999)
+      EXPECT_NEAR(r[i].snell, 1.0, 1e-4);  // n_i sin_i = n_t sin_t
   }
   // Normal incidence: ((n - 1) / (n + 1))^2 from either side.
   EXPECT_NEAR(fresnel(1.0, 1.5), 0.04, 1e-12);
@@ -75,7 +82,8 @@ TEST(Optics, FresnelAndSnellMatchTheTextbookBothWays) {
 TEST(Optics, TotalInternalReflectionBeginsAtTheCriticalAngle) {
   for (double n : {1.33, 1.5, 2.42}) {
     const double cos_critical = std::sqrt(1 - 1 / (n * n));  // from inside, leaving to air
-    const auto r = probe({{float(cos_critical - 1e-3), float(1 / n)}, {float(cos_critical + 1e-3), float(1 / n)}});
+    const auto r = probe(
+        {{float(cos_critical - 1e-3), float(1 / n)}, {float(cos_critical + 1e-3), float(1 / n)}});
     EXPECT_EQ(r[0].fresnel, 1.0f) << "beyond the critical angle, n " << n;
     EXPECT_EQ(r[0].refracted, 0.0f);
     EXPECT_LT(r[1].fresnel, 1.0f) << "inside the critical angle, n " << n;

@@ -12,8 +12,9 @@
 namespace swatchd::test {
 namespace {
 
-compute::RenderSettings furnace(int size, api::Model model) { return furnace_settings(size, model); }
-
+compute::RenderSettings furnace(int size, api::Model model) {
+  return furnace_settings(size, model);
+}
 
 }  // namespace
 
@@ -79,8 +80,8 @@ TEST(Furnace, PhysicalWhiteDielectricAndMetalReturnOneAtEveryRoughness) {
         for (float v : {p.r, p.g, p.b}) worst = std::max(worst, std::abs(v / p.a - 1.0));
       }
     EXPECT_GT(covered, size * size / 4);
-    EXPECT_LT(worst, 1e-4) << (jobs[j].material.metallic ? "metal" : "dielectric")
-                           << " roughness " << jobs[j].material.roughness;
+    EXPECT_LT(worst, 1e-4) << (jobs[j].material.metallic ? "metal" : "dielectric") << " roughness "
+                           << jobs[j].material.roughness;
   }
 }
 
@@ -107,8 +108,8 @@ TEST(Furnace, GltfModelMatchesTheNumericallyIntegratedLiteralBrdf) {
       const auto p = pixel(r.linear[j], x, y);
       ASSERT_FLOAT_EQ(p.a, 1.0f);
       worst = std::max(worst, std::abs(p.r - expected));
-      EXPECT_NEAR(p.r, expected, 4e-3) << (m.metallic ? "metal" : "dielectric") << " roughness "
-                                       << m.roughness << " N.V " << mu;
+      EXPECT_NEAR(p.r, expected, 4e-3)
+          << (m.metallic ? "metal" : "dielectric") << " roughness " << m.roughness << " N.V " << mu;
     }
     std::printf("gltf model, %s roughness %.2f: worst |swatch - integral| = %.2e\n",
                 m.metallic ? "metal" : "dielectric", m.roughness, worst);

@@ -83,8 +83,8 @@ TEST(QualityLadder, SplitSumAndMonteCarloMatchTheGgxLobeAlbedo) {
     float roughness;
     double ior;
   };
-  const std::vector<Case> cases = {{0.0f, 1.5}, {0.25f, 1.5}, {0.5f, 1.5},  {1.0f, 1.5},
-                                   {0.5f, 2.42}, {0.5f, 0.0}, {0.25f, 1.33}};
+  const std::vector<Case> cases = {{0.0f, 1.5},  {0.25f, 1.5}, {0.5f, 1.5},  {1.0f, 1.5},
+                                   {0.5f, 2.42}, {0.5f, 0.0},  {0.25f, 1.33}};
   std::vector<compute::SwatchJob> jobs;
   for (const auto& c : cases) jobs.push_back({plain_material(0, 0, c.roughness), c.ior});
   auto settings = furnace_settings(size, api::Model::Gltf);
@@ -100,9 +100,10 @@ TEST(QualityLadder, SplitSumAndMonteCarloMatchTheGgxLobeAlbedo) {
       const double s = pixel(split.linear[i], x, y).r;
       const double m = pixel(mc.linear[i], x, y).r;
       EXPECT_NEAR(s, e_point, 2e-3 + 0.01 * e_point)
-          << "split sum, roughness " << cases[i].roughness << " ior " << cases[i].ior << " N.V " << mu;
-      EXPECT_NEAR(m, e_box, 2e-3 + 0.03 * e_box)
-          << "Monte Carlo, roughness " << cases[i].roughness << " ior " << cases[i].ior << " N.V " << mu;
+          << "split sum, roughness " << cases[i].roughness << " ior " << cases[i].ior << " N.V "
+          << mu;
+      EXPECT_NEAR(m, e_box, 2e-3 + 0.03 * e_box) << "Monte Carlo, roughness " << cases[i].roughness
+                                                 << " ior " << cases[i].ior << " N.V " << mu;
     }
   }
 }
@@ -129,8 +130,8 @@ TEST(QualityLadder, MonteCarloPhysicalFurnaceReturnsOne) {
           sum += p.r / p.a;  // premultiplied: silhouette pixels are partly background
           ++n;
         }
-    EXPECT_NEAR(sum / n, 1.0, 2e-3) << "metallic " << jobs[j].material.metallic << " roughness "
-                                    << jobs[j].material.roughness;
+    EXPECT_NEAR(sum / n, 1.0, 2e-3)
+        << "metallic " << jobs[j].material.metallic << " roughness " << jobs[j].material.roughness;
   }
 }
 
@@ -157,10 +158,11 @@ TEST(QualityLadder, MonteCarloErrorHalvesWhenSamplesQuadruple) {
       est[k] = r.std_error_rms;
       ++k;
     }
-    std::printf("metallic %.0f: RMSE %.2e at 256 spp, %.2e at 1024 spp (ratio %.2f); estimated "
-                "RMS standard error %.2e -> %.2e (ratio %.2f)\n",
-                jobs[j].material.metallic, err[0], err[1], err[1] / err[0], est[0], est[1],
-                est[1] / est[0]);
+    std::printf(
+        "metallic %.0f: RMSE %.2e at 256 spp, %.2e at 1024 spp (ratio %.2f); estimated "
+        "RMS standard error %.2e -> %.2e (ratio %.2f)\n",
+        jobs[j].material.metallic, err[0], err[1], err[1] / err[0], est[0], est[1],
+        est[1] / est[0]);
     // The estimated standard error (the spread of independent batch means) halves. The measured
     // error falls too; for the rough dielectric it levels off near 1.3e-3 absolute (0.63-0.73
     // measured), an unexplained floor noted for follow-up, so only a fall is required there.
@@ -219,8 +221,9 @@ TEST(QualityLadder, Fp32AndFp64AgreeWhereTheyShould) {
         worst = std::max(worst, double(std::abs(f32.linear[j].rgba[i] - f64.linear[j].rgba[i])));
         scale = std::max(scale, double(std::abs(f64.linear[j].rgba[i])));
       }
-      std::printf("%s, %s: largest |fp32 - fp64| = %.3e (relative to the image's peak %.3e: %.2e)\n",
-                  env, j ? "smooth metal, ior 0" : "rough dielectric", worst, scale, worst / scale);
+      std::printf(
+          "%s, %s: largest |fp32 - fp64| = %.3e (relative to the image's peak %.3e: %.2e)\n", env,
+          j ? "smooth metal, ior 0" : "rough dielectric", worst, scale, worst / scale);
       EXPECT_LT(worst / scale, std::string(env) == "sun" ? 1e-3 : 1e-4);
     }
   }

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
 #include <memory>
+#include <string>
 
 #include "compute/renderer.hpp"
 
@@ -72,7 +72,8 @@ inline Rgba pixel(const compute::LinearImage& img, int x, int y) {
 }
 
 // Every value of a linear image finite, >= 0 and <= hi (one failure reported per image).
-inline void expect_finite_within(const compute::LinearImage& img, float hi, const std::string& what) {
+inline void expect_finite_within(const compute::LinearImage& img, float hi,
+                                 const std::string& what) {
   for (float v : img.rgba) {
     if (std::isfinite(v) && v >= 0.0f && v <= hi) continue;
     ADD_FAILURE() << what << ": value " << v << " is not finite in [0, " << hi << "]";

@@ -103,9 +103,21 @@ std::vector<Value> plain_values(std::initializer_list<double> vs) {
 const std::vector<Axis>& axes() {
   static const std::vector<Axis> table = {
       {"ior",
-       {{0, "0 (infinite mode)"}, {1, "1"}, {1 + 1e-7, "1+1e-7"}, {1 + 1e-4, "1+1e-4"},
-        {1.0001, "1.0001"}, {1.33, "1.33"}, {1.5, "1.5"}, {2.42, "2.42"}, {3, "3"}, {10, "10"},
-        {100, "100"}, {1e4, "1e4"}, {1e8, "1e8"}, {1e30, "1e30"}, {FLT_MAX, "FLT_MAX"}},
+       {{0, "0 (infinite mode)"},
+        {1, "1"},
+        {1 + 1e-7, "1+1e-7"},
+        {1 + 1e-4, "1+1e-4"},
+        {1.0001, "1.0001"},
+        {1.33, "1.33"},
+        {1.5, "1.5"},
+        {2.42, "2.42"},
+        {3, "3"},
+        {10, "10"},
+        {100, "100"},
+        {1e4, "1e4"},
+        {1e8, "1e8"},
+        {1e30, "1e30"},
+        {FLT_MAX, "FLT_MAX"}},
        [](compute::SwatchJob& j, double v) { j.ior = v, j.material.ior = v; }},
       // 0.0099 / 0.012: either side of the Monte Carlo mirror threshold (alpha 1e-4).
       {"roughness", plain_values({0, 1e-6, 1e-3, 0.0099, 0.012, 0.045, 0.5, 1}),
@@ -174,8 +186,9 @@ std::vector<Family> families(Tier tier, int size_px = 64) {
     bases.push_back(base_slot("black dielectric r0.012", 0, 0, 0.012f));
     // 2048 x 2048 costs ~1.3 s per swatch: the three with the steepest grazing behaviour.
     if (size_px > 1024) bases = {bases[1], bases[2], bases[4]};
-    static const Axis one_ior{"size run", {{1.5, "ior 1.5"}},
-                              [](compute::SwatchJob& j, double v) { j.ior = v, j.material.ior = v; }};
+    static const Axis one_ior{"size run", {{1.5, "ior 1.5"}}, [](compute::SwatchJob& j, double v) {
+                                j.ior = v, j.material.ior = v;
+                              }};
     return {{"size", &one_ior, bases}};
   }
   for (const Axis& a : axes()) out.push_back({"one-at-a-time", &a, bases});
@@ -191,10 +204,12 @@ std::vector<Family> families(Tier tier, int size_px = 64) {
 
   // specularColor x ior: f0 = min(f0_ior specularColor, 1) saturates at 1000.
   Family spec{"specularColor x ior", &axis("ior"), {}};
-  for (double sc : tier == Tier::MonteCarlo ? std::vector<double>{1000} : std::vector<double>{0, 1, 1000})
+  for (double sc :
+       tier == Tier::MonteCarlo ? std::vector<double>{1000} : std::vector<double>{0, 1, 1000})
     for (const Slot& b : tier == Tier::MonteCarlo
                              ? std::vector<Slot>{base_slot("black r0", 0, 0, 0)}
-                             : std::vector<Slot>{base_slot("black r0", 0, 0, 0), base_slot("white r0.5", 1, 0, 0.5f)}) {
+                             : std::vector<Slot>{base_slot("black r0", 0, 0, 0),
+                                                 base_slot("white r0.5", 1, 0, 0.5f)}) {
       Slot s = b;
       s.label = "specularColor " + fmt(sc) + ", " + b.label;
       axis("specularColor").set(s.job, sc);
@@ -297,10 +312,10 @@ std::vector<api::Quality> variants(const std::string& preset) {
 // ---- Scene geometry per pixel (independent of the shaders) -----------------------------------
 
 struct PixelGeometry {
-  int i0 = 0, i1 = 0;        // lookup-grid points bracketing every N.V the pixel can see
-  bool reachable = false;    // the pixel square touches the sphere's silhouette disc
-  bool full = false;         // entirely inside the silhouette
-  double mu_centre = -1;     // N.V at the pixel centre (-1: miss)
+  int i0 = 0, i1 = 0;      // lookup-grid points bracketing every N.V the pixel can see
+  bool reachable = false;  // the pixel square touches the sphere's silhouette disc
+  bool full = false;       // entirely inside the silhouette
+  double mu_centre = -1;   // N.V at the pixel centre (-1: miss)
 };
 
 // N.V where the camera ray through image radius rho (pixels from the centre) hits the sphere.
@@ -365,7 +380,10 @@ struct Worst {
     const double r = t > 0 ? d / t : (d > 0 ? 1e300 : d);
     if (r > ratio) {
       ratio = r, dev = d, tol = t;
-      if constexpr (std::is_invocable_v<W>) where = w(); else where = w;
+      if constexpr (std::is_invocable_v<W>)
+        where = w();
+      else
+        where = w;
     }
   }
   void merge(const Worst& o) {
@@ -377,13 +395,14 @@ struct Worst {
 };
 
 enum Check { kFinite, kBound, kReference, kMean, kNeighbour, kMonotone, kChecks };
-const char* kCheckNames[kChecks] = {"finite, >= 0", "bound", "reference", "reference (image mean)",
-                                    "neighbour", "monotone"};
+const char* kCheckNames[kChecks] = {"finite, >= 0",           "bound",     "reference",
+                                    "reference (image mean)", "neighbour", "monotone"};
 
 struct Report {
   std::mutex mutex;
   // (row, integrator) -> per check. Rows: input classes ("ior = 1e30"), setups, regions.
-  std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>> by_class, by_setup, by_region;
+  std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>> by_class, by_setup,
+      by_region;
   std::vector<std::string> class_order;
   std::map<std::string, double> seconds;  // per TEST
   long images = 0, renders = 0;
@@ -413,8 +432,8 @@ struct CaseKey {
 };
 
 // Records one check's result for a case in every table it belongs to.
-void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w, bool silhouette_row,
-            const Worst* silhouette) {
+void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w,
+            bool silhouette_row, const Worst* silhouette) {
   Report& r = report();
   std::lock_guard<std::mutex> lock(r.mutex);
   const std::string integ = setup.integrator();
@@ -423,8 +442,10 @@ void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w,
     r.class_order.push_back(klass);
   r.add(r.by_class, klass, integ, c, w);
   r.add(r.by_setup, setup.name(), integ, c, w);
-  if (w.failures) r.failing.insert(std::string(kCheckNames[c]) + ": " + klass + ": " + setup.name());
-  if (silhouette_row && silhouette) r.add(r.by_region, "silhouette pixels (N.V -> 0)", integ, c, *silhouette);
+  if (w.failures)
+    r.failing.insert(std::string(kCheckNames[c]) + ": " + klass + ": " + setup.name());
+  if (silhouette_row && silhouette)
+    r.add(r.by_region, "silhouette pixels (N.V -> 0)", integ, c, *silhouette);
   if (silhouette_row) {
     Worst inner = w;  // everything else is recorded under "all pixels"
     r.add(r.by_region, "all pixels", integ, c, inner);
@@ -439,7 +460,8 @@ albedo::Grey grey_of(const compute::SwatchJob& j) {
   g.metallic = std::clamp(double(j.material.metallic), 0.0, 1.0);
   g.roughness = std::clamp(double(j.material.roughness), 0.0, 1.0);
   // As the renderer: f0 of the ior in double, rounded to float, then min(f0 specularColor, 1).
-  g.f0 = std::min(double(float(api::dielectric_f0(j.ior))) * double(j.material.specular_color[0]), 1.0);
+  g.f0 = std::min(double(float(api::dielectric_f0(j.ior))) * double(j.material.specular_color[0]),
+                  1.0);
   g.weight = std::clamp(double(j.material.specular), 0.0, 1.0);
   return g;
 }
@@ -459,7 +481,8 @@ ImageFindings check_image(const RenderSetup& setup, const compute::SwatchJob& jo
   ImageFindings f;
   const Geometry& g = geometry(setup.size);
   const bool mc = setup.monte_carlo();
-  const auto model = setup.model == api::Model::Physical ? albedo::Model::Physical : albedo::Model::Gltf;
+  const auto model =
+      setup.model == api::Model::Physical ? albedo::Model::Physical : albedo::Model::Gltf;
   const albedo::Grey m = grey_of(job);
   const albedo::Envelope env = albedo::envelope(m, model);
   const double e = emissive_of(job);
@@ -467,9 +490,14 @@ ImageFindings check_image(const RenderSetup& setup, const compute::SwatchJob& jo
   const double tol_e = e * (mc ? kTol.mc_emissive : kTol.split_emissive) / peak;
   // Under white, base colour 1 with model=physical is exactly 1 whatever the other parameters.
   const bool identity = model == albedo::Model::Physical && m.base == 1.0;
-  const double tol_ref_px = (mc ? kTol.mc_pixel : identity ? kTol.split_identity : kTol.split_lut) + tol_e;
-  const double tol_bound_px =
-      (mc ? kTol.mc_pixel : model == albedo::Model::Physical ? kTol.split_identity : kTol.split_lut) + tol_e;
+  const double tol_ref_px = (mc         ? kTol.mc_pixel
+                             : identity ? kTol.split_identity
+                                        : kTol.split_lut) +
+                            tol_e;
+  const double tol_bound_px = (mc                                 ? kTol.mc_pixel
+                               : model == albedo::Model::Physical ? kTol.split_identity
+                                                                  : kTol.split_lut) +
+                              tol_e;
   double sum = 0, sum_lo = 0, sum_hi = 0;
   long covered = 0, bad = 0, bad_sil = 0;
   f.finite.images = f.bound.images = f.reference.images = 1;
@@ -515,21 +543,23 @@ ImageFindings check_image(const RenderSetup& setup, const compute::SwatchJob& jo
       const double tol_ref = tol_ref_px * noise, tol_bound = tol_bound_px * noise;
       const double s = (c - e) / peak;  // albedo units
       const auto [lo, hi] = env.range(p.i0, p.i1);
-      const double bound_hi = setup.env->furnace ? (model == albedo::Model::Physical ? 1.0 : hi) : env.max_hi;
+      const double bound_hi =
+          setup.env->furnace ? (model == albedo::Model::Physical ? 1.0 : hi) : env.max_hi;
       auto w = [&] {
         return where() + (p.mu_centre >= 0 ? " N.V " + fmt(p.mu_centre, "%.3f") : " (silhouette)");
       };
       const double dev_bound = s - bound_hi;
       f.bound.add(dev_bound, tol_bound, w);
       if (sil) f.bound_sil.add(dev_bound, tol_bound, w);
-      if (dev_bound > tol_bound) fail("bound: " + fmt(s) + " > " + fmt(bound_hi) + " + " + fmt(tol_bound) + " at " + w());
+      if (dev_bound > tol_bound)
+        fail("bound: " + fmt(s) + " > " + fmt(bound_hi) + " + " + fmt(tol_bound) + " at " + w());
       if (setup.env->furnace) {
         const double dev_ref = std::max(lo - s, s - hi);
         f.reference.add(dev_ref, tol_ref, w);
         if (sil) f.reference_sil.add(dev_ref, tol_ref, w);
         if (dev_ref > tol_ref)
-          fail("reference: " + fmt(s, "%.6g") + " outside [" + fmt(lo, "%.6g") + ", " + fmt(hi, "%.6g") + "] +- " +
-               fmt(tol_ref) + " at " + w());
+          fail("reference: " + fmt(s, "%.6g") + " outside [" + fmt(lo, "%.6g") + ", " +
+               fmt(hi, "%.6g") + "] +- " + fmt(tol_ref) + " at " + w());
         if (p.full) sum += s, sum_lo += lo, sum_hi += hi, ++covered;
       }
     }
@@ -545,10 +575,15 @@ ImageFindings check_image(const RenderSetup& setup, const compute::SwatchJob& jo
     const double dev = std::max(mlo - mean, mean - mhi);
     const double tol = (mc ? kTol.mc_mean : tol_ref_px - tol_e) + tol_e;
     f.mean.images = 1;
-    f.mean.add(dev, tol, "image mean " + fmt(mean, "%.5f") + " vs [" + fmt(mlo, "%.5f") + ", " + fmt(mhi, "%.5f") + "]");
-    if (dev > tol) fail("mean reference: " + fmt(mean, "%.6g") + " outside [" + fmt(mlo) + ", " + fmt(mhi) + "] +- " + fmt(tol));
+    f.mean.add(dev, tol,
+               "image mean " + fmt(mean, "%.5f") + " vs [" + fmt(mlo, "%.5f") + ", " +
+                   fmt(mhi, "%.5f") + "]");
+    if (dev > tol)
+      fail("mean reference: " + fmt(mean, "%.6g") + " outside [" + fmt(mlo) + ", " + fmt(mhi) +
+           "] +- " + fmt(tol));
   }
-  for (Worst* w : {&f.finite, &f.bound, &f.reference, &f.mean, &f.bound_sil, &f.reference_sil, &f.finite_sil})
+  for (Worst* w :
+       {&f.finite, &f.bound, &f.reference, &f.mean, &f.bound_sil, &f.reference_sil, &f.finite_sil})
     if (w->ratio > 1) w->failures = 1;
   if (bad) f.finite.failures = 1;
   if (bad_sil) f.finite_sil.failures = 1;
@@ -560,7 +595,7 @@ ImageFindings check_image(const RenderSetup& setup, const compute::SwatchJob& jo
 
 struct Rendered {
   double render_seconds = 0;
-  std::vector<std::vector<std::vector<compute::LinearImage>>> linear;    // [family][slot][value]
+  std::vector<std::vector<std::vector<compute::LinearImage>>> linear;  // [family][slot][value]
   std::vector<std::vector<std::vector<compute::DisplayImage>>> display;
 };
 
@@ -568,7 +603,8 @@ struct Rendered {
 // that a (family, slot) keeps the same job index in every round: the Monte Carlo kernel seeds
 // its sequences by pixel and job index, so neighbouring values of an axis see the same random
 // numbers and continuity / monotonicity compare like with like.
-Rendered render_setup(const RenderSetup& setup, std::vector<Family>& fams, std::vector<std::string>& errors,
+Rendered render_setup(const RenderSetup& setup, std::vector<Family>& fams,
+                      std::vector<std::string>& errors,
                       std::function<void(compute::SwatchJob&)> tweak = nullptr) {
   std::stable_sort(fams.begin(), fams.end(), [](const Family& a, const Family& b) {
     return a.axis->values.size() > b.axis->values.size();
@@ -611,7 +647,10 @@ Rendered render_setup(const RenderSetup& setup, std::vector<Family>& fams, std::
       while (hi - lo > 1) {
         const std::size_t mid = (lo + hi) / 2;
         auto rp = shared_renderer().render({{jobs.begin(), jobs.begin() + mid}, setup.settings()});
-        if (rp && !std::isfinite(rp->std_error_rms)) hi = mid; else lo = mid;
+        if (rp && !std::isfinite(rp->std_error_rms))
+          hi = mid;
+        else
+          lo = mid;
       }
       const auto [f, s] = where[hi - 1];
       errors.push_back(setup.name() + ": NaN accumulated (std_error_rms " + fmt(r->std_error_rms) +
@@ -655,9 +694,10 @@ std::size_t value_index(const Axis& a, double v) {
 }
 
 // Largest difference of the 8-bit display values (rgb and alpha), and of the linear values.
-std::pair<int, double> display_difference(const compute::DisplayImage& a, const compute::DisplayImage& b,
-                                          const compute::LinearImage& la, const compute::LinearImage& lb,
-                                          std::string& where) {
+std::pair<int, double> display_difference(const compute::DisplayImage& a,
+                                          const compute::DisplayImage& b,
+                                          const compute::LinearImage& la,
+                                          const compute::LinearImage& lb, std::string& where) {
   int worst = 0;
   double worst_lin = 0;
   for (std::size_t i = 0; i < a.rgba.size(); ++i) {
@@ -718,7 +758,8 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
   for (const Neighbours& n : neighbour_pairs())
     for (std::size_t f = 0; f < fams.size(); ++f) {
       if (fams[f].axis->name != n.axis) continue;
-      const std::size_t ka = value_index(*fams[f].axis, n.value), kb = value_index(*fams[f].axis, n.reference);
+      const std::size_t ka = value_index(*fams[f].axis, n.value),
+                        kb = value_index(*fams[f].axis, n.reference);
       for (std::size_t s = 0; s < fams[f].slots.size(); ++s) {
         if (r.display[f][s].size() <= std::max(ka, kb) || r.display[f][s][ka].rgba.empty() ||
             r.display[f][s][kb].rgba.empty())
@@ -751,12 +792,13 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
         if (bytes > kTol.neighbour_bytes) {
           w.failures = 1;
           ++failed_images;
-          failure_log.push_back(setup.name() + " / " + n.klass + " / " + fams[f].slots[s].label + ": " +
-                                std::to_string(bytes) + " bytes at " + where);
+          failure_log.push_back(setup.name() + " / " + n.klass + " / " + fams[f].slots[s].label +
+                                ": " + std::to_string(bytes) + " bytes at " + where);
         }
         Report& rep = report();
         std::lock_guard<std::mutex> lock(rep.mutex);
-        if (std::find(rep.class_order.begin(), rep.class_order.end(), n.klass) == rep.class_order.end())
+        if (std::find(rep.class_order.begin(), rep.class_order.end(), n.klass) ==
+            rep.class_order.end())
           rep.class_order.push_back(n.klass);
         rep.add(rep.by_class, n.klass, setup.integrator(), kNeighbour, w);
         if (w.failures) rep.failing.insert("neighbour: " + n.klass + ": " + setup.name());
@@ -773,7 +815,8 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
     std::vector<std::size_t> order(ax.values.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     auto key = [&](std::size_t i) { return ax.values[i].v == 0 ? HUGE_VAL : ax.values[i].v; };
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
     for (std::size_t s = 0; s < fams[f].slots.size(); ++s) {
       if (fams[f].slots[s].job.material.base_color[0] != 0) continue;
       if (r.linear[f][s].size() != ax.values.size()) continue;
@@ -791,9 +834,10 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
           if (a[3] <= 0 || b[3] <= 0) continue;
           const double va = a[0] / a[3], vb = b[0] / b[3];
           const double dev = (va - vb) / std::max({va, vb, 1e-30});  // relative decrease
-          w.add(dev, tol, fams[f].slots[s].label + " ior " + ax.values[order[i - 1]].label + " -> " +
-                              ax.values[order[i]].label + " at x " + std::to_string(x) + ": " +
-                              fmt(va, "%.7g") + " -> " + fmt(vb, "%.7g"));
+          w.add(dev, tol,
+                fams[f].slots[s].label + " ior " + ax.values[order[i - 1]].label + " -> " +
+                    ax.values[order[i]].label + " at x " + std::to_string(x) + ": " +
+                    fmt(va, "%.7g") + " -> " + fmt(vb, "%.7g"));
         }
       }
       if (w.ratio > 1) {
@@ -803,7 +847,8 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
       }
       Report& rep = report();
       std::lock_guard<std::mutex> lock(rep.mutex);
-      if (std::find(rep.class_order.begin(), rep.class_order.end(), mono_class) == rep.class_order.end())
+      if (std::find(rep.class_order.begin(), rep.class_order.end(), mono_class) ==
+          rep.class_order.end())
         rep.class_order.push_back(mono_class);
       rep.add(rep.by_class, mono_class, setup.integrator(), kMonotone, w);
       if (w.failures) rep.failing.insert("monotone: " + mono_class + ": " + setup.name());
@@ -818,8 +863,8 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
     std::lock_guard<std::mutex> lock(report().mutex);
     report().images += images;
   }
-  std::printf("[sweep] %-34s %4ld images, %3ld failing, %.1f s (render %.1f s)\n", setup.name().c_str(),
-              images, failed_images, seconds_since(t0), r.render_seconds);
+  std::printf("[sweep] %-34s %4ld images, %3ld failing, %.1f s (render %.1f s)\n",
+              setup.name().c_str(), images, failed_images, seconds_since(t0), r.render_seconds);
   std::fflush(stdout);
 }
 
@@ -836,46 +881,94 @@ struct Fix {
 // that failed with the fix reverted (the sweep run on the code before the fix).
 const std::vector<Fix>& fixes() {
   static const std::vector<Fix> list = {
-      {"split sum", "split sum, model=physical, `sun 1e5`: radiance down to -1.1e-5 (negative) on smooth "
+      {"split sum",
+       "split sum, model=physical, `sun 1e5`: radiance down to -1.1e-5 (negative) on smooth "
        "dielectrics with f0 -> 1 and black dielectrics; the monotonicity in ior broke with it",
-        {"base colour = 0", "ior = 0 (infinite mode)", "ior = 1", "ior = 1+1e-4", "ior = 1+1e-7",
-         "ior = 1.0001", "ior = 1.33", "ior = 1.5", "ior = 10", "ior = 100", "ior = 1e30",
-         "ior = 1e4", "ior = 1e8", "ior = 2.42", "ior = 3", "ior = FLT_MAX", "metallic = 1",
-         "monotone: black base colour, reflectance vs ior (centre to rim)", "roughness = 0",
-         "roughness = 0.001", "roughness = 0.0099", "roughness = 0.012", "roughness = 0.045",
-         "roughness = 1e-06", "specularColor = 1000"},
+       {"base colour = 0",
+        "ior = 0 (infinite mode)",
+        "ior = 1",
+        "ior = 1+1e-4",
+        "ior = 1+1e-7",
+        "ior = 1.0001",
+        "ior = 1.33",
+        "ior = 1.5",
+        "ior = 10",
+        "ior = 100",
+        "ior = 1e30",
+        "ior = 1e4",
+        "ior = 1e8",
+        "ior = 2.42",
+        "ior = 3",
+        "ior = FLT_MAX",
+        "metallic = 1",
+        "monotone: black base colour, reflectance vs ior (centre to rim)",
+        "roughness = 0",
+        "roughness = 0.001",
+        "roughness = 0.0099",
+        "roughness = 0.012",
+        "roughness = 0.045",
+        "roughness = 1e-06",
+        "specularColor = 1000"},
        "compute/shaders/swatch.comp (shade), compute/shaders/material.glsl (view_terms)",
        "float e_ms = 1.0 - (A + B);",
        "float e_ms = max(1.0 - (A + B), 0.0);",
        "the lookup table's float sums leave A + B a few ulps above 1 near roughness 0, so the "
        "multiple-scattering energy 1 - (A + B) was a tiny negative number that a 1e5 sun turned "
        "into visibly negative radiance"},
-      {"split sum", "draft (split sum, spherical-harmonic irradiance), `white`: 0.984 at the equator to 1.022 "
+      {"split sum",
+       "draft (split sum, spherical-harmonic irradiance), `white`: 0.984 at the equator to 1.022 "
        "at the poles, a bound violation of the furnace (model=physical must be 1)",
-        {"base colour = 1", "emissive strength = 0", "emissive strength = 10000",
-         "ior = 0 (infinite mode)", "ior = 1", "ior = 1+1e-4", "ior = 1+1e-7", "ior = 1.0001",
-         "ior = 1.33", "ior = 1.5", "ior = 10", "ior = 100", "ior = 1e30", "ior = 1e4",
-         "ior = 1e8", "ior = 2.42", "ior = 3", "ior = FLT_MAX", "metallic = 0", "metallic = 1",
-         "roughness = 0", "roughness = 0.001", "roughness = 0.0099", "roughness = 0.012",
-         "roughness = 0.045", "roughness = 0.5", "roughness = 1", "roughness = 1e-06",
-         "specular = 0", "specular = 1", "specularColor = 0", "specularColor = 1",
-         "specularColor = 1000"},
+       {"base colour = 1",
+        "emissive strength = 0",
+        "emissive strength = 10000",
+        "ior = 0 (infinite mode)",
+        "ior = 1",
+        "ior = 1+1e-4",
+        "ior = 1+1e-7",
+        "ior = 1.0001",
+        "ior = 1.33",
+        "ior = 1.5",
+        "ior = 10",
+        "ior = 100",
+        "ior = 1e30",
+        "ior = 1e4",
+        "ior = 1e8",
+        "ior = 2.42",
+        "ior = 3",
+        "ior = FLT_MAX",
+        "metallic = 0",
+        "metallic = 1",
+        "roughness = 0",
+        "roughness = 0.001",
+        "roughness = 0.0099",
+        "roughness = 0.012",
+        "roughness = 0.045",
+        "roughness = 0.5",
+        "roughness = 1",
+        "roughness = 1e-06",
+        "specular = 0",
+        "specular = 1",
+        "specularColor = 0",
+        "specularColor = 1",
+        "specularColor = 1000"},
        "compute/environment.cpp (prefilter_environment, the SH projection)",
        "sh[k] += p * Y_k(texel centre) * texel solid angle;  sh *= 4 pi / sum(solid angles)",
        "sh[k] += p * Int_texel Y_k dOmega  (closed form per texel row and column)",
        "the midpoint rule is off by O(dtheta^2): 2% on the 16 x 8 `white` map, so a uniform map "
        "did not stay uniform; integrating each basis function exactly over each texel makes the "
        "projection of a piecewise-constant map exact (uniform map: only the constant band)"},
-      {"Monte Carlo", "Monte Carlo, model=gltf, `white`: single pixels 0.38 above the bound / outside the "
+      {"Monte Carlo",
+       "Monte Carlo, model=gltf, `white`: single pixels 0.38 above the bound / outside the "
        "reference at f0 = 1 (ior 0, >= 100, specularColor 1000) with 32 samples: noise from a "
        "cancellation, not a bias (the image means matched)",
-        {"ior = 0 (infinite mode)", "ior = 100", "ior = 1e30", "ior = 1e4", "ior = 1e8",
-         "ior = FLT_MAX", "specularColor = 1000"},
+       {"ior = 0 (infinite mode)", "ior = 100", "ior = 1e30", "ior = 1e4", "ior = 1e8",
+        "ior = FLT_MAX", "specularColor = 1000"},
        "compute/shaders/swatch_mc.comp (eval_bsdf, shade_mc)",
        "control variate baseColor x irradiance; residual -specular max(F) baseColor/pi; "
        "e_rest = w max3(f0 + 0.1 (1 - f0)) baseColor",
        "control variate w_d baseColor x irradiance (w_d = the cosine-lobe mean of "
-       "1 - specular max(F), as model=physical); residual (w_d - 1 + specular max(F)) baseColor/pi; "
+       "1 - specular max(F), as model=physical); residual (w_d - 1 + specular max(F)) "
+       "baseColor/pi; "
        "e_rest = w (1 - max3(f0)) 0.1 baseColor",
        "at f0 -> 1 the diffuse is 0, but was computed as 1 - 1 by Monte Carlo (the full diffuse "
        "added exactly, then subtracted by sampling); the residual is now 0 there and small "
@@ -941,7 +1034,8 @@ void write_table(std::ostream& o, const std::string& first,
         std::string f;
         for (std::size_t i = 0; i < fixes().size(); ++i)
           if (fixes()[i].integrator == integ &&
-              std::find(fixes()[i].classes.begin(), fixes()[i].classes.end(), row) != fixes()[i].classes.end())
+              std::find(fixes()[i].classes.begin(), fixes()[i].classes.end(), row) !=
+                  fixes()[i].classes.end())
             f += (f.empty() ? "" : ", ") + ("F" + std::to_string(i + 1));
         o << " | " << (f.empty() ? "none needed" : f);
       }
@@ -950,15 +1044,18 @@ void write_table(std::ostream& o, const std::string& first,
   }
 }
 
-void write_worst_list(std::ostream& o, const std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& t,
-                      const std::vector<std::string>& order) {
+void write_worst_list(
+    std::ostream& o,
+    const std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& t,
+    const std::vector<std::string>& order) {
   for (const std::string& row : order) {
     auto it = t.find(row);
     if (it == t.end()) continue;
     for (const auto& [integ, w] : it->second)
       for (int c = kBound; c < kChecks; ++c)
         if (w[c].images && !w[c].where.empty())
-          o << "- " << row << ", " << integ << ", " << kCheckNames[c] << ": " << fmt(w[c].dev) << " at " << w[c].where << "\n";
+          o << "- " << row << ", " << integ << ", " << kCheckNames[c] << ": " << fmt(w[c].dev)
+            << " at " << w[c].where << "\n";
   }
 }
 
@@ -972,12 +1069,14 @@ void write_report(const std::string& path) {
        "reference integrals: `tests/compute/albedo.hpp`). Do not edit by hand.\n\n";
   o << "Every image is rendered by the real renderer on lavapipe (64 x 64 unless stated, "
        "background transparent so that alpha is the sphere's coverage) and checked pixel by pixel, "
-       "silhouette pixels included. " << r.images << " images in " << r.renders << " render calls";
+       "silhouette pixels included. "
+    << r.images << " images in " << r.renders << " render calls";
   double total = 0;
   for (const auto& [name, s] : r.seconds) total += s;
   o << ", " << fmt(total, "%.0f") << " s (";
   bool first = true;
-  for (const auto& [name, s] : r.seconds) o << (first ? "" : ", ") << name << " " << fmt(s, "%.0f") << " s", first = false;
+  for (const auto& [name, s] : r.seconds)
+    o << (first ? "" : ", ") << name << " " << fmt(s, "%.0f") << " s", first = false;
   o << ").\n\n";
   o << "## What is swept\n\n"
     << "Axes (one row each in `axes()`; a new parameter joins the sweep by adding a row):\n\n";
@@ -1010,26 +1109,32 @@ void write_report(const std::string& path) {
        "centre): under `white`, model=physical <= 1, model=gltf <= the max of the literal BRDF's "
        "directional albedo over the N.V range of the pixel; under `studio` and `sun 1e5`: <= the "
        "material's largest albedo (1 for physical) at the environment's peak radiance. "
-       "Tolerance: split sum " << kTol.split_identity << " (physical) / " << kTol.split_lut
+       "Tolerance: split sum "
+    << kTol.split_identity << " (physical) / " << kTol.split_lut
     << " (gltf, the lookup table's sampling error); Monte Carlo " << kTol.mc_pixel
     << " per pixel (32-sample noise, measured worst in the tables below).\n"
     << "- **reference** (`white` only): the value lies in [min, max] of the furnace value the "
        "test integrates itself (`albedo.hpp`: both models, any grey material) over the N.V range "
        "of the pixel and the lookup-table roughness rows around the material's roughness. "
-       "Tolerance: split sum " << kTol.split_identity << " where the value is an identity "
-       "(physical, base colour 1: exactly 1), " << kTol.split_lut << " otherwise; Monte Carlo "
-    << kTol.mc_pixel << " per pixel and " << kTol.mc_mean << " for the mean over the covered pixels.\n"
+       "Tolerance: split sum "
+    << kTol.split_identity
+    << " where the value is an identity "
+       "(physical, base colour 1: exactly 1), "
+    << kTol.split_lut << " otherwise; Monte Carlo " << kTol.mc_pixel << " per pixel and "
+    << kTol.mc_mean << " for the mean over the covered pixels.\n"
     << "- Emissive radiance E adds float rounding to both: E x " << fmt(kTol.split_emissive)
-    << " (split sum, one addition), E x " << fmt(kTol.mc_emissive) << " (Monte Carlo, a float sum of 32 samples).\n"
+    << " (split sum, one addition), E x " << fmt(kTol.mc_emissive)
+    << " (Monte Carlo, a float sum of 32 samples).\n"
     << "- **neighbour**: the pairs below render alike: the largest difference of the "
        "renderer's own 8-bit sRGB display output (PBR Neutral, rgb and alpha) <= "
-    << kTol.neighbour_bytes << " (1/255). Neighbours share job indices, hence Monte Carlo random "
+    << kTol.neighbour_bytes
+    << " (1/255). Neighbours share job indices, hence Monte Carlo random "
        "numbers.\n"
     << "- **monotone**: for every black base-colour slot of a family sweeping ior, the "
        "un-premultiplied red value of every pixel from the centre to the silhouette along the "
        "middle row never decreases from one ior to the next (ior 0, the infinite mode, last); "
-       "tolerance relative to the larger value: split sum " << kTol.split_monotone
-    << " (float rounding), Monte Carlo " << kTol.mc_monotone << ".\n\n"
+       "tolerance relative to the larger value: split sum "
+    << kTol.split_monotone << " (float rounding), Monte Carlo " << kTol.mc_monotone << ".\n\n"
     << "Each cell: the worst deviation (largest deviation / tolerance; negative = headroom) and "
        "its tolerance.\n\n";
   o << "## By input class\n\n";
@@ -1049,7 +1154,8 @@ void write_report(const std::string& path) {
   if (fixes().empty()) o << "The sweep found no instability: no fix was needed.\n";
   for (std::size_t i = 0; i < fixes().size(); ++i) {
     const Fix& f = fixes()[i];
-    o << "**F" << i + 1 << "** (" << f.integrator << "), `" << f.file << "`. Found: " << f.scope << ".\n\n"
+    o << "**F" << i + 1 << "** (" << f.integrator << "), `" << f.file << "`. Found: " << f.scope
+      << ".\n\n"
       << "- before: `" << f.before << "`\n- after: `" << f.after << "`\n- why: " << f.why << "\n"
       << "- input classes it made pass: ";
     for (std::size_t c = 0; c < f.classes.size(); ++c) o << (c ? "; " : "") << f.classes[c];
@@ -1109,8 +1215,12 @@ TEST(StabilitySweep, SplitSumPresets) {
   report().seconds["sizes 16, 2048"] = seconds_since(t0);
 }
 
-TEST(StabilitySweep, MonteCarloFinal) { run_presets({"final"}, "final"); }
+TEST(StabilitySweep, MonteCarloFinal) {
+  run_presets({"final"}, "final");
+}
 
-TEST(StabilitySweep, MonteCarloReference) { run_presets({"reference"}, "reference"); }
+TEST(StabilitySweep, MonteCarloReference) {
+  run_presets({"reference"}, "reference");
+}
 
 }  // namespace swatchd::test

@@ -26,7 +26,9 @@ struct ProbeQuery {
 };
 static_assert(sizeof(ProbeQuery) == 48);
 
-Device& device() { return probe_device(); }
+Device& device() {
+  return probe_device();
+}
 
 template <class T>
 std::unique_ptr<Buffer> upload(const std::vector<T>& v) {
@@ -44,8 +46,12 @@ std::vector<std::array<float, 4>> probe(const TextureTables& tt, const std::vect
   auto out = device().create_buffer(q.size() * 32);
   if (!out) throw std::runtime_error(out.error().detail);
   const std::int32_t count = std::int32_t(q.size());
-  Dispatch d{*kernel, {b0.get(), b1.get(), b2.get(), b3.get(), out->get()}, push_bytes(count),
-             std::uint32_t((q.size() + 63) / 64), 1, 1};
+  Dispatch d{*kernel,
+             {b0.get(), b1.get(), b2.get(), b3.get(), out->get()},
+             push_bytes(count),
+             std::uint32_t((q.size() + 63) / 64),
+             1,
+             1};
   if (auto st = device().run({d}); !st) throw std::runtime_error(st.error().detail);
   std::vector<std::array<float, 4>> r(q.size() * 2);
   std::memcpy(r.data(), (*out)->data(), r.size() * 16);
@@ -61,9 +67,13 @@ ProbeQuery sample_query(int job, TextureSlot slot, double u, double v, double fo
 
 // ---- the CPU reference --------------------------------------------------------------------------
 
-double srgb_decode(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+double srgb_decode(double c) {
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
 
-long long floor_mod(long long a, long long n) { return ((a % n) + n) % n; }
+long long floor_mod(long long a, long long n) {
+  return ((a % n) + n) % n;
+}
 
 // OpenGL 4.6, 8.14.2: wrapping of integer texel coordinates.
 long long wrap(long long i, long long size, int mode) {
@@ -92,7 +102,8 @@ struct Reference {
     return c;
   }
 
-  V4 level_sample(const GpuTexture& g, int level, double u, double v, bool bilinear, bool srgb) const {
+  V4 level_sample(const GpuTexture& g, int level, double u, double v, bool bilinear,
+                  bool srgb) const {
     const int w = std::max(1, g.width >> level), h = std::max(1, g.height >> level);
     if (!bilinear)
       return texel(g, level, (long long)std::floor(u * w), (long long)std::floor(v * h), srgb);
@@ -103,7 +114,8 @@ struct Reference {
     const V4 c00 = texel(g, level, x0, y0, srgb), c10 = texel(g, level, x0 + 1, y0, srgb);
     const V4 c01 = texel(g, level, x0, y0 + 1, srgb), c11 = texel(g, level, x0 + 1, y0 + 1, srgb);
     for (std::size_t i = 0; i < 4; ++i)
-      out[i] = (1 - fy) * ((1 - fx) * c00[i] + fx * c10[i]) + fy * ((1 - fx) * c01[i] + fx * c11[i]);
+      out[i] =
+          (1 - fy) * ((1 - fx) * c00[i] + fx * c10[i]) + fy * ((1 - fx) * c01[i] + fx * c11[i]);
     return out;
   }
 
@@ -119,16 +131,18 @@ struct Reference {
     u = sane(u), v = sane(v);
     const double su = sane(s.row0[0] * u + s.row0[1] * v + s.row0[2]);
     const double sv = sane(s.row1[0] * u + s.row1[1] * v + s.row1[2]);
-    const double stretch = std::max(std::hypot(s.row0[0], s.row1[0]), std::hypot(s.row0[1], s.row1[1]));
+    const double stretch =
+        std::max(std::hypot(s.row0[0], s.row1[0]), std::hypot(s.row0[1], s.row1[1]));
     const double rho = (std::isnan(footprint) ? 0.0 : std::max(footprint, 0.0)) * stretch *
                        std::max(g.width, g.height);
     const double lambda = std::log2(std::max(rho, 1e-20));
     const double lod = std::clamp(lambda, 0.0, double(g.levels - 1));
     if (lambda <= 0) return level_sample(g, 0, su, sv, g.mag_filter != kFilterNearest, srgb);
     const int mf = g.min_filter;
-    const bool bilinear = mf == kFilterLinear || mf == kFilterLinearMipmapNearest ||
-                          mf == kFilterLinearMipmapLinear;
-    if (mf == kFilterNearest || mf == kFilterLinear) return level_sample(g, 0, su, sv, bilinear, srgb);
+    const bool bilinear =
+        mf == kFilterLinear || mf == kFilterLinearMipmapNearest || mf == kFilterLinearMipmapLinear;
+    if (mf == kFilterNearest || mf == kFilterLinear)
+      return level_sample(g, 0, su, sv, bilinear, srgb);
     if (mf == kFilterNearestMipmapNearest || mf == kFilterLinearMipmapNearest) {
       const int d = std::clamp(int(std::ceil(lod + 0.5)) - 1, 0, g.levels - 1);
       return level_sample(g, d, su, sv, bilinear, srgb);
@@ -246,14 +260,15 @@ TEST_F(TextureSampling, DecodesSrgbOnlyInColourSlotsAndNeverAlpha) {
 }
 
 TEST_F(TextureSampling, UnboundSlotsAndHostileInputsStayFinite) {
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   std::vector<ProbeQuery> q = {
       sample_query(0, TextureSlot::Normal, 0.3, 0.3, 0.01),   // unbound -> 1
       sample_query(99, TextureSlot::BaseColor, 0.3, 0.3, 0),  // job out of range -> 1
   };
-  const std::vector<std::array<float, 3>> hostile = {{nan, 0.25f, 0.0f}, {inf, -inf, 0.0f},
+  const std::vector<std::array<float, 3>> hostile = {{nan, 0.25f, 0.0f},    {inf, -inf, 0.0f},
                                                      {1e30f, -1e30f, 0.5f}, {0.3f, 0.7f, nan},
-                                                     {0.3f, 0.7f, inf}, {0.3f, 0.7f, -1.0f}};
+                                                     {0.3f, 0.7f, inf},     {0.3f, 0.7f, -1.0f}};
   for (int job = 0; job < int(batch.jobs.size()); ++job)
     for (const auto& h : hostile) {
       ProbeQuery p = sample_query(job, TextureSlot::BaseColor, 0, 0, 0);
@@ -274,10 +289,10 @@ TEST_F(TextureSampling, UnboundSlotsAndHostileInputsStayFinite) {
   // NaN u reads as u = 0 (same as the query with u = 0 exactly).
   const auto z = probe(tt, {sample_query(1, TextureSlot::BaseColor, 0.0, 0.25, 0.0)});
   const auto n = probe(tt, {[&] {
-    ProbeQuery p = sample_query(1, TextureSlot::BaseColor, 0, 0.25, 0);
-    p.a[0] = nan;
-    return p;
-  }()});
+                         ProbeQuery p = sample_query(1, TextureSlot::BaseColor, 0, 0.25, 0);
+                         p.a[0] = nan;
+                         return p;
+                       }()});
   for (int c = 0; c < 4; ++c) EXPECT_EQ(n[0][c], z[0][c]);
 }
 
@@ -297,11 +312,13 @@ TEST_F(TextureSampling, ANonSquareTextureWalksItsLevels) {
   std::size_t off = 0;
   for (int k = 0; k < 4; ++k) {
     const std::size_t n = std::size_t(std::max(1, 8 >> k)) * std::max(1, 2 >> k);
-    for (std::size_t i = 0; i < n; ++i) t8.texels[off + i] = pack_rgba8(std::uint8_t(40 * k), 0, 0, 255);
+    for (std::size_t i = 0; i < n; ++i)
+      t8.texels[off + i] = pack_rgba8(std::uint8_t(40 * k), 0, 0, 255);
     off += n;
   }
   std::vector<ProbeQuery> q;
-  const double fps[] = {0.0, 0.2, 0.3, 0.6, 1.2, 50.0};  // rho = 8 fp: levels 0, 1(1.6 -> 1), 1, 2, 3, 3
+  const double fps[] = {0.0, 0.2, 0.3,
+                        0.6, 1.2, 50.0};  // rho = 8 fp: levels 0, 1(1.6 -> 1), 1, 2, 3, 3
   const int expect_level[] = {0, 1, 1, 2, 3, 3};
   for (double fp : fps) q.push_back(sample_query(0, TextureSlot::Occlusion, 0.41, 0.63, fp));
   const auto r = probe(t8, q);
@@ -309,7 +326,8 @@ TEST_F(TextureSampling, ANonSquareTextureWalksItsLevels) {
     EXPECT_NEAR(r[2 * i][0], 40 * expect_level[i] / 255.0, 1e-6) << "footprint " << fps[i];
 }
 
-// ---- the sphere -----------------------------------------------------------------------------------
+// ---- the sphere
+// -----------------------------------------------------------------------------------
 
 std::array<double, 2> cpu_uv(double x, double y, double z) {
   return {0.5 + std::atan2(x, z) / (2 * M_PI), std::acos(std::clamp(y, -1.0, 1.0)) / M_PI};
@@ -329,17 +347,22 @@ std::array<double, 3> unit(double x, double y, double z) {
 }
 
 TEST_F(TextureSampling, SphereUvFacesTheCameraAndStartsAtTheNorthPole) {
-  const std::vector<std::array<double, 3>> pts = {{0, 0, 1}, {1, 0, 0},  {-1, 0, 0},
-                                                  {0, 1, 0}, {0, -1, 0}, unit(0.3, 0.5, 0.8),
-                                                  unit(-0.7, -0.2, 0.1), unit(0.2, 0.9, -0.4)};
+  const std::vector<std::array<double, 3>> pts = {{0, 0, 1},
+                                                  {1, 0, 0},
+                                                  {-1, 0, 0},
+                                                  {0, 1, 0},
+                                                  {0, -1, 0},
+                                                  unit(0.3, 0.5, 0.8),
+                                                  unit(-0.7, -0.2, 0.1),
+                                                  unit(0.2, 0.9, -0.4)};
   std::vector<ProbeQuery> q;
   for (const auto& p : pts) q.push_back(vec_query(1, p));
   const auto r = probe(tt, q);
-  EXPECT_NEAR(r[0][0], 0.5, 1e-6);   // front
+  EXPECT_NEAR(r[0][0], 0.5, 1e-6);  // front
   EXPECT_NEAR(r[0][1], 0.5, 1e-6);
   EXPECT_NEAR(r[2][0], 0.75, 1e-6);  // +X: east of the front
   EXPECT_NEAR(r[4][0], 0.25, 1e-6);
-  EXPECT_NEAR(r[6][1], 0.0, 1e-6);   // north pole, v = 0 (u = 0.5 by convention)
+  EXPECT_NEAR(r[6][1], 0.0, 1e-6);  // north pole, v = 0 (u = 0.5 by convention)
   EXPECT_NEAR(r[6][0], 0.5, 1e-6);
   EXPECT_NEAR(r[8][1], 1.0, 1e-6);
   for (std::size_t i = 5; i < pts.size(); ++i) {
@@ -375,9 +398,9 @@ TEST_F(TextureSampling, TangentFrameIsEastAndNorthAndSurvivesThePoles) {
     const auto ut = cpu_uv(n[0] + h * t[0], n[1] + h * t[1], n[2] + h * t[2]);
     const auto ub = cpu_uv(n[0] + h * b[0], n[1] + h * b[1], n[2] + h * b[2]);
     EXPECT_GT(ut[0] - uv0[0], 0.0) << i;
-    EXPECT_NEAR(ut[1], uv0[1], 1e-6) << i;   // east keeps v
+    EXPECT_NEAR(ut[1], uv0[1], 1e-6) << i;  // east keeps v
     EXPECT_LT(ub[1] - uv0[1], 0.0) << i;
-    EXPECT_NEAR(ub[0], uv0[0], 1e-6) << i;   // north keeps u
+    EXPECT_NEAR(ub[0], uv0[0], 1e-6) << i;  // north keeps u
   }
   // The front: t = +X, b = +Y.
   EXPECT_NEAR(r[0][0], 1.0, 1e-6);
@@ -421,8 +444,9 @@ TEST_F(TextureSampling, FootprintBoundsTheTrueUvExtentOfThePixel) {
   }
   // Poles, grazing views and garbage stay finite and non-negative.
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const auto g = probe(tt, {vec_query(3, {0, 1, 0}, {0, 0, 1, w}), vec_query(3, {0, 0, 1}, {1, 0, 0, w}),
-                            vec_query(3, {0, 0, 1}, {0, 0, 1, nan})});
+  const auto g =
+      probe(tt, {vec_query(3, {0, 1, 0}, {0, 0, 1, w}), vec_query(3, {0, 0, 1}, {1, 0, 0, w}),
+                 vec_query(3, {0, 0, 1}, {0, 0, 1, nan})});
   for (int i = 0; i < 3; ++i) {
     EXPECT_TRUE(std::isfinite(g[2 * i][0])) << i;
     EXPECT_GE(g[2 * i][0], 0.0f) << i;
@@ -431,14 +455,15 @@ TEST_F(TextureSampling, FootprintBoundsTheTrueUvExtentOfThePixel) {
 
 TEST_F(TextureSampling, PerturbNormalFollowsGltfsConvention) {
   const auto front = std::array<double, 3>{0, 0, 1};
-  const auto r = probe(tt, {
-      vec_query(4, front, {0.5, 0.5, 1.0, 1.0}),   // flat -> n
-      vec_query(4, front, {1.0, 0.5, 0.5, 1.0}),   // +X -> east (+X at the front)
-      vec_query(4, front, {0.5, 1.0, 0.5, 1.0}),   // +Y (green up) -> north (+Y)
-      vec_query(4, front, {1.0, 1.0, 0.5, 0.0}),   // scale 0 -> n
-      vec_query(4, front, {0.5, 0.5, 0.5, 1.0}),   // zero vector -> n, no NaN
-      vec_query(4, {0, 1, 0}, {0.9, 0.2, 0.7, 2.0}),  // at the pole: unit, finite
-  });
+  const auto r =
+      probe(tt, {
+                    vec_query(4, front, {0.5, 0.5, 1.0, 1.0}),      // flat -> n
+                    vec_query(4, front, {1.0, 0.5, 0.5, 1.0}),      // +X -> east (+X at the front)
+                    vec_query(4, front, {0.5, 1.0, 0.5, 1.0}),      // +Y (green up) -> north (+Y)
+                    vec_query(4, front, {1.0, 1.0, 0.5, 0.0}),      // scale 0 -> n
+                    vec_query(4, front, {0.5, 0.5, 0.5, 1.0}),      // zero vector -> n, no NaN
+                    vec_query(4, {0, 1, 0}, {0.9, 0.2, 0.7, 2.0}),  // at the pole: unit, finite
+                });
   const auto near3 = [](const std::array<float, 4>& a, double x, double y, double z) {
     EXPECT_NEAR(a[0], x, 1e-5);
     EXPECT_NEAR(a[1], y, 1e-5);

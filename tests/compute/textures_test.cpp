@@ -70,14 +70,16 @@ void push4(std::vector<std::uint8_t>& v, int r, int g, int b, int a) {
 }
 
 // One channel value of texel i in a chain.
-int channel(std::uint32_t word, int c) { return int((word >> (8 * c)) & 0xFF); }
+int channel(std::uint32_t word, int c) {
+  return int((word >> (8 * c)) & 0xFF);
+}
 
 TEST(TextureMips, LevelCountsAndTexelCounts) {
   EXPECT_EQ(texture_level_count(0, 4), 0);
   EXPECT_EQ(texture_level_count(1, 1), 1);
   EXPECT_EQ(texture_level_count(2, 2), 2);
-  EXPECT_EQ(texture_level_count(5, 3), 3);     // 5x3, 2x1, 1x1
-  EXPECT_EQ(texture_level_count(8, 2), 4);     // 8x2, 4x1, 2x1, 1x1
+  EXPECT_EQ(texture_level_count(5, 3), 3);  // 5x3, 2x1, 1x1
+  EXPECT_EQ(texture_level_count(8, 2), 4);  // 8x2, 4x1, 2x1, 1x1
   EXPECT_EQ(texture_level_count(1024, 512), 11);
   EXPECT_EQ(texture_level_count(1 << 20, 1), kTextureMaxLevels);
   EXPECT_EQ(texture_texel_count(5, 3, 3), 15u + 2u + 1u);
@@ -96,8 +98,9 @@ TEST(TextureMips, PacksRedInTheLowByte) {
 
 TEST(TextureMips, LinearDataAveragesTheCodes) {
   // 2x2: r = 0, 100, 200, 255; g constant; alpha 0 and 255.
-  const auto chain = build_mip_chain(image(2, 2, {0, 50, 7, 0, 100, 50, 7, 255,  //
-                                                  200, 50, 7, 0, 255, 50, 7, 255}));
+  const auto chain = build_mip_chain(image(2, 2,
+                                           {0, 50, 7, 0, 100, 50, 7, 255,  //
+                                            200, 50, 7, 0, 255, 50, 7, 255}));
   ASSERT_EQ(chain.size(), 5u);
   EXPECT_EQ(channel(chain[4], 0), 139);  // (0 + 100 + 200 + 255) / 4 = 138.75
   EXPECT_EQ(channel(chain[4], 1), 50);
@@ -218,7 +221,8 @@ TEST(TextureSlots, RotationFollowsTheSampleRenderer) {
 TEST(TextureSlots, FullTransformMatchesTheSampleRenderer) {
   api::TextureRef ref;
   ref.texture = 0;
-  ref.transform = {{0.25f, -0.5f}, 0.392699f, {1.5f, 2.0f}, -1, true};  // TextureTransformTest's angle
+  ref.transform = {
+      {0.25f, -0.5f}, 0.392699f, {1.5f, 2.0f}, -1, true};  // TextureTransformTest's angle
   const auto s = make_texture_slot(ref, TextureSlot::Emissive, 2);
   for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}, {0.3, 0.7}, {-2.0, 5.5}}) {
     const auto p = apply(s, u, v);
@@ -283,11 +287,11 @@ TEST(TextureTables, AnEmptyBatchStillBindsOneElementEach) {
 TEST(TextureTables, LayoutSamplersAndSlots) {
   RenderBatch b;
   b.textures.push_back(image(2, 2, std::vector<std::uint8_t>(16, 10)));
-  b.textures.back().wrap_s = 12345;         // not a glTF code: REPEAT
-  b.textures.back().min_filter = 9729;      // LINEAR (no mipmaps) is kept
+  b.textures.back().wrap_s = 12345;     // not a glTF code: REPEAT
+  b.textures.back().min_filter = 9729;  // LINEAR (no mipmaps) is kept
   b.textures.push_back(image(3, 1, std::vector<std::uint8_t>(12, 20), true));
   b.textures.back().wrap_t = kWrapMirroredRepeat;
-  b.textures.back().mag_filter = 9987;      // not a magnification filter: LINEAR
+  b.textures.back().mag_filter = 9987;  // not a magnification filter: LINEAR
   b.textures.push_back(image(4, 4, std::vector<std::uint8_t>(5)));  // invalid: no slot binds it
   b.jobs.resize(2);
   auto& m0 = b.jobs[0].material;

@@ -8,8 +8,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <vector>
 #include <optional>
+#include <vector>
 
 #include "tests/compute/render_fixture.hpp"
 
@@ -103,12 +103,15 @@ TEST_P(TransmissionFurnace, ClearBallIsInvisibleUpToTheTruncatedBounces) {
   // at 24 / 32 / 64 / 128 chords, ior 1.5: 0.12 / 0.006 / 0 / 0; ior 2.42: 0.31 / 0.22 / 0.10 /
   // 0.0001. Hence the presets' 16 (draft) to 128 (reference) chords, and truncation_max.
   const double smooth_bound = truncation_bound(s.quality.bounces);
-  if (c.roughness == 0.0f) EXPECT_LE(worst_truncation, smooth_bound + 1e-6);
-  else EXPECT_LE(worst_truncation, c.ior > 2 ? 0.15 : 0.01);
+  if (c.roughness == 0.0f)
+    EXPECT_LE(worst_truncation, smooth_bound + 1e-6);
+  else
+    EXPECT_LE(worst_truncation, c.ior > 2 ? 0.15 : 0.01);
   EXPECT_NEAR(r.truncation_max[0], worst_truncation, 0.05);  // silhouette pixels may exceed
-  std::printf("[ furnace ] ior %.2f roughness %.1f %s: worst |1 - pixel| %.4f, worst truncation %.4f"
-              " (smooth bound %.4f)\n", c.ior, c.roughness, c.volume ? "solid" : "thin",
-              worst, worst_truncation, smooth_bound);
+  std::printf(
+      "[ furnace ] ior %.2f roughness %.1f %s: worst |1 - pixel| %.4f, worst truncation %.4f"
+      " (smooth bound %.4f)\n",
+      c.ior, c.roughness, c.volume ? "solid" : "thin", worst, worst_truncation, smooth_bound);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -123,7 +126,7 @@ TEST(TransmissionFurnace, MonteCarloClearBallIsInvisible) {
   compute::RenderSettings s = furnace_settings(32, api::Model::Physical);
   s.quality.integrator = api::Integrator::MonteCarlo;
   s.quality.samples = 256;  // 4 batches: a standard error
-  s.quality.bounces = 128;   // at ior 1.5 nothing measurable is left inside (see above)
+  s.quality.bounces = 128;  // at ior 1.5 nothing measurable is left inside (see above)
   for (float roughness : {0.0f, 0.5f}) {
     auto r = render_or_die({SwatchJob{glass(roughness, true), 1.5}}, s);
     ASSERT_EQ(r.linear.size(), 1u);
@@ -145,10 +148,18 @@ TEST(TransmissionFurnace, MonteCarloClearBallIsInvisible) {
 struct Vec {
   double x, y, z;
 };
-Vec operator+(Vec a, Vec b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec operator*(double s, Vec a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec unit(Vec a) { return (1.0 / std::sqrt(dot(a, a))) * a; }
+Vec operator+(Vec a, Vec b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+Vec operator*(double s, Vec a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+double dot(Vec a, Vec b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Vec unit(Vec a) {
+  return (1.0 / std::sqrt(dot(a, a))) * a;
+}
 
 // Snell refraction of unit d at unit normal n (dot(d, n) < 0), eta = n_i / n_t.
 std::optional<Vec> refract(Vec d, Vec n, double eta) {
@@ -190,7 +201,9 @@ std::optional<int> pattern_square(Vec hit, double margin) {
 }
 
 // A tinted square's quadrant, or -1 (dark square or near an edge).
-int pattern_quadrant(Vec hit, double margin) { return pattern_square(hit, margin).value_or(-1); }
+int pattern_quadrant(Vec hit, double margin) {
+  return pattern_square(hit, margin).value_or(-1);
+}
 
 // The quadrant a rendered colour belongs to (by its dominant channels), -1 if dark.
 int colour_quadrant(const Rgba& p) {
@@ -257,7 +270,8 @@ TEST(BallLens, Ior1MatchesTheBackgroundOnlyImage) {
       const float got[3] = {p.r, p.g, p.b};
       for (int i = 0; i < 3; ++i)
         EXPECT_NEAR(got[i], (*expected)[i], 0.0025 * (*expected)[i] + 1e-4)
-            << x << "," << y << " ch " << i << " N.V " << pixel_mu(x, y, size) << " ratio " << got[i] / (*expected)[i];
+            << x << "," << y << " ch " << i << " N.V " << pixel_mu(x, y, size) << " ratio "
+            << got[i] / (*expected)[i];
       ++compared;
     }
   EXPECT_GT(compared, 500);
@@ -350,7 +364,9 @@ TEST(TransmissionExtremes, EveryIorAndRoughnessStaysFiniteAndBounded) {
       // with or without transmission); its spectral weights (one wavelength per sample, mapped
       // to Rec.709 with lobes up to ~2.5) more so. Split sum is exact.
       const bool dispersive = j % 3 == 2;
-      const float bound = integrator == api::Integrator::SplitSum ? 1.002f : dispersive ? 1.5f : 1.1f;
+      const float bound = integrator == api::Integrator::SplitSum ? 1.002f
+                          : dispersive                            ? 1.5f
+                                                                  : 1.1f;
       expect_finite_within(r.linear[j], bound,
                            "job " + std::to_string(j) + " ior " + std::to_string(jobs[j].ior) +
                                " roughness " + std::to_string(jobs[j].material.roughness));

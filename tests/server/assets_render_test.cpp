@@ -29,7 +29,8 @@ std::optional<server::SwatchRequest> asset_request(const std::string& relative) 
   return req;
 }
 
-api::Expected<server::RenderedSwatches> render_asset(const std::string& relative, api::Params params) {
+api::Expected<server::RenderedSwatches> render_asset(const std::string& relative,
+                                                     api::Params params) {
   auto req = asset_request(relative);
   if (!req) return api::make_error(api::ErrorCode::Internal, "asset missing: " + relative);
   req->params = std::move(params);
@@ -84,9 +85,11 @@ INSTANTIATE_TEST_SUITE_P(
 // exactly specular * f0(ior); a white transmissive one (a clear glass ball) shows 1 (the furnace).
 TEST(IorTestGrid, NamesEncodeTheExpectedReflectance) {
   if (!shared_dir()) GTEST_SKIP() << kNoSharedDir;
-  auto r = render_asset("IORTestGrid/glTF/IORTestGrid.gltf",
-                        {{"size", "33"}, {"environment", "white"}, {"background", "environment"},
-                         {"format", "exr"}, {"bounces", "64"}});
+  auto r = render_asset("IORTestGrid/glTF/IORTestGrid.gltf", {{"size", "33"},
+                                                              {"environment", "white"},
+                                                              {"background", "environment"},
+                                                              {"format", "exr"},
+                                                              {"bounces", "64"}});
   ASSERT_TRUE(r) << r.error().detail;
   const std::regex name_rule(R"(IOR([0-9.]+)_(Black|White)_R0_M0_T([01])_S([0-9.]+))");
   int checked = 0;
@@ -137,7 +140,8 @@ TEST(TransmissionRoughnessTest, DefaultIorMaterialUses15) {
   // The transmissive materials got the transmission variant, the plain ones not.
   for (std::size_t i = 0; i < r->plan.swatches.size(); ++i) {
     const auto& m = r->asset.materials[r->plan.swatches[i].material];
-    const bool transmissive = r->images.job_variants[i].find("FEATURE_TRANSMISSION") != std::string::npos;
+    const bool transmissive =
+        r->images.job_variants[i].find("FEATURE_TRANSMISSION") != std::string::npos;
     EXPECT_EQ(transmissive, m.transmission > 0.0f) << m.name;
   }
 }
@@ -146,7 +150,8 @@ TEST(SampleAssetPolicy, SpecGlossRequiredIsRefusedNamingIt) {
   if (!shared_dir()) GTEST_SKIP() << kNoSharedDir;
   auto r = render_asset("SpecGlossVsMetalRough/glTF/SpecGlossVsMetalRough.gltf", {{"size", "32"}});
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().detail.find("KHR_materials_pbrSpecularGlossiness"), std::string::npos) << r.error().detail;
+  EXPECT_NE(r.error().detail.find("KHR_materials_pbrSpecularGlossiness"), std::string::npos)
+      << r.error().detail;
 }
 
 }  // namespace

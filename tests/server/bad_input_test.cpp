@@ -61,14 +61,16 @@ std::string repeat_list(const std::string& item, int n) {
 struct Rejected {
   std::string name;
   std::string query;
-  Mutation gltf;          // edit of material 0, or empty
+  Mutation gltf;  // edit of material 0, or empty
   int status;
   std::string code;
   std::vector<std::string> detail_has;  // field name, quoted value, rule
-  std::string field;      // expected `field` (query options), "" = none expected
-  std::string pointer;    // expected `pointer` (glTF fields), "" = none expected
+  std::string field;                    // expected `field` (query options), "" = none expected
+  std::string pointer;                  // expected `pointer` (glTF fields), "" = none expected
 };
-void PrintTo(const Rejected& r, std::ostream* os) { *os << r.name; }
+void PrintTo(const Rejected& r, std::ostream* os) {
+  *os << r.name;
+}
 
 const std::string kRangeRule = "is outside [0.0, 1.0]";
 const std::string kIorRule = "0 (the infinite-IOR mode)";
@@ -79,58 +81,212 @@ const std::string kExt = "/materials/0/extensions/";
 std::vector<Rejected> rejected_rows() {
   return {
       // ior: numbers that parse but break the KHR_materials_ior rule (0 or finite >= 1).
-      {"ior_0_5", "ior=0.5", {}, 422, "invalid_option", {"ior", "'0.5'", kIorRule, ">= 1"}, "ior", ""},
+      {"ior_0_5",
+       "ior=0.5",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "'0.5'", kIorRule, ">= 1"},
+       "ior",
+       ""},
       {"ior_minus_1", "ior=-1", {}, 422, "invalid_option", {"ior", "'-1'", kIorRule}, "ior", ""},
-      {"ior_minus_zero", "ior=-0.0", {}, 422, "invalid_option", {"ior", "-0", "0 (the infinite-IOR"}, "ior", ""},
-      {"ior_0_999999", "ior=0.999999", {}, 422, "invalid_option", {"ior", "'0.999999'", kIorRule}, "ior", ""},
-      {"ior_bad_entry_in_list", "ior=1.5,0.5,2", {}, 422, "invalid_option", {"ior", "'0.5'", kIorRule}, "ior", ""},
+      {"ior_minus_zero",
+       "ior=-0.0",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "-0", "0 (the infinite-IOR"},
+       "ior",
+       ""},
+      {"ior_0_999999",
+       "ior=0.999999",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "'0.999999'", kIorRule},
+       "ior",
+       ""},
+      {"ior_bad_entry_in_list",
+       "ior=1.5,0.5,2",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "'0.5'", kIorRule},
+       "ior",
+       ""},
       {"ior_nan", "ior=NaN", {}, 422, "invalid_option", {"ior", "'NaN'", "finite"}, "ior", ""},
-      {"ior_infinity", "ior=Infinity", {}, 422, "invalid_option", {"ior", "'Infinity'", "finite"}, "ior", ""},
-      {"ior_minus_infinity", "ior=-Infinity", {}, 422, "invalid_option", {"ior", "'-Infinity'", "finite"}, "ior", ""},
-      {"ior_1e400_overflows", "ior=1e400", {}, 422, "invalid_option", {"ior", "'1e400'", "infinity"}, "ior", ""},
-      {"ior_abc", "ior=abc", {}, 400, "malformed_option", {"ior", "'abc'", "not a number"}, "ior", ""},
+      {"ior_infinity",
+       "ior=Infinity",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "'Infinity'", "finite"},
+       "ior",
+       ""},
+      {"ior_minus_infinity",
+       "ior=-Infinity",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "'-Infinity'", "finite"},
+       "ior",
+       ""},
+      {"ior_1e400_overflows",
+       "ior=1e400",
+       {},
+       422,
+       "invalid_option",
+       {"ior", "'1e400'", "infinity"},
+       "ior",
+       ""},
+      {"ior_abc",
+       "ior=abc",
+       {},
+       400,
+       "malformed_option",
+       {"ior", "'abc'", "not a number"},
+       "ior",
+       ""},
       {"ior_empty_list", "ior=", {}, 422, "invalid_option", {"ior", "empty"}, "ior", ""},
       {"ior_empty_entry", "ior=1.5,,2", {}, 400, "malformed_option", {"ior", "empty"}, "ior", ""},
-      {"ior_65_values", "ior=" + repeat_list("1.5", 65), {}, 422, "limit_exceeded", {"ior", "65", "64"}, "ior", ""},
+      {"ior_65_values",
+       "ior=" + repeat_list("1.5", 65),
+       {},
+       422,
+       "limit_exceeded",
+       {"ior", "65", "64"},
+       "ior",
+       ""},
       // 10,000 values need a request target of at least 19,999 bytes: cpp-httplib (0.11.4, as
       // built by Debian) refuses any request line over 8192 bytes with 414 before a handler runs,
       // so the ior limit above (65 values) is never reached; what is asserted is that the
       // refusal is still a problem+json. (Not in the openapi.yaml status list: see the report.)
-      {"ior_10000_values", "ior=" + repeat_list("1", 10000), {}, 414, "uri_too_long",
-       {"over 8192 bytes"}, "", ""},
+      {"ior_10000_values",
+       "ior=" + repeat_list("1", 10000),
+       {},
+       414,
+       "uri_too_long",
+       {"over 8192 bytes"},
+       "",
+       ""},
       // size: 16..2048 integers.
       {"size_0", "size=0", {}, 422, "invalid_option", {"size", "'0'", kSizeRule}, "size", ""},
       {"size_15", "size=15", {}, 422, "invalid_option", {"size", "'15'", kSizeRule}, "size", ""},
-      {"size_2049", "size=2049", {}, 422, "invalid_option", {"size", "'2049'", kSizeRule}, "size", ""},
-      {"size_minus_1", "size=-1", {}, 422, "invalid_option", {"size", "'-1'", kSizeRule}, "size", ""},
-      {"size_1_5", "size=1.5", {}, 400, "malformed_option", {"size", "'1.5'", "integer"}, "size", ""},
+      {"size_2049",
+       "size=2049",
+       {},
+       422,
+       "invalid_option",
+       {"size", "'2049'", kSizeRule},
+       "size",
+       ""},
+      {"size_minus_1",
+       "size=-1",
+       {},
+       422,
+       "invalid_option",
+       {"size", "'-1'", kSizeRule},
+       "size",
+       ""},
+      {"size_1_5",
+       "size=1.5",
+       {},
+       400,
+       "malformed_option",
+       {"size", "'1.5'", "integer"},
+       "size",
+       ""},
       // glTF factors: rejected, never clamped, with the JSON pointer of the field.
-      {"gltf_roughness_minus_0_1", "ior=1.5", [](MaterialBuilder& m) { m.roughness(-0.1); }, 422,
-       "invalid_gltf", {"roughnessFactor", "-0.1", kRangeRule}, "", kPbr + "roughnessFactor"},
-      {"gltf_roughness_1_1", "ior=1.5", [](MaterialBuilder& m) { m.roughness(1.1); }, 422,
-       "invalid_gltf", {"roughnessFactor", "1.1", kRangeRule}, "", kPbr + "roughnessFactor"},
-      {"gltf_metallic_2", "ior=1.5", [](MaterialBuilder& m) { m.metallic(2); }, 422,
-       "invalid_gltf", {"metallicFactor", "= 2", kRangeRule}, "", kPbr + "metallicFactor"},
-      {"gltf_base_color_3_components", "ior=1.5",
-       [](MaterialBuilder& m) { m.set("/pbrMetallicRoughness/baseColorFactor", Json::array({1, 0, 0})); },
-       422, "invalid_gltf", {"baseColorFactor", "[1,0,0]", "exactly 4"}, "", kPbr + "baseColorFactor"},
-      {"gltf_emissive_negative", "ior=1.5", [](MaterialBuilder& m) { m.emissive(0.5, -0.25, 0); },
-       422, "invalid_gltf", {"emissiveFactor[1]", "-0.25", kRangeRule}, "", "/materials/0/emissiveFactor/1"},
-      {"gltf_khr_ior_0_5", "ior=material", [](MaterialBuilder& m) { m.ior(0.5); }, 422,
-       "invalid_gltf", {"ior", "0.5", "KHR_materials_ior", ">= 1"}, "", kExt + "KHR_materials_ior/ior"},
-      {"gltf_khr_ior_0_5_with_query_ior", "ior=1.5", [](MaterialBuilder& m) { m.ior(0.5); }, 422,
-       "invalid_gltf", {"ior", "0.5", ">= 1"}, "", kExt + "KHR_materials_ior/ior"},
-      {"gltf_specular_1_5", "ior=1.5", [](MaterialBuilder& m) { m.specular(1.5); }, 422,
-       "invalid_gltf", {"specularFactor", "1.5", kRangeRule}, "", kExt + "KHR_materials_specular/specularFactor"},
-      {"gltf_specular_color_1e300", "ior=1.5", [](MaterialBuilder& m) { m.specular_color(1, 1e300, 1); },
-       422, "invalid_gltf", {"specularColorFactor[1]", "1e+300", "float"}, "",
+      {"gltf_roughness_minus_0_1",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.roughness(-0.1); },
+       422,
+       "invalid_gltf",
+       {"roughnessFactor", "-0.1", kRangeRule},
+       "",
+       kPbr + "roughnessFactor"},
+      {"gltf_roughness_1_1",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.roughness(1.1); },
+       422,
+       "invalid_gltf",
+       {"roughnessFactor", "1.1", kRangeRule},
+       "",
+       kPbr + "roughnessFactor"},
+      {"gltf_metallic_2",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.metallic(2); },
+       422,
+       "invalid_gltf",
+       {"metallicFactor", "= 2", kRangeRule},
+       "",
+       kPbr + "metallicFactor"},
+      {"gltf_base_color_3_components",
+       "ior=1.5",
+       [](MaterialBuilder& m) {
+         m.set("/pbrMetallicRoughness/baseColorFactor", Json::array({1, 0, 0}));
+       },
+       422,
+       "invalid_gltf",
+       {"baseColorFactor", "[1,0,0]", "exactly 4"},
+       "",
+       kPbr + "baseColorFactor"},
+      {"gltf_emissive_negative",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.emissive(0.5, -0.25, 0); },
+       422,
+       "invalid_gltf",
+       {"emissiveFactor[1]", "-0.25", kRangeRule},
+       "",
+       "/materials/0/emissiveFactor/1"},
+      {"gltf_khr_ior_0_5",
+       "ior=material",
+       [](MaterialBuilder& m) { m.ior(0.5); },
+       422,
+       "invalid_gltf",
+       {"ior", "0.5", "KHR_materials_ior", ">= 1"},
+       "",
+       kExt + "KHR_materials_ior/ior"},
+      {"gltf_khr_ior_0_5_with_query_ior",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.ior(0.5); },
+       422,
+       "invalid_gltf",
+       {"ior", "0.5", ">= 1"},
+       "",
+       kExt + "KHR_materials_ior/ior"},
+      {"gltf_specular_1_5",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.specular(1.5); },
+       422,
+       "invalid_gltf",
+       {"specularFactor", "1.5", kRangeRule},
+       "",
+       kExt + "KHR_materials_specular/specularFactor"},
+      {"gltf_specular_color_1e300",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.specular_color(1, 1e300, 1); },
+       422,
+       "invalid_gltf",
+       {"specularColorFactor[1]", "1e+300", "float"},
+       "",
        kExt + "KHR_materials_specular/specularColorFactor/1"},
-      {"gltf_emissive_strength_minus_1", "ior=1.5",
-       [](MaterialBuilder& m) { m.emissive(1, 1, 1).emissive_strength(-1); }, 422, "invalid_gltf",
-       {"emissiveStrength", "-1", "is outside [0.0, inf]"}, "", kExt + "KHR_materials_emissive_strength/emissiveStrength"},
-      {"gltf_roughness_string", "ior=1.5",
-       [](MaterialBuilder& m) { m.set("/pbrMetallicRoughness/roughnessFactor", "0.5"); }, 422,
-       "invalid_gltf", {"roughnessFactor", "\"0.5\"", "not a number"}, "", kPbr + "roughnessFactor"},
+      {"gltf_emissive_strength_minus_1",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.emissive(1, 1, 1).emissive_strength(-1); },
+       422,
+       "invalid_gltf",
+       {"emissiveStrength", "-1", "is outside [0.0, inf]"},
+       "",
+       kExt + "KHR_materials_emissive_strength/emissiveStrength"},
+      {"gltf_roughness_string",
+       "ior=1.5",
+       [](MaterialBuilder& m) { m.set("/pbrMetallicRoughness/roughnessFactor", "0.5"); },
+       422,
+       "invalid_gltf",
+       {"roughnessFactor", "\"0.5\"", "not a number"},
+       "",
+       kPbr + "roughnessFactor"},
   };
 }
 
@@ -146,15 +302,15 @@ TEST_P(BadInputRejected, IsAProblemNamingFieldValueAndRule) {
   const std::string detail = p.value("detail", "");
   std::printf("[BadInput] %-34s %d %-17s field=%-5s pointer=%s\n%47s detail: %s\n",
               row.name.c_str(), res->status, p.value("code", "").c_str(),
-              p.value("field", "-").c_str(), p.value("pointer", "-").c_str(), "",
-              detail.c_str());
+              p.value("field", "-").c_str(), p.value("pointer", "-").c_str(), "", detail.c_str());
   EXPECT_EQ(res->status, row.status) << res->body;
   EXPECT_EQ(p.value("code", ""), row.code) << res->body;
   // Protocol-level answers without an api::ErrorCode are "about:blank" (server/problem.hpp).
   EXPECT_EQ(p.value("type", ""),
             row.status == 414 ? "about:blank" : "https://swatchd.dev/problems/" + row.code);
   for (const auto& want : row.detail_has)
-    EXPECT_NE(detail.find(want), std::string::npos) << "detail lacks \"" << want << "\": " << detail;
+    EXPECT_NE(detail.find(want), std::string::npos)
+        << "detail lacks \"" << want << "\": " << detail;
   EXPECT_EQ(p.value("field", ""), row.field) << res->body;
   EXPECT_EQ(p.value("pointer", ""), row.pointer) << res->body;
   EXPECT_LE(detail.size(), 400u) << "the detail must not echo a long value back";
@@ -169,9 +325,11 @@ struct Accepted {
   std::string name;
   std::string query;  // format=exr is added
   Mutation gltf;
-  int size;           // expected swatch edge (the sheet is one swatch)
+  int size;  // expected swatch edge (the sheet is one swatch)
 };
-void PrintTo(const Accepted& r, std::ostream* os) { *os << r.name; }
+void PrintTo(const Accepted& r, std::ostream* os) {
+  *os << r.name;
+}
 
 std::vector<Accepted> accepted_rows() {
   return {
@@ -180,7 +338,8 @@ std::vector<Accepted> accepted_rows() {
       {"ior_1_0000001", "ior=1.0000001", {}, 16},
       {"ior_1e30", "ior=1e30", {}, 16},
       {"ior_dbl_max", "ior=1.7976931348623157e308", {}, 16},
-      {"ior_dbl_max_metal", "ior=1.7976931348623157e308", [](MaterialBuilder& m) { m.metallic(1); }, 16},
+      {"ior_dbl_max_metal", "ior=1.7976931348623157e308", [](MaterialBuilder& m) { m.metallic(1); },
+       16},
       {"gltf_khr_ior_0", "ior=material", [](MaterialBuilder& m) { m.ior(0); }, 16},
       {"gltf_khr_ior_1", "ior=material", [](MaterialBuilder& m) { m.ior(1); }, 16},
       {"size_16", "size=16&ior=1.5", {}, 16},
@@ -210,7 +369,8 @@ TEST_P(BadInputAccepted, Is200WithAFiniteNonNegativeExr) {
   auto res = s.client()->Post(path, document(row.gltf), "model/gltf+json");
   ASSERT_TRUE(res) << httplib::to_string(res.error());
   if (res->status != 200) {
-    std::printf("[BadInput] %-34s %d %s\n", row.name.c_str(), res->status, shorten(res->body, 300).c_str());
+    std::printf("[BadInput] %-34s %d %s\n", row.name.c_str(), res->status,
+                shorten(res->body, 300).c_str());
     FAIL() << res->status << " " << res->body;
   }
   EXPECT_EQ(res->get_header_value("Content-Type"), "image/x-exr");

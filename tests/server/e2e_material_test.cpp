@@ -20,23 +20,41 @@ using swatchd::test::GltfBuilder;
 TEST(E2eMaterial, EveryLayerRendersWithItsVariantNamedInTheManifest) {
   RealServer s;
   GltfBuilder b;
-  b.material("glass").base_color(1, 1, 1).metallic(0).roughness(0)
+  b.material("glass")
+      .base_color(1, 1, 1)
+      .metallic(0)
+      .roughness(0)
       .extension("KHR_materials_transmission", {{"transmissionFactor", 1.0}})
-      .extension("KHR_materials_volume", {{"thicknessFactor", 1.0}, {"attenuationColor", {0.9, 0.6, 0.3}},
+      .extension("KHR_materials_volume", {{"thicknessFactor", 1.0},
+                                          {"attenuationColor", {0.9, 0.6, 0.3}},
                                           {"attenuationDistance", 2.0}})
       .extension("KHR_materials_dispersion", {{"dispersion", 2.0}});
-  b.material("coat").base_color(0.6, 0.1, 0.1).metallic(0).roughness(0.5)
-      .extension("KHR_materials_clearcoat", {{"clearcoatFactor", 1.0}, {"clearcoatRoughnessFactor", 0.1}});
-  b.material("velvet").base_color(0.1, 0.1, 0.3).metallic(0).roughness(0.8)
-      .extension("KHR_materials_sheen", {{"sheenColorFactor", {1.0, 0.8, 0.8}}, {"sheenRoughnessFactor", 0.4}});
-  b.material("film").base_color(0.05, 0.05, 0.05).metallic(0).roughness(0.2)
-      .extension("KHR_materials_iridescence", {{"iridescenceFactor", 1.0}, {"iridescenceThicknessMaximum", 400}});
+  b.material("coat")
+      .base_color(0.6, 0.1, 0.1)
+      .metallic(0)
+      .roughness(0.5)
+      .extension("KHR_materials_clearcoat",
+                 {{"clearcoatFactor", 1.0}, {"clearcoatRoughnessFactor", 0.1}});
+  b.material("velvet")
+      .base_color(0.1, 0.1, 0.3)
+      .metallic(0)
+      .roughness(0.8)
+      .extension("KHR_materials_sheen",
+                 {{"sheenColorFactor", {1.0, 0.8, 0.8}}, {"sheenRoughnessFactor", 0.4}});
+  b.material("film")
+      .base_color(0.05, 0.05, 0.05)
+      .metallic(0)
+      .roughness(0.2)
+      .extension("KHR_materials_iridescence",
+                 {{"iridescenceFactor", 1.0}, {"iridescenceThicknessMaximum", 400}});
   b.material("plain").base_color(0.5, 0.5, 0.5).metallic(0).roughness(0.5);
-  for (const char* e : {"KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion",
-                        "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_iridescence"})
+  for (const char* e :
+       {"KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion",
+        "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_iridescence"})
     b.require_extension(e);
-  auto res = s.client()->Post("/v1/swatches?size=32&layout=json&background=pattern&ior=material,1.33",
-                              b.gltf_json(), "model/gltf+json");
+  auto res =
+      s.client()->Post("/v1/swatches?size=32&layout=json&background=pattern&ior=material,1.33",
+                       b.gltf_json(), "model/gltf+json");
   ASSERT_TRUE(res);
   ASSERT_EQ(res->status, 200) << res->body;
   EXPECT_EQ(res->get_header_value("Swatch-Variants"), "5");
@@ -70,8 +88,10 @@ TEST(E2eMaterial, EveryLayerRendersWithItsVariantNamedInTheManifest) {
 TEST(E2eMaterial, AMissingTextureImageIsAWarningAndStrictRefusesIt) {
   RealServer s;
   GltfBuilder b;
-  b.material("textured").base_color_texture(b.texture(b.image_external("albedo.png", std::nullopt)))
-      .metallic(0).roughness(0.5);
+  b.material("textured")
+      .base_color_texture(b.texture(b.image_external("albedo.png", std::nullopt)))
+      .metallic(0)
+      .roughness(0.5);
   auto ok = s.client()->Post("/v1/swatches?size=16&layout=json", b.gltf_json(), "model/gltf+json");
   ASSERT_TRUE(ok);
   ASSERT_EQ(ok->status, 200) << ok->body;
@@ -79,7 +99,8 @@ TEST(E2eMaterial, AMissingTextureImageIsAWarningAndStrictRefusesIt) {
       << ok->get_header_value("Swatch-Warnings");
   const json m = json::parse(ok->body, nullptr, false);
   EXPECT_EQ(m["swatches"][0].value("variant", "?"), "");  // rendered without the texture
-  auto strict = s.client()->Post("/v1/swatches?size=16&strict=true", b.gltf_json(), "model/gltf+json");
+  auto strict =
+      s.client()->Post("/v1/swatches?size=16&strict=true", b.gltf_json(), "model/gltf+json");
   ASSERT_TRUE(strict);
   EXPECT_EQ(strict->status, 422);
   EXPECT_NE(problem_of(strict).value("detail", "").find("texture_missing"), std::string::npos);

@@ -4,9 +4,9 @@
 // httplib::Client, and small decoders for what comes back (problem+json, base64, PNG/EXR).
 #pragma once
 
-#include <httplib.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <httplib.h>
 
 #include <cctype>
 #include <cmath>
@@ -24,17 +24,19 @@
 
 #include "api/base64.hpp"
 #include "server/http_server.hpp"
-#include "tests/server/loopback_server.hpp"
 #include "server/image_io.hpp"
 #include "server/swatch_service.hpp"
 #include "tests/compute/render_fixture.hpp"
+#include "tests/server/loopback_server.hpp"
 
 namespace swatchd::e2e {
 
 using nlohmann::json;
 
 // The real renderer, one per test binary (a Vulkan device costs ~1.5 s to create).
-inline compute::Renderer& real_renderer() { return test::shared_renderer(); }
+inline compute::Renderer& real_renderer() {
+  return test::shared_renderer();
+}
 
 // The real server over the real renderer. Cheap: the renderer is shared, only the service,
 // the listener and its pool are new.
@@ -58,8 +60,10 @@ inline std::vector<std::string> split_list(const std::string& s) {
     cur.clear();
   };
   for (char c : s) {
-    if (c == ',') flush();
-    else cur += c;
+    if (c == ',')
+      flush();
+    else
+      cur += c;
   }
   flush();
   return out;
@@ -78,9 +82,9 @@ inline std::string base64_decode(const std::string& in) {
 // PNG / EXR bytes decoded by OIIO from memory, the IOProxy attached to the reader (what
 // server::decode_image means to do; see decode()). Same output: RGBA float, PNG alpha straight.
 inline std::optional<server::DecodedImage> decode_with_oiio(const std::string& bytes) {
-  const char* name = bytes.rfind("\x89PNG", 0) == 0 ? "image.png"
+  const char* name = bytes.rfind("\x89PNG", 0) == 0            ? "image.png"
                      : bytes.rfind("\x76\x2f\x31\x01", 0) == 0 ? "image.exr"
-                                                                  : nullptr;
+                                                               : nullptr;
   if (!name) return std::nullopt;
   OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
   OIIO::ImageSpec config;

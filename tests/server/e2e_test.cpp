@@ -3,8 +3,8 @@
 // Khronos samples of ../shared are uploaded when SWATCHD_SHARED_DIR exists.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -100,7 +100,8 @@ TEST(E2eUpload, MultipartGltfWithBinAndPngPartsRendersPng) {
 
   httplib::MultipartFormDataItems items = {{"gltf", doc, "scene.gltf", "model/gltf+json"}};
   for (const auto& [name, bytes] : b.resources())
-    items.push_back({"res_" + std::to_string(items.size()), bytes, name, "application/octet-stream"});
+    items.push_back(
+        {"res_" + std::to_string(items.size()), bytes, name, "application/octet-stream"});
   ASSERT_EQ(items.size(), 3u);
   auto res = s.client()->Post("/v1/swatches?size=32&ior=1.5", items);
   expect_png(res, 32, 64);
@@ -118,8 +119,8 @@ TEST(E2eSheet, ThreeMaterialsByFourIorsIs128By96WithGridHeaders) {
   b.material("white").base_color(0.9, 0.9, 0.9).metallic(0).roughness(0.5);
   b.material("black glass").base_color(0.02, 0.02, 0.02).metallic(0).roughness(0.05);
   b.material("gold").base_color(1, 0.77, 0.34).metallic(1).roughness(0.3);
-  auto res = s.client()->Post("/v1/swatches?size=32&ior=1.0,1.33,1.5,2.42", b.glb(),
-                              "model/gltf-binary");
+  auto res =
+      s.client()->Post("/v1/swatches?size=32&ior=1.0,1.33,1.5,2.42", b.glb(), "model/gltf-binary");
   expect_png(res, 128, 96);
   ASSERT_TRUE(res);
   EXPECT_EQ(res->get_header_value("Swatch-Grid-Rows"), "3");
@@ -340,17 +341,20 @@ TEST(E2eWarnings, BinUsedOnlyByMeshesMayBeLeftOut) {
   GltfBuilder b;
   b.material("painted").base_color(0.2, 0.6, 0.3).metallic(0).roughness(0.5);
   b.mesh_with_external_buffer("mesh.bin", 36);  // no bytes: the .bin is not uploaded
-  httplib::MultipartFormDataItems items = {{"gltf", b.gltf_json(), "scene.gltf", "model/gltf+json"}};
+  httplib::MultipartFormDataItems items = {
+      {"gltf", b.gltf_json(), "scene.gltf", "model/gltf+json"}};
   auto res = s.client()->Post("/v1/swatches?size=16&ior=1.5", items);
   expect_png(res, 16, 16);
   ASSERT_TRUE(res);
-  EXPECT_TRUE(contains(split_list(res->get_header_value("Swatch-Warnings")), "mesh_buffers_not_needed"))
+  EXPECT_TRUE(
+      contains(split_list(res->get_header_value("Swatch-Warnings")), "mesh_buffers_not_needed"))
       << res->get_header_value("Swatch-Warnings");
   // The same .gltf as a plain model/gltf+json body.
   auto plain = s.client()->Post("/v1/swatches?size=16&ior=1.5", b.gltf_json(), "model/gltf+json");
   expect_png(plain, 16, 16);
   ASSERT_TRUE(plain);
-  EXPECT_TRUE(contains(split_list(plain->get_header_value("Swatch-Warnings")), "mesh_buffers_not_needed"))
+  EXPECT_TRUE(
+      contains(split_list(plain->get_header_value("Swatch-Warnings")), "mesh_buffers_not_needed"))
       << plain->get_header_value("Swatch-Warnings");
 }
 
@@ -476,7 +480,8 @@ std::vector<std::filesystem::path> khronos_glbs(const std::string& shared) {
 json glb_json(const std::string& glb) {
   auto le32 = [&](std::size_t at) {
     std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= std::uint32_t(static_cast<unsigned char>(glb[at + i])) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+      v |= std::uint32_t(static_cast<unsigned char>(glb[at + i])) << (8 * i);
     return v;
   };
   if (glb.size() < 20) return json::value_t::discarded;
@@ -507,9 +512,8 @@ TEST(E2eShared, EveryKhronosGlbSampleRendersOrIsRefusedWithAProblem) {
       const int cols = std::atoi(res->get_header_value("Swatch-Grid-Columns").c_str());
       EXPECT_EQ(img->width, 32 * cols);
       EXPECT_EQ(img->height, 32 * rows);
-      std::printf("[E2eShared] %-32s 200 %d x %d swatches, warnings: %s\n",
-                  path.filename().c_str(), rows, cols,
-                  res->get_header_value("Swatch-Warnings").c_str());
+      std::printf("[E2eShared] %-32s 200 %d x %d swatches, warnings: %s\n", path.filename().c_str(),
+                  rows, cols, res->get_header_value("Swatch-Warnings").c_str());
     } else {
       EXPECT_EQ(res->status, 422) << res->body;
       const json p = problem_of(res);
@@ -529,12 +533,11 @@ TEST(E2eShared, EveryKhronosGlbSampleRendersOrIsRefusedWithAProblem) {
 TEST(E2eShared, RequiredExtensionsTheRendererLacksAreRefusedOrWarned) {
   const auto shared = swatchd::test::shared_dir();
   if (!shared) GTEST_SKIP() << swatchd::test::kNoSharedDir;
-  const std::vector<std::string> rendered = {"KHR_materials_ior", "KHR_materials_specular",
-                                             "KHR_materials_emissive_strength",
-                                             "KHR_materials_unlit", "KHR_materials_transmission",
-                                             "KHR_materials_volume", "KHR_materials_dispersion",
-                                             "KHR_materials_clearcoat", "KHR_materials_iridescence",
-                                             "KHR_materials_sheen"};
+  const std::vector<std::string> rendered = {
+      "KHR_materials_ior",        "KHR_materials_specular",     "KHR_materials_emissive_strength",
+      "KHR_materials_unlit",      "KHR_materials_transmission", "KHR_materials_volume",
+      "KHR_materials_dispersion", "KHR_materials_clearcoat",    "KHR_materials_iridescence",
+      "KHR_materials_sheen"};
   RealServer s;
   int checked = 0;
   for (const auto& path : khronos_glbs(*shared)) {
@@ -621,8 +624,9 @@ TEST(E2eQuality, EveryPresetAndAKnobOverrideRender) {
   GltfBuilder b;
   b.material("grey").base_color(0.8, 0.8, 0.8, 1).metallic(0).roughness(0.3);
   const std::string doc = b.gltf_json();
-  for (const char* q : {"quality=draft", "quality=preview", "quality=final&samples=16",
-                        "quality=reference&samples=64", "integrator=monte-carlo&samples=8&precision=fp64"}) {
+  for (const char* q :
+       {"quality=draft", "quality=preview", "quality=final&samples=16",
+        "quality=reference&samples=64", "integrator=monte-carlo&samples=8&precision=fp64"}) {
     auto res = s.client()->Post((std::string("/v1/swatches?size=16&") + q).c_str(), doc,
                                 "model/gltf+json");
     ASSERT_TRUE(res) << q;

@@ -65,7 +65,8 @@ TEST(HttpGuard, ChunkedBodyWithContentLengthTooIsRefusedWith411) {
 
 TEST(HttpGuard, GzipContentEncodingIsRefusedWith415) {
   RunningServer s;
-  const std::string gz("\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\x03\x03\x00\x00\x00\x00\x00\x00\x00\x00\x00", 20);
+  const std::string gz(
+      "\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\x03\x03\x00\x00\x00\x00\x00\x00\x00\x00\x00", 20);
   auto r = raw_request(s.port(), post("/v1/swatches",
                                       "Content-Type: model/gltf+json\r\nContent-Encoding: gzip\r\n"
                                       "Content-Length: 20\r\n",
@@ -87,10 +88,12 @@ TEST(HttpGuard, BrotliContentEncodingIsRefusedWith415) {
 TEST(HttpGuard, IdentityContentEncodingIsAccepted) {
   RunningServer s;
   const std::string body = kRedGltf;
-  auto r = raw_request(s.port(), post("/v1/swatches?size=64",
-                                      "Content-Type: model/gltf+json\r\nContent-Encoding: identity\r\n"
-                                      "Content-Length: " + std::to_string(body.size()) + "\r\n",
-                                      body));
+  auto r =
+      raw_request(s.port(), post("/v1/swatches?size=64",
+                                 "Content-Type: model/gltf+json\r\nContent-Encoding: identity\r\n"
+                                 "Content-Length: " +
+                                     std::to_string(body.size()) + "\r\n",
+                                 body));
   ASSERT_TRUE(r.ok);
   EXPECT_EQ(r.status, 200) << r.body;
 }
@@ -114,10 +117,11 @@ TEST(HttpGuard, OversizedContentLengthIsRefusedWith413BeforeTheBodyIsRead) {
   config.limits.max_body_bytes = 1024;
   RunningServer s({}, config);
   // Only the headers are sent: the answer must come without waiting for the 10 GB.
-  auto r = raw_request(s.port(), post("/v1/swatches",
-                                      "Content-Type: model/gltf-binary\r\n"
-                                      "Content-Length: 10000000000\r\n",
-                                      ""),
+  auto r = raw_request(s.port(),
+                       post("/v1/swatches",
+                            "Content-Type: model/gltf-binary\r\n"
+                            "Content-Length: 10000000000\r\n",
+                            ""),
                        5s);
   json p = expect_raw_problem(r, 413, "payload_too_large");
   EXPECT_NE(p.value("detail", "").find("1024"), std::string::npos) << p.dump();
@@ -141,10 +145,11 @@ TEST(HttpGuard, ExpectContinueWithOversizedBodyGets413Not100) {
   swatchd::server::ServiceConfig config;
   config.limits.max_body_bytes = 1024;
   RunningServer s({}, config);
-  auto r = raw_request(s.port(), post("/v1/swatches",
-                                      "Content-Type: model/gltf-binary\r\nExpect: 100-continue\r\n"
-                                      "Content-Length: 4096\r\n",
-                                      ""),
+  auto r = raw_request(s.port(),
+                       post("/v1/swatches",
+                            "Content-Type: model/gltf-binary\r\nExpect: 100-continue\r\n"
+                            "Content-Length: 4096\r\n",
+                            ""),
                        5s);
   expect_raw_problem(r, 413, "payload_too_large");
   EXPECT_EQ(r.head.find("100 Continue"), std::string::npos) << r.head;
@@ -161,9 +166,9 @@ TEST(HttpGuard, RepeatedContentLengthIsRefusedWith400) {
 
 TEST(HttpGuard, NonNumericContentLengthIsRefusedWith400) {
   RunningServer s;
-  auto r = raw_request(s.port(), post("/v1/swatches",
-                                      "Content-Type: model/gltf+json\r\nContent-Length: -1\r\n",
-                                      ""));
+  auto r = raw_request(
+      s.port(),
+      post("/v1/swatches", "Content-Type: model/gltf+json\r\nContent-Length: -1\r\n", ""));
   expect_raw_problem(r, 400, "malformed_upload");
 }
 
@@ -171,8 +176,8 @@ TEST(HttpGuard, MultiRangeIsRefusedWith416AndNotAmplified) {
   RunningServer s;
   std::string ranges = "bytes=0-";
   for (int i = 0; i < 1500; ++i) ranges += ",0-";
-  auto r = raw_request(s.port(), "GET /v1/info HTTP/1.1\r\nHost: x\r\nRange: " + ranges +
-                                     "\r\n\r\n");
+  auto r =
+      raw_request(s.port(), "GET /v1/info HTTP/1.1\r\nHost: x\r\nRange: " + ranges + "\r\n\r\n");
   expect_raw_problem(r, 416, "range_not_satisfiable");
   EXPECT_LT(r.body.size(), 1024u);
   EXPECT_FALSE(r.header("Content-Range").has_value());
@@ -193,12 +198,11 @@ TEST(HttpGuard, MalformedRangeIsStillAProblem) {
 TEST(HttpGuard, CrlfInQueryNeverReachesResponseHeaders) {
   RunningServer s;
   const std::string body = kRedGltf;
-  auto r = raw_request(s.port(),
-                       post("/v1/swatches?material=%0D%0AX-Injected:%20yes&environment="
-                            "x%0d%0aSet-Cookie:%20evil=1",
-                            "Content-Type: model/gltf+json\r\nContent-Length: " +
-                                std::to_string(body.size()) + "\r\n",
-                            body));
+  auto r = raw_request(s.port(), post("/v1/swatches?material=%0D%0AX-Injected:%20yes&environment="
+                                      "x%0d%0aSet-Cookie:%20evil=1",
+                                      "Content-Type: model/gltf+json\r\nContent-Length: " +
+                                          std::to_string(body.size()) + "\r\n",
+                                      body));
   ASSERT_TRUE(r.ok);
   EXPECT_EQ(r.head.find("X-Injected"), std::string::npos) << r.head;
   EXPECT_EQ(r.head.find("Set-Cookie"), std::string::npos) << r.head;
@@ -207,9 +211,10 @@ TEST(HttpGuard, CrlfInQueryNeverReachesResponseHeaders) {
 
 TEST(HttpGuard, PercentEncodedCrlfInRequestHeaderIsNotReflected) {
   RunningServer s;
-  auto r = raw_request(s.port(),
-                       "GET /v2/missing HTTP/1.1\r\nHost: x\r\nX-Trace: a%0D%0AX-Injected:%20yes\r\n"
-                       "Origin: http://evil%0d%0aSet-Cookie:%20a=b\r\n\r\n");
+  auto r =
+      raw_request(s.port(),
+                  "GET /v2/missing HTTP/1.1\r\nHost: x\r\nX-Trace: a%0D%0AX-Injected:%20yes\r\n"
+                  "Origin: http://evil%0d%0aSet-Cookie:%20a=b\r\n\r\n");
   expect_raw_problem(r, 404, "not_found");
   EXPECT_EQ(r.head.find("X-Injected"), std::string::npos) << r.head;
   EXPECT_EQ(r.head.find("Set-Cookie"), std::string::npos) << r.head;
@@ -252,8 +257,9 @@ TEST(HttpGuard, SlowBodySenderIsDisconnectedByTheReadTimeout) {
 TEST(HttpGuard, OneRequestPerConnection) {
   RunningServer s;
   // Two pipelined requests: the second must not be answered on this connection.
-  auto r = raw_request(s.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n"
-                                 "GET /v1/info HTTP/1.1\r\nHost: x\r\n\r\n");
+  auto r = raw_request(s.port(),
+                       "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n"
+                       "GET /v1/info HTTP/1.1\r\nHost: x\r\n\r\n");
   ASSERT_TRUE(r.ok);
   EXPECT_EQ(r.status, 200);
   EXPECT_EQ(r.header("Connection").value_or(""), "close");
@@ -292,7 +298,8 @@ TEST(HttpGuard, UppercaseMultipartTypeIsRefusedCleanly) {
                            std::string(kRedGltf) + "\r\n--b--\r\n";
   auto r = raw_request(s.port(), post("/v1/swatches",
                                       "Content-Type: Multipart/Form-Data; boundary=b\r\n"
-                                      "Content-Length: " + std::to_string(body.size()) + "\r\n",
+                                      "Content-Length: " +
+                                          std::to_string(body.size()) + "\r\n",
                                       body));
   ASSERT_TRUE(r.ok);
   EXPECT_NE(r.status, 500) << r.body;
@@ -303,22 +310,24 @@ TEST(HttpGuard, MultipartWithOverlongBoundaryIsRefusedWith400) {
   RunningServer s;
   const std::string boundary(200, 'b');
   const std::string body = "--" + boundary + "\r\n\r\nx\r\n--" + boundary + "--\r\n";
-  auto r = raw_request(s.port(), post("/v1/swatches",
-                                      "Content-Type: multipart/form-data; boundary=" + boundary +
-                                          "\r\nContent-Length: " + std::to_string(body.size()) +
-                                          "\r\n",
-                                      body));
+  auto r =
+      raw_request(s.port(), post("/v1/swatches",
+                                 "Content-Type: multipart/form-data; boundary=" + boundary +
+                                     "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n",
+                                 body));
   json p = expect_raw_problem(r, 400, "malformed_upload");
   EXPECT_NE(p.value("detail", "").find("70"), std::string::npos);
 }
 
 TEST(HttpGuard, TruncatedMultipartBodyIs400) {
   RunningServer s;
-  const std::string body = "--b\r\nContent-Disposition: form-data; name=\"gltf\"; filename=\"a.gltf\"\r\n\r\n" +
-                           std::string(kRedGltf);  // no closing delimiter
+  const std::string body =
+      "--b\r\nContent-Disposition: form-data; name=\"gltf\"; filename=\"a.gltf\"\r\n\r\n" +
+      std::string(kRedGltf);  // no closing delimiter
   auto r = raw_request(s.port(), post("/v1/swatches",
                                       "Content-Type: multipart/form-data; boundary=b\r\n"
-                                      "Content-Length: " + std::to_string(body.size()) + "\r\n",
+                                      "Content-Length: " +
+                                          std::to_string(body.size()) + "\r\n",
                                       body));
   expect_raw_problem(r, 400, "malformed_upload");
   EXPECT_EQ(s.renderer().entered(), 0);
@@ -326,7 +335,7 @@ TEST(HttpGuard, TruncatedMultipartBodyIs400) {
 
 TEST(HttpGuard, DripFeedingSenderIsCutOffByTheRequestDeadline) {
   swatchd::server::HttpConfig config;
-  config.read_timeout = 1s;  // each byte arrives well within this...
+  config.read_timeout = 1s;           // each byte arrives well within this...
   config.request_read_deadline = 2s;  // ...but the request as a whole may not take longer
   RunningServer s(config);
   const auto start = std::chrono::steady_clock::now();
@@ -359,8 +368,9 @@ TEST(HttpGuard, RefusedBodyStillLetsTheClientReadThe413) {
   // A client that sends its whole body before reading, as most do: the server refuses before
   // reading it, and must not reset the connection under the answer.
   std::thread sender([&] {
-    send_all(fd, post("/v1/swatches", "Content-Type: model/gltf-binary\r\nContent-Length: " +
-                                          std::to_string(body.size()) + "\r\n",
+    send_all(fd, post("/v1/swatches",
+                      "Content-Type: model/gltf-binary\r\nContent-Length: " +
+                          std::to_string(body.size()) + "\r\n",
                       body));
   });
   RawResponse r = read_response(fd, 10s, start);

@@ -15,8 +15,8 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -55,7 +55,7 @@ class RunningServer {
 
 // A parsed raw HTTP/1.1 answer.
 struct RawResponse {
-  bool ok = false;   // a status line was received
+  bool ok = false;  // a status line was received
   int status = 0;
   std::vector<std::pair<std::string, std::string>> headers;
   std::string head;  // status line + header block, verbatim

@@ -8,14 +8,14 @@
 #include <nlohmann/json.hpp>
 
 #include "http_harness.hpp"
-#include "tests/support/gltf_fixtures.hpp"
 #include "server/problem.hpp"
+#include "tests/support/gltf_fixtures.hpp"
 
 namespace {
 
 namespace fx = swatchd::test;
-using swatchd::testkit::RunningServer;
 using nlohmann::json;
+using swatchd::testkit::RunningServer;
 
 constexpr const char* kRedGltf =
     R"({"asset":{"version":"2.0"},"materials":[{"name":"red","pbrMetallicRoughness":)"
@@ -24,7 +24,8 @@ constexpr const char* kRedGltf =
 // Every part of an Upload as multipart/form-data: "gltf" plus one part per resource, whose
 // filename is the resource's relative uri.
 httplib::MultipartFormDataItems multipart_items(const swatchd::api::Upload& upload) {
-  httplib::MultipartFormDataItems items = {{"gltf", upload.document, "scene.gltf", "model/gltf+json"}};
+  httplib::MultipartFormDataItems items = {
+      {"gltf", upload.document, "scene.gltf", "model/gltf+json"}};
   int i = 0;
   for (const auto& [uri, bytes] : upload.resources) {
     items.push_back({"resource" + std::to_string(i++), bytes, uri, "application/octet-stream"});
@@ -118,8 +119,7 @@ TEST(HttpSwatch, MultipartGlbPartIsSniffedAsGlb) {
 TEST(HttpSwatch, MultipartWithoutTheResourceIsAProblemNotACrash) {
   RunningServer s;
   fx::GltfBuilder b;
-  b.material("tex").base_color_texture(
-      b.texture(b.image_external("textures/a.png", std::nullopt)));
+  b.material("tex").base_color_texture(b.texture(b.image_external("textures/a.png", std::nullopt)));
   auto res = s.client()->Post("/v1/swatches?size=64", multipart_items(b.upload_gltf()));
   ASSERT_TRUE(res);
   if (res->status != 200) {
@@ -309,9 +309,8 @@ TEST(HttpBusy, FullQueueIs503BusyWithRetryAfter) {
   RunningServer s(config);
   s.renderer().block();
   httplib::Result first{nullptr, httplib::Error::Unknown};
-  std::thread holder([&] {
-    first = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json");
-  });
+  std::thread holder(
+      [&] { first = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json"); });
   EXPECT_TRUE(s.renderer().wait_entered(1));
   auto res = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json");
   expect_problem(res, 503, "busy");
@@ -330,9 +329,11 @@ TEST(HttpBusy, QueuedRenderRunsOnceTheSlotFrees) {
   RunningServer s(config);
   s.renderer().block();
   httplib::Result first{nullptr, httplib::Error::Unknown}, second{nullptr, httplib::Error::Unknown};
-  std::thread a([&] { first = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json"); });
+  std::thread a(
+      [&] { first = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json"); });
   EXPECT_TRUE(s.renderer().wait_entered(1));
-  std::thread b([&] { second = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json"); });
+  std::thread b(
+      [&] { second = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json"); });
   for (int i = 0; i < 5000 && s.http().render_load().waiting < 1; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }

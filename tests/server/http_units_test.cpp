@@ -78,18 +78,19 @@ TEST(MultipartBoundary, AcceptsPlainAndQuoted) {
 }
 
 TEST(MultipartBoundary, RefusesMissingEmptyOverlongAndBadCharacters) {
-  for (std::string ct : {std::string("multipart/form-data"),
-                         std::string("multipart/form-data; boundary="),
-                         std::string("multipart/form-data; boundary=") + std::string(71, 'x'),
-                         std::string("multipart/form-data; boundary=a\x01z"),
-                         std::string("multipart/form-data; boundary=\"ab \"")}) {
+  for (std::string ct :
+       {std::string("multipart/form-data"), std::string("multipart/form-data; boundary="),
+        std::string("multipart/form-data; boundary=") + std::string(71, 'x'),
+        std::string("multipart/form-data; boundary=a\x01z"),
+        std::string("multipart/form-data; boundary=\"ab \"")}) {
     auto r = server::multipart_boundary(ct);
     EXPECT_FALSE(r.ok()) << ct;
     if (!r.ok()) {
       EXPECT_EQ(r.error().code, api::ErrorCode::MalformedUpload);
     }
   }
-  EXPECT_TRUE(server::multipart_boundary("multipart/form-data; boundary=" + std::string(70, 'x')).ok());
+  EXPECT_TRUE(
+      server::multipart_boundary("multipart/form-data; boundary=" + std::string(70, 'x')).ok());
 }
 
 // ---- MultipartCollector ----------------------------------------------------------------------

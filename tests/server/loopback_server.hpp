@@ -17,7 +17,8 @@ namespace swatchd::testkit {
 
 class LoopbackServer {
  public:
-  LoopbackServer(compute::Renderer& renderer, server::HttpConfig http, server::ServiceConfig service)
+  LoopbackServer(compute::Renderer& renderer, server::HttpConfig http,
+                 server::ServiceConfig service)
       : service_(renderer, std::move(service)), server_(service_, std::move(http)) {
     if (!server_.bind_to_port("127.0.0.1", 0)) throw std::runtime_error("bind failed");
     thread_ = std::thread([this] { server_.listen_after_bind(); });

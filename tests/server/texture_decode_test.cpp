@@ -40,7 +40,8 @@ api::Asset load(const GltfBuilder& b) {
   return std::move(*a);
 }
 
-std::vector<compute::SwatchJob> jobs_for(const api::Asset& a, std::initializer_list<int> materials) {
+std::vector<compute::SwatchJob> jobs_for(const api::Asset& a,
+                                         std::initializer_list<int> materials) {
   std::vector<compute::SwatchJob> jobs;
   for (int m : materials) jobs.push_back({a.materials.at(std::size_t(m)), 1.5});
   return jobs;
@@ -99,8 +100,11 @@ TEST(TextureDecode, OneDecodePerImageOneTexturePerColourSpaceAndSampler) {
   const int nearest = b.sampler({{"magFilter", 9728}, {"minFilter", 9728}, {"wrapS", 33071}});
   const int t_default = b.texture(img);
   const int t_nearest = b.texture(img, nearest);
-  b.material("a").base_color_texture(t_default).metallic_roughness_texture(t_default)
-      .emissive_texture(t_default).occlusion_texture(t_nearest, 0.5);
+  b.material("a")
+      .base_color_texture(t_default)
+      .metallic_roughness_texture(t_default)
+      .emissive_texture(t_default)
+      .occlusion_texture(t_nearest, 0.5);
   const api::Asset a = load(b);
   auto jobs = jobs_for(a, {0});
   const auto r = resolve(a, jobs);
@@ -126,14 +130,14 @@ TEST(TextureDecode, OneDecodePerImageOneTexturePerColourSpaceAndSampler) {
   EXPECT_EQ(td.mag_filter, 9729);
   EXPECT_EQ(td.min_filter, 9987);
   EXPECT_EQ(td.wrap_s, 10497);
-  EXPECT_EQ(td.rgba, (std::vector<std::uint8_t>{10, 20, 30, 40, 10, 20, 30, 40, 10, 20, 30, 40,
-                                                10, 20, 30, 40}));
+  EXPECT_EQ(td.rgba, (std::vector<std::uint8_t>{10, 20, 30, 40, 10, 20, 30, 40, 10, 20, 30, 40, 10,
+                                                20, 30, 40}));
   EXPECT_EQ(m.texture(TextureSlot::Occlusion).scale, 0.5f);  // untouched
 }
 
 TEST(TextureDecode, UnavailableOrDanglingReferencesClearTheSlotWithAWarning) {
   api::Asset a = asset_with_image(make_png(2, 2), TextureSlot::Normal, /*available=*/false);
-  a.textures.push_back({-1, -1});                           // texture 1: no source
+  a.textures.push_back({-1, -1});  // texture 1: no source
   a.materials[0].texture(TextureSlot::Emissive).texture = 1;
   a.materials[0].texture(TextureSlot::Occlusion).texture = 7;  // no texture 7
   auto jobs = jobs_for(a, {0});
@@ -158,7 +162,8 @@ TEST(TextureDecode, CorruptBytesAreAWarningNeverACrash) {
   std::string truncated = make_png(16, 16).substr(0, 60);
   std::string not_an_image = "\x89PNG\r\n\x1a\n but then nothing like an IHDR";
   std::string fake_jpeg = test::fake_jpeg();
-  for (const std::string& bytes : {bad_crc, truncated, not_an_image, fake_jpeg, std::string("GIF89a")}) {
+  for (const std::string& bytes :
+       {bad_crc, truncated, not_an_image, fake_jpeg, std::string("GIF89a")}) {
     api::Asset a = asset_with_image(bytes, TextureSlot::SheenColor);
     auto jobs = jobs_for(a, {0});
     const auto r = resolve(a, jobs);
@@ -239,8 +244,8 @@ TEST(TextureDecode, GreyGreyAlphaAnd16BitExpandToRgba8) {
     const auto d = decode_texture_rgba8(encode_oiio("g.png", 2, 2, 1, OIIO::TypeDesc::UINT8, g),
                                         1 << 20, 1024);
     ASSERT_TRUE(d.ok) << d.reason;
-    EXPECT_EQ(d.rgba, (std::vector<std::uint8_t>{0, 0, 0, 255, 77, 77, 77, 255, 200, 200, 200,
-                                                 255, 255, 255, 255, 255}));
+    EXPECT_EQ(d.rgba, (std::vector<std::uint8_t>{0, 0, 0, 255, 77, 77, 77, 255, 200, 200, 200, 255,
+                                                 255, 255, 255, 255}));
   }
   {
     const std::uint8_t ga[4] = {90, 0, 180, 33};  // alpha 0 must not zero the grey (straight)
@@ -276,8 +281,8 @@ TEST(TextureDecode, GreyGreyAlphaAnd16BitExpandToRgba8) {
 TEST(TextureDecode, JpegDecodes) {
   std::vector<std::uint8_t> px(16 * 16 * 3);
   for (std::size_t i = 0; i < px.size(); i += 3) px[i] = 200, px[i + 1] = 100, px[i + 2] = 50;
-  const auto d = decode_texture_rgba8(encode_oiio("t.jpg", 16, 16, 3, OIIO::TypeDesc::UINT8, px.data()),
-                                      1 << 20, 1024);
+  const auto d = decode_texture_rgba8(
+      encode_oiio("t.jpg", 16, 16, 3, OIIO::TypeDesc::UINT8, px.data()), 1 << 20, 1024);
   ASSERT_TRUE(d.ok) << d.reason;
   EXPECT_EQ(d.width, 16);
   EXPECT_NEAR(d.rgba[0], 200, 4);
@@ -307,7 +312,7 @@ TEST(TextureDecode, DownscalesToTheSideLimitInLinearLightForColour) {
   EXPECT_EQ(r.decoded_bytes, 2048u * 8u * 4u);
   for (const auto& tex : r.textures) {
     EXPECT_EQ(tex.width, 1024);
-    EXPECT_EQ(tex.height, 4);  // aspect kept: 2048x8 -> 1024x4
+    EXPECT_EQ(tex.height, 4);                 // aspect kept: 2048x8 -> 1024x4
     const int expect = tex.srgb ? 188 : 128;  // mean of 0 and 1 in linear light, or of the codes
     EXPECT_EQ(tex.rgba[0], expect);
     EXPECT_EQ(tex.rgba[4 * 500 + 1], expect);

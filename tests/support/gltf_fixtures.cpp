@@ -99,7 +99,9 @@ GltfBuilder::GltfBuilder() {
   base_["asset"] = {{"version", "2.0"}, {"generator", "swatchd tests"}};
 }
 
-MaterialBuilder& GltfBuilder::material(std::string name) { return materials_.emplace_back(std::move(name)); }
+MaterialBuilder& GltfBuilder::material(std::string name) {
+  return materials_.emplace_back(std::move(name));
+}
 
 GltfBuilder& GltfBuilder::materials(int n) {
   for (int i = 0; i < n; ++i) material("m" + std::to_string(materials_.size()));
@@ -220,9 +222,8 @@ GltfBuilder& GltfBuilder::resource(const std::string& name, std::string bytes) {
 }
 
 GltfBuilder& GltfBuilder::patch(const std::string& pointer, Json value) {
-  edits_.push_back([pointer, value = std::move(value)](Json& doc) {
-    doc[Json::json_pointer(pointer)] = value;
-  });
+  edits_.push_back(
+      [pointer, value = std::move(value)](Json& doc) { doc[Json::json_pointer(pointer)] = value; });
   return *this;
 }
 
@@ -249,7 +250,9 @@ Json GltfBuilder::document(bool for_glb) const {
   return doc;
 }
 
-std::string GltfBuilder::gltf_json() const { return document(false).dump(); }
+std::string GltfBuilder::gltf_json() const {
+  return document(false).dump();
+}
 
 std::string GltfBuilder::glb() const {
   const Json doc = document(true);
@@ -275,7 +278,9 @@ api::Upload GltfBuilder::upload_glb() const {
 
 // ---- bytes -----------------------------------------------------------------------------------
 
-std::string base64_encode(const std::string& bytes) { return api::base64_encode(bytes); }
+std::string base64_encode(const std::string& bytes) {
+  return api::base64_encode(bytes);
+}
 
 std::string data_uri(const std::string& mime, const std::string& bytes) {
   return "data:" + mime + ";base64," + base64_encode(bytes);
@@ -335,16 +340,18 @@ std::string zlib_stored(const std::string& raw) {
 
 std::string ihdr(std::uint32_t w, std::uint32_t h) {
   // 8-bit depth, colour type 6 (RGBA), deflate, filter 0, no interlace.
-  return png_chunk("IHDR", be32(w) + be32(h) + std::string{char(8), char(6), char(0), char(0), char(0)});
+  return png_chunk("IHDR",
+                   be32(w) + be32(h) + std::string{char(8), char(6), char(0), char(0), char(0)});
 }
 
 const std::string kPngSignature = "\x89PNG\r\n\x1a\n";
 
 }  // namespace
 
-std::string make_png(std::uint32_t w, std::uint32_t h, std::uint8_t r, std::uint8_t g, std::uint8_t b,
-                     std::uint8_t a) {
-  if (static_cast<std::uint64_t>(w) * h > (1u << 20)) throw std::invalid_argument("make_png: too big");
+std::string make_png(std::uint32_t w, std::uint32_t h, std::uint8_t r, std::uint8_t g,
+                     std::uint8_t b, std::uint8_t a) {
+  if (static_cast<std::uint64_t>(w) * h > (1u << 20))
+    throw std::invalid_argument("make_png: too big");
   std::string raw;
   for (std::uint32_t y = 0; y < h; ++y) {
     raw += '\0';  // filter: none
@@ -358,7 +365,9 @@ std::string make_png_claiming(std::uint32_t w, std::uint32_t h) {
   return kPngSignature + ihdr(w, h) + png_chunk("IDAT", zlib_stored(row)) + png_chunk("IEND", "");
 }
 
-std::string fake_jpeg() { return std::string("\xFF\xD8\xFF\xE0\x00\x10JFIF\x00", 11); }
+std::string fake_jpeg() {
+  return std::string("\xFF\xD8\xFF\xE0\x00\x10JFIF\x00", 11);
+}
 
 std::string le32(std::uint32_t v) {
   return {char(v & 0xff), char((v >> 8) & 0xff), char((v >> 16) & 0xff), char(v >> 24)};

@@ -39,13 +39,13 @@ class MaterialBuilder {
   MaterialBuilder& metallic(double v);
   MaterialBuilder& roughness(double v);
   MaterialBuilder& emissive(double r, double g, double b);
-  MaterialBuilder& emissive_strength(double v);        // KHR_materials_emissive_strength
-  MaterialBuilder& ior(double v);                      // KHR_materials_ior
-  MaterialBuilder& specular(double factor);            // KHR_materials_specular.specularFactor
+  MaterialBuilder& emissive_strength(double v);  // KHR_materials_emissive_strength
+  MaterialBuilder& ior(double v);                // KHR_materials_ior
+  MaterialBuilder& specular(double factor);      // KHR_materials_specular.specularFactor
   MaterialBuilder& specular_color(double r, double g, double b);
-  MaterialBuilder& unlit();                            // KHR_materials_unlit {}
+  MaterialBuilder& unlit();                                 // KHR_materials_unlit {}
   MaterialBuilder& spec_gloss(Json body = Json::object());  // KHR_materials_pbrSpecularGlossiness
-  MaterialBuilder& transmission(double factor);        // KHR_materials_transmission
+  MaterialBuilder& transmission(double factor);             // KHR_materials_transmission
   MaterialBuilder& extension(const std::string& name, Json body = Json::object());
   MaterialBuilder& base_color_texture(int texture, int tex_coord = 0);
   MaterialBuilder& metallic_roughness_texture(int texture);
@@ -71,7 +71,8 @@ class GltfBuilder {
   GltfBuilder& materials(int n);  // n more plain materials named "m<i>"
 
   // Images. Returns the image index.
-  int image_embedded(const std::string& bytes, const std::string& mime = "image/png");  // bufferView
+  int image_embedded(const std::string& bytes,
+                     const std::string& mime = "image/png");  // bufferView
   int image_data_uri(const std::string& bytes, const std::string& mime = "image/png");
   // External file `uri`; with bytes it is also a resource of upload_gltf(), without it is missing.
   int image_external(const std::string& uri, std::optional<std::string> bytes,

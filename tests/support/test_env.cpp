@@ -31,7 +31,8 @@ api::Upload sample_asset_upload(const std::string& file) {
     if (!entry.is_regular_file() || entry.path() == path) continue;
     const std::string ext = entry.path().extension().string();
     if (ext == ".gltf" || ext == ".glb") continue;
-    up.resources[fs::relative(entry.path(), folder).generic_string()] = read_file(entry.path().string());
+    up.resources[fs::relative(entry.path(), folder).generic_string()] =
+        read_file(entry.path().string());
   }
   return up;
 }
