@@ -70,6 +70,18 @@ cat > "$work/panel.gltf" <<JSON
  ]}
 JSON
 
+# sha256 of a file; for EXR the capDate header value (the time of writing, which OIIO adds
+# unless the spec sets it) is blanked first, so only what was rendered is compared.
+digest() {
+  case "$1" in
+    *.exr) python3 -c 'import re,sys,hashlib
+d=open(sys.argv[1],"rb").read()
+d=re.sub(rb"(capDate\x00string\x00....)[0-9: ]{19}",lambda m:m.group(1)+b"\x00"*19,d,flags=re.S)
+print(hashlib.sha256(d).hexdigest())' "$1" ;;
+    *) sha256sum < "$1" | cut -d' ' -f1 ;;
+  esac
+}
+
 n=0
 render() {  # render NAME ARGS...: one CLI render into its own folder
   local name=$1; shift
@@ -78,7 +90,7 @@ render() {  # render NAME ARGS...: one CLI render into its own folder
   "$bin" render "$work/panel.gltf" --out "$out" "$@" > "$out.log" 2>&1 ||
     { echo "render $name failed:" >&2; cat "$out.log" >&2; exit 1; }
   (cd "$out" && find . -type f | sort | while read -r f; do
-     printf '%s  %s/%s\n' "$(sha256sum < "$f" | cut -d' ' -f1)" "$name" "${f#./}"; done)
+     printf '%s  %s/%s\n' "$(digest "$f")" "$name" "${f#./}"; done)
   n=$((n + 1))
 }
 
