@@ -81,6 +81,7 @@
 #include "api/gltf_upload.hpp"
 
 #include "api/base64.hpp"
+#include "api/percent_encoding.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -369,29 +370,6 @@ std::size_t count_of(const json* arr) {
 }
 
 // ---- uris (T1) -------------------------------------------------------------------------------
-
-std::optional<std::string> percent_decode(std::string_view in) {
-  auto hex = [](char c) -> int {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-  };
-  std::string out;
-  out.reserve(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    if (in[i] != '%') {
-      out += in[i];
-      continue;
-    }
-    if (in.size() - i < 3) return std::nullopt;  // '%' needs two hex digits after it
-    const int hi = hex(in[i + 1]), lo = hex(in[i + 2]);
-    if (hi < 0 || lo < 0) return std::nullopt;
-    out += static_cast<char>(hi * 16 + lo);
-    i += 2;
-  }
-  return out;
-}
 
 struct UriInfo {
   bool is_data = false;
