@@ -60,9 +60,18 @@ target_link_libraries(swatchd_compute
           glm::glm Threads::Threads swatchd_warnings)
 
 # ---- server/: HTTP service, CLI, encoding -----------------------------------------------------
+file(GLOB SWATCHD_STATIC_FILES CONFIGURE_DEPENDS server/static/*)
+set(SWATCHD_EMBEDDED_STATIC ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_static.cpp)
+string(REPLACE ";" "|" SWATCHD_STATIC_LIST "${SWATCHD_STATIC_FILES}")
+add_custom_command(
+  OUTPUT ${SWATCHD_EMBEDDED_STATIC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SWATCHD_EMBEDDED_STATIC} "-DFILES=${SWATCHD_STATIC_LIST}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_static.cmake
+  DEPENDS ${SWATCHD_STATIC_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_static.cmake
+  COMMENT "Embedding server/static (the upload page) into the binary" VERBATIM)
 file(GLOB SWATCHD_SERVER_SOURCES CONFIGURE_DEPENDS server/*.cpp)
 list(REMOVE_ITEM SWATCHD_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/server/main.cpp)
-add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES})
+add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES} ${SWATCHD_EMBEDDED_STATIC})
 target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swatchd_server
   PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads

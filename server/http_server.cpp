@@ -24,6 +24,7 @@
 
 #include "server/multipart.hpp"
 #include "server/problem.hpp"
+#include "server/static_page.hpp"
 
 namespace swatchd::server {
 
@@ -380,6 +381,12 @@ constexpr Route kRoutes[] = {
     {"/healthz", "GET, HEAD", false},
     {"/readyz", "GET, HEAD", false},
     {"/v1/info", "GET, HEAD", false},
+    // The upload page: server/static_page.hpp serves these, server/static holds them.
+    {"/", "GET, HEAD", false},
+    {"/app.js", "GET, HEAD", false},
+    {"/favicon.png", "GET, HEAD", false},
+    {"/files.js", "GET, HEAD", false},
+    {"/style.css", "GET, HEAD", false},
 };
 
 // httplib parses Range before any handler runs and applies it to whatever body is written,
@@ -477,7 +484,7 @@ struct HttpServer::Impl {
       return problem_from_error(
           api::make_error(ErrorCode::NotFound,
                           "no such resource; the routes are POST /v1/swatches, GET /healthz, "
-                          "GET /readyz and GET /v1/info"));
+                          "GET /readyz, GET /v1/info and GET / (the upload page)"));
     }
     const bool method_ok =
         route->post ? req.method == "POST" : (req.method == "GET" || req.method == "HEAD");
@@ -768,6 +775,7 @@ struct HttpServer::Impl {
     });
     svr.Get("/v1/info",
             [this](const Request&, Response& res) { send_json(res, 200, service.info()); });
+    add_static_routes(svr);
   }
 };
 
