@@ -11,7 +11,7 @@ PACKAGES=(
   libtinygltf-dev libstb-dev                       # glTF parsing (header-only use, our own callbacks)
   libopenimageio-dev                               # PNG / EXR / HDR encode and decode
   libglm-dev nlohmann-json3-dev
-  libcpp-httplib-dev                               # HTTP server (guarded: see server/http_guard.*)
+  libcpp-httplib-dev                               # HTTP server (guarded: docs/threats.md, T8-T12)
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )

@@ -4,5 +4,5 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/deploy/build.sh"
-export MESA_SHADER_CACHE_DISABLE=true   # no shader cache in $HOME (reliability.md T14)
+export MESA_SHADER_CACHE_DISABLE=true   # no shader cache in $HOME (docs/threats.md, T14)
 exec "$root/build/swatchd" serve "$@"

@@ -1,7 +1,7 @@
 // Benchmark (not a test): end-to-end request latency and batch throughput of swatchd at
 // 256 x 256, default quality, over HTTP on loopback against an in-process server.
 //   build/tests/bench/bench_swatches [--runs N] [--size N]
-// Prints a Markdown table of medians; the README quotes it with the machine it ran on.
+// Prints a Markdown table of medians; docs/benchmarks.md quotes it with the machine it ran on.
 #include <httplib.h>
 
 #include <algorithm>

@@ -36,7 +36,7 @@ inline api::Material plain_material(float base, float metallic, float roughness)
   return m;
 }
 
-// The swatch scene per the README: camera at (0,0,4), vertical fov 30 degrees, unit sphere.
+// The swatch scene per docs/rendering.md: camera at (0,0,4), vertical fov 30 degrees, unit sphere.
 // Returns N.V at the centre of pixel (x, y), or a negative value if the pixel centre misses.
 inline double pixel_mu(int x, int y, int size) {
   const double t = std::tan(15.0 * M_PI / 180.0);

@@ -525,10 +525,10 @@ TEST(E2eShared, EveryKhronosGlbSampleRendersOrIsRefusedWithAProblem) {
 }
 
 // glTF 2.0 (3.12): a loader that does not support an extension of extensionsRequired must not
-// load the asset; the README: extensionsRequired naming something that changes the look is 422
-// unsupported_extension. The renderer implements metallic-roughness plus the extensions below
-// (README "The full material"): a sample that requires only those renders (200); any other
-// required material extension must be refused, or at the very least named in a warning, never
+// load the asset; docs/rendering.md: extensionsRequired naming something that changes the look
+// is 422 unsupported_extension. The renderer implements metallic-roughness plus the extensions
+// below (docs/rendering.md, "Extensions"): a sample that requires only those renders (200); any
+// other required material extension must be refused, or at the very least named in a warning, never
 // rendered silently as if it were not there.
 TEST(E2eShared, RequiredExtensionsTheRendererLacksAreRefusedOrWarned) {
   const auto shared = swatchd::test::shared_dir();

@@ -1,4 +1,5 @@
-// Hostile requests over raw sockets (threats T8-T12): what httplib::Client would never send.
+// Hostile requests over raw sockets (threats T8-T12 of docs/threats.md): what httplib::Client
+// would never send.
 #include <chrono>
 #include <sstream>
 #include <string>
