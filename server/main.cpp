@@ -15,6 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "compute/renderer.hpp"
+#include "server/cli_health.hpp"
+#include "server/cpu_quota.hpp"
 #include "server/http_server.hpp"
 #include "server/problem.hpp"
 #include "server/swatch_service.hpp"
@@ -103,6 +105,7 @@ std::string limits_help() {
 const char* kUsage =
     "usage: swatchd serve [options]      run the HTTP service\n"
     "       swatchd render FILE... [options]  render swatches to files, no HTTP\n"
+    "       swatchd health [--port P]       exit 0 when GET /readyz answers 200\n"
     "       swatchd COMMAND --help\n";
 
 std::string serve_help() {
@@ -392,6 +395,7 @@ int run_render(int argc, char** argv) {
 int run_serve(int argc, char** argv) {
   server::ServiceConfig config;
   server::HttpConfig http;
+  server::apply_cpu_quota(http);  // LP_NUM_THREADS and default render slots; flags override
   if (!limits_from_environment(config.limits)) return 2;
   if (const char* h = std::getenv("SWATCHD_HOST")) http.host = h;
   if (const char* p = std::getenv("SWATCHD_PORT")) http.port = std::atoi(p);
@@ -468,6 +472,7 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   if (cmd == "serve") return run_serve(argc, argv);
   if (cmd == "render") return run_render(argc, argv);
+  if (cmd == "health") return server::run_health(argc, argv);
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::cout << kUsage;
     return 0;

@@ -30,3 +30,6 @@ target_compile_definitions(test_api PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_D
 swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
 target_compile_definitions(test_server PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# tests/server/cli_health_test.cpp runs the built binary (`swatchd health`).
+target_compile_definitions(test_server PRIVATE SWATCHD_BINARY="$<TARGET_FILE:swatchd>")
+add_dependencies(test_server swatchd)

@@ -1,0 +1,150 @@
+// CPU quota from cgroup files, and the sizes `swatchd serve` derives from it.
+#include "server/cpu_quota.hpp"
+
+#include <sched.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "server/http_server.hpp"
+
+namespace swatchd::server {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+// A whole decimal number, optionally negative, nothing else.
+std::optional<long long> parse_int(std::string_view s) {
+  s = trim(s);
+  long long v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+CpuQuota limited(long long quota, long long period, std::string source) {
+  CpuQuota q;
+  q.source = std::move(source);
+  if (quota <= 0 || period <= 0) {
+    q.error = "quota and period must be positive";
+    return q;
+  }
+  q.cpus = double(quota) / double(period);
+  return q;
+}
+
+std::optional<std::string> read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) return std::nullopt;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+CpuQuota parse_cpu_max(std::string_view text) {
+  text = trim(text);
+  const auto space = text.find(' ');
+  CpuQuota q;
+  q.source = "cpu.max";
+  if (space == std::string_view::npos) {
+    q.error = "expected \"<quota|max> <period>\"";
+    return q;
+  }
+  const std::string_view quota = text.substr(0, space);
+  const auto period = parse_int(text.substr(space + 1));
+  if (!period || *period <= 0) {
+    q.error = "period is not a positive whole number";
+    return q;
+  }
+  if (quota == "max") return q;
+  const auto n = parse_int(quota);
+  if (!n) {
+    q.error = "quota is neither \"max\" nor a whole number";
+    return q;
+  }
+  return limited(*n, *period, q.source);
+}
+
+CpuQuota parse_cfs_quota(std::string_view quota_us, std::string_view period_us) {
+  CpuQuota q;
+  q.source = "cpu.cfs_quota_us";
+  const auto quota = parse_int(quota_us);
+  const auto period = parse_int(period_us);
+  if (!quota || !period) {
+    q.error = "quota or period is not a whole number";
+    return q;
+  }
+  if (*quota == -1) return q;
+  return limited(*quota, *period, q.source);
+}
+
+CpuQuota read_cpu_quota(const std::filesystem::path& root) {
+  if (auto text = read_text(root / "cpu.max")) {
+    CpuQuota q = parse_cpu_max(*text);
+    q.source = (root / "cpu.max").string();
+    return q;
+  }
+  for (const char* dir : {"cpu", "cpu,cpuacct"}) {
+    const auto quota = read_text(root / dir / "cpu.cfs_quota_us");
+    const auto period = read_text(root / dir / "cpu.cfs_period_us");
+    if (!quota || !period) continue;
+    CpuQuota q = parse_cfs_quota(*quota, *period);
+    q.source = (root / dir / "cpu.cfs_quota_us").string();
+    return q;
+  }
+  return {};
+}
+
+CpuSizing size_for_cpus(const CpuQuota& quota, int online) {
+  online = std::max(1, online);
+  CpuSizing s;
+  // floor, not ceil: more lavapipe threads than the quota only buys CFS throttling.
+  s.cpus = quota.cpus ? std::clamp(int(std::floor(*quota.cpus)), 1, online) : online;
+  // Batches take the device one at a time; a second admitted render decodes, plans and encodes
+  // beside it. The queue holds about four renders per CPU.
+  s.max_concurrent = s.cpus >= 2 ? 2 : 1;
+  s.max_queued = 4 * s.cpus;
+  return s;
+}
+
+void apply_cpu_quota(HttpConfig& http) {
+  const CpuQuota quota = read_cpu_quota();
+  cpu_set_t set;
+  const int online = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+  if (!quota.error.empty())
+    std::fprintf(stderr, "swatchd: ignoring CPU quota in %s: %s\n", quota.source.c_str(),
+                 quota.error.c_str());
+  if (!quota.cpus) {
+    std::fprintf(stderr,
+                 "swatchd: no CPU quota (%d CPUs online); default renders at once %d, queued %d\n",
+                 online, http.max_concurrent_renders, http.max_queued);
+    return;
+  }
+  const CpuSizing s = size_for_cpus(quota, online);
+  http.max_concurrent_renders = s.max_concurrent;
+  http.max_queued = s.max_queued;
+  const char* preset = std::getenv("LP_NUM_THREADS");
+  if (!preset) setenv("LP_NUM_THREADS", std::to_string(s.cpus).c_str(), 1);
+  std::fprintf(stderr,
+               "swatchd: CPU quota %.2f (%s) -> %d CPUs: LP_NUM_THREADS=%s%s, default renders at "
+               "once %d, queued %d\n",
+               *quota.cpus, quota.source.c_str(), s.cpus,
+               preset ? preset : std::to_string(s.cpus).c_str(), preset ? " (already set)" : "",
+               s.max_concurrent, s.max_queued);
+}
+
+}  // namespace swatchd::server

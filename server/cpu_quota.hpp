@@ -1,0 +1,41 @@
+// The CPU quota a container runtime gives this process (cgroup v2 cpu.max, else cgroup v1 CFS
+// files), and what `swatchd serve` sizes from it: lavapipe's thread count (LP_NUM_THREADS), the
+// renders at once and the render queue. Parsing is pure; the cgroup root is a parameter so tests
+// can point it at a folder of their own.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace swatchd::server {
+
+struct CpuQuota {
+  std::optional<double> cpus;  // quota / period (1.5 = one and a half CPUs); empty = no limit
+  std::string source;          // the file read, "" when there was none
+  std::string error;           // the file was there but did not parse (then cpus is empty)
+};
+
+// cgroup v2 cpu.max: "max 100000" (no limit) or "<quota> <period>" in microseconds.
+CpuQuota parse_cpu_max(std::string_view text);
+// cgroup v1: cpu.cfs_quota_us ("-1" = no limit) and cpu.cfs_period_us.
+CpuQuota parse_cfs_quota(std::string_view quota_us, std::string_view period_us);
+// <root>/cpu.max, else <root>/cpu/ or <root>/cpu,cpuacct/cpu.cfs_{quota,period}_us.
+CpuQuota read_cpu_quota(const std::filesystem::path& cgroup_root = "/sys/fs/cgroup");
+
+struct CpuSizing {
+  int cpus = 1;            // whole CPUs to plan for: floor(quota) in [1, online], else online
+  int max_concurrent = 1;  // renders admitted at once
+  int max_queued = 8;      // renders waiting for a slot
+};
+// online: the CPUs this process may run on (sched_getaffinity), >= 1.
+CpuSizing size_for_cpus(const CpuQuota& quota, int online);
+
+// `swatchd serve` start-up, before the renderer exists: reads the quota; when there is one, sets
+// LP_NUM_THREADS (unless already set) and the default renders at once / queued (flags parsed
+// afterwards still override them); logs the choice on stderr.
+struct HttpConfig;
+void apply_cpu_quota(HttpConfig& http);
+
+}  // namespace swatchd::server
