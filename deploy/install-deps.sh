@@ -15,10 +15,19 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )
-# `install-deps.sh --bench`: also what the benchmark reports need (the quality plot).
-if [ "${1:-}" = "--bench" ]; then
-  PACKAGES+=(python3-matplotlib)
-fi
+# `--bench`: also what the benchmark reports need (the quality plot).
+# `--browser`: also what tests/browser/run.sh needs: Debian's chromium (playwright-core drives it),
+# and Node.js with npm unless the machine has them already.
+for flag in "$@"; do
+  case "$flag" in
+    --bench) PACKAGES+=(python3-matplotlib) ;;
+    --browser)
+      PACKAGES+=(chromium)
+      command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
+      ;;
+    *) echo "install-deps: unknown flag $flag (known: --bench, --browser)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

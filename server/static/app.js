@@ -155,8 +155,15 @@ function swatchFigure(swatch, index) {
     element('span', { class: 'ior' }, iorText(meta)),
     element('span', { class: 'f0' }, `f0 ${Number(Number(meta.f0).toPrecision(3))}`),
   ]);
+  // A swatch's warnings fold under their codes: a material's warning repeats in every IOR column.
   const warnings = warningItems(meta.warnings);
-  if (warnings.length) caption.append(element('ul', { class: 'warnings', 'aria-label': `Warnings for ${label}` }, warnings));
+  if (warnings.length) {
+    const codes = [...new Set(meta.warnings.map((w) => w.code))].join(', ');
+    caption.append(element('details', { class: 'warnings' }, [
+      element('summary', {}, `${warnings.length} warning${warnings.length === 1 ? '' : 's'}: ${codes}`),
+      element('ul', { 'aria-label': `Warnings for ${label}` }, warnings),
+    ]));
+  }
   const button = element('button', { type: 'button', class: 'download' }, 'Download PNG');
   button.setAttribute('aria-label', `Download ${label} as PNG`);
   button.addEventListener('click', () => download(new Blob([swatch.bytes], { type: 'image/png' }), swatchFileName(meta)));
@@ -164,13 +171,14 @@ function swatchFigure(swatch, index) {
   return element('figure', { class: 'swatch' }, [canvas, caption]);
 }
 
-function showSheet(manifest, swatches) {
+function showSheet(manifest, swatches, params) {
   state.swatches = swatches;
   state.grid = manifest.grid;
   const sheet = $('sheet');
   sheet.style.setProperty('--columns', String(manifest.grid.columns));
   sheet.style.setProperty('--cell', `${manifest.grid.cell_size}px`);
   sheet.replaceChildren(...swatches.map(swatchFigure));
+  sheet.dataset.query = params.toString();  // what this sheet shows (read by tests/browser)
   const assetWarnings = $('asset-warnings');
   assetWarnings.replaceChildren(...warningItems(manifest.warnings));
   assetWarnings.hidden = assetWarnings.childElementCount === 0;
@@ -181,6 +189,7 @@ function clearSheet() {
   state.swatches = [];
   state.grid = null;
   $('sheet').replaceChildren();
+  delete $('sheet').dataset.query;
   $('asset-warnings').hidden = true;
   $('sheet-actions').hidden = true;
 }
@@ -238,7 +247,8 @@ async function render() {
   setStatus(`Rendering ${state.upload.model.name}…`);
   const started = performance.now();
   try {
-    const res = await fetch(`/v1/swatches?${query()}`, { method: 'POST', body, signal: controller.signal });
+    const params = query();
+    const res = await fetch(`/v1/swatches?${params}`, { method: 'POST', body, signal: controller.signal });
     if (!res.ok) {
       const problem = await readProblem(res);
       if (generation !== state.generation) return;
@@ -251,7 +261,7 @@ async function render() {
     const swatches = await Promise.all(manifest.swatches.map(decodeSwatch));
     if (generation !== state.generation) return;
     showProblem(null);
-    showSheet(manifest, swatches);
+    showSheet(manifest, swatches, params);
     const seconds = ((performance.now() - started) / 1000).toFixed(1);
     const { rows, columns } = manifest.grid;
     setStatus(`Rendered ${state.upload.model.name}: ${rows} material${rows === 1 ? '' : 's'} × ${columns} IOR${columns === 1 ? '' : 's'} in ${seconds} s.`);
