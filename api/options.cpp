@@ -304,7 +304,9 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       o.strict = *v;
     }
   }
-  for (const auto& [name, value] : knobs) {
+  for (const auto& knob : knobs) {
+    const std::string& name = knob.first;    // not a structured binding: clang 14 (the fuzz build)
+    const std::string& value = knob.second;  // cannot capture those in the lambda below
     Quality& q = o.quality;
     auto ranged = [&](int lo, int hi, const char* what) -> Expected<int> {
       auto v = parse_int(name, value);

@@ -18,6 +18,7 @@ PACKAGES=(
 # `--bench`: also what the benchmark reports need (the quality plot).
 # `--browser`: also what tests/browser/run.sh needs: Debian's chromium (playwright-core drives it),
 # and Node.js with npm unless the machine has them already.
+# `--fuzz`: also clang-14 and its libFuzzer/sanitizer runtimes (tests/fuzz/).
 for flag in "$@"; do
   case "$flag" in
     --bench) PACKAGES+=(python3-matplotlib) ;;
@@ -25,7 +26,8 @@ for flag in "$@"; do
       PACKAGES+=(chromium)
       command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
       ;;
-    *) echo "install-deps: unknown flag $flag (known: --bench, --browser)" >&2; exit 2 ;;
+    --fuzz) PACKAGES+=(clang-14 libclang-rt-14-dev) ;;
+    *) echo "install-deps: unknown flag $flag (known: --bench, --browser, --fuzz)" >&2; exit 2 ;;
   esac
 done
 

@@ -1,0 +1,25 @@
+# ctest fuzz_corpus_is_generated: regenerate the seed corpus into WORK and compare it, file by
+# file, with the checked-in CORPUS. Fails on any file missing, extra or different.
+file(REMOVE_RECURSE ${WORK})
+execute_process(COMMAND ${GENERATOR} ${WORK} RESULT_VARIABLE rc OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "fuzz_make_corpus failed (${rc})")
+endif()
+file(GLOB_RECURSE generated RELATIVE ${WORK} ${WORK}/*)
+file(GLOB_RECURSE checked_in RELATIVE ${CORPUS} ${CORPUS}/*)
+list(SORT generated)
+list(SORT checked_in)
+if(NOT generated STREQUAL checked_in)
+  message(FATAL_ERROR "tests/fuzz/corpus differs from the generator's file list; run "
+                      "tests/fuzz/run.sh corpus\n generated: ${generated}\n checked in: ${checked_in}")
+endif()
+foreach(f ${generated})
+  file(SHA256 ${WORK}/${f} a)
+  file(SHA256 ${CORPUS}/${f} b)
+  if(NOT a STREQUAL b)
+    message(FATAL_ERROR "tests/fuzz/corpus/${f} differs from what the generator writes; run "
+                        "tests/fuzz/run.sh corpus")
+  endif()
+endforeach()
+list(LENGTH generated n)
+message(STATUS "fuzz corpus: ${n} seeds, identical to the generator's output")
