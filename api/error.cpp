@@ -40,6 +40,12 @@ const char* code_name(ErrorCode code) {
       return "render_failed";
     case ErrorCode::Internal:
       return "internal";
+    case ErrorCode::WorkerCrashed:
+      return "worker_crashed";
+    case ErrorCode::WorkerMemoryLimit:
+      return "worker_memory_limit";
+    case ErrorCode::DeadlineExceeded:
+      return "deadline_exceeded";
   }
   return "internal";
 }
@@ -69,9 +75,12 @@ int http_status(ErrorCode code) {
       return 422;
     case ErrorCode::Busy:
     case ErrorCode::NotReady:
+    case ErrorCode::DeadlineExceeded:
       return 503;
     case ErrorCode::RenderFailed:
     case ErrorCode::Internal:
+    case ErrorCode::WorkerCrashed:
+    case ErrorCode::WorkerMemoryLimit:
       return 500;
   }
   return 500;

@@ -29,6 +29,9 @@ enum class ErrorCode {
   NotReady,              // 503: the renderer is not initialised
   RenderFailed,          // 500: the device or a shader failed
   Internal,              // 500
+  WorkerCrashed,         // 500: the worker process rendering the request died (it is respawned)
+  WorkerMemoryLimit,     // 500: the worker passed its memory limit and was killed
+  DeadlineExceeded,      // 503: the render did not finish before its deadline
 };
 
 const char* code_name(ErrorCode code);

@@ -224,7 +224,8 @@ components:
           enum: [malformed_option, malformed_upload, length_required, payload_too_large, uri_too_long,
                  range_not_satisfiable, unsupported_media_type, invalid_option, invalid_gltf,
                  unsafe_uri, missing_resource, unsupported_extension, limit_exceeded,
-                 strict_warning, not_found, busy, not_ready, render_failed, internal]
+                 strict_warning, not_found, busy, not_ready, render_failed, internal,
+                 worker_crashed, worker_memory_limit, deadline_exceeded]
         detail: {type: string, description: names the field, the value and the rule}
         field: {type: string, description: the query parameter or multipart part}
         pointer: {type: string, description: RFC 6901 JSON pointer into the uploaded glTF}

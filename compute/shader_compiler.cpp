@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "compute/embedded_shaders.hpp"
+#include "compute/fault_injection.hpp"
 
 namespace swatchd::compute {
 namespace {
@@ -64,6 +65,7 @@ api::Expected<std::vector<std::uint32_t>> compile_compute_shader(const std::stri
       return api::make_error(api::ErrorCode::Internal, "bad define in variant of " + shader);
     preamble += "#define " + name + " " + value + "\n";
   }
+  if (fault_active(Fault::Shader)) preamble += "#error fault injected by SWATCHD_FAULT=shader\n";
 
   initialise_glslang_once();
   glslang::TShader glsl(EShLangCompute);

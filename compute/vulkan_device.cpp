@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "compute/fault_injection.hpp"
+
 namespace swatchd::compute {
 namespace {
 
@@ -18,6 +20,7 @@ std::string version_string(std::uint32_t v) {
 }  // namespace
 
 api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring) {
+  if (auto fault = injected_fault(Fault::Device)) return *fault;  // tests: SWATCHD_FAULT=device
   std::unique_ptr<Device> d(new Device());
   try {
     vk::ApplicationInfo app{.pApplicationName = "swatchd",
@@ -110,6 +113,7 @@ api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_
 
 api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) {
   bytes = std::max<std::size_t>(bytes, 16);
+  if (auto fault = injected_fault(Fault::Alloc)) return *fault;  // tests: SWATCHD_FAULT=alloc
   try {
     vk::raii::Buffer buffer(device_,
                             vk::BufferCreateInfo{.size = bytes,

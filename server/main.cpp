@@ -20,6 +20,7 @@
 #include "server/http_server.hpp"
 #include "server/problem.hpp"
 #include "server/swatch_service.hpp"
+#include "server/worker_main.hpp"
 
 namespace fs = std::filesystem;
 using namespace swatchd;
@@ -473,6 +474,7 @@ int main(int argc, char** argv) {
   if (cmd == "serve") return run_serve(argc, argv);
   if (cmd == "render") return run_render(argc, argv);
   if (cmd == "health") return server::run_health(argc, argv);
+  if (cmd == "worker") return server::worker_main(argc, argv, make_renderer);  // the pool starts it
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::cout << kUsage;
     return 0;

@@ -43,6 +43,12 @@ const char* problem_title(api::ErrorCode code) {
       return "Render failed";
     case ErrorCode::Internal:
       return "Internal error";
+    case ErrorCode::WorkerCrashed:
+      return "Render worker crashed";
+    case ErrorCode::WorkerMemoryLimit:
+      return "Render worker memory limit";
+    case ErrorCode::DeadlineExceeded:
+      return "Deadline exceeded";
   }
   return "Internal error";
 }

@@ -30,6 +30,11 @@ target_compile_definitions(test_api PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_D
 swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
 target_compile_definitions(test_server PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# tests/server/cli_health_test.cpp runs the built binary (`swatchd health`).
-target_compile_definitions(test_server PRIVATE SWATCHD_BINARY="$<TARGET_FILE:swatchd>")
-add_dependencies(test_server swatchd)
+# tests/server/cli_health_test.cpp runs the built binary (`swatchd health`); the worker pool
+# tests start real processes: a worker over the fake renderer (no GPU), and `swatchd worker`
+# itself for the tests with the real renderer and the fault injections.
+add_executable(swatchd_fake_worker server/fake_worker.cpp)
+target_link_libraries(swatchd_fake_worker PRIVATE swatchd_server swatchd_warnings)
+add_dependencies(test_server swatchd swatchd_fake_worker)
+target_compile_definitions(test_server PRIVATE SWATCHD_BINARY="$<TARGET_FILE:swatchd>"
+  SWATCHD_FAKE_WORKER="$<TARGET_FILE:swatchd_fake_worker>")

@@ -1,0 +1,107 @@
+#include "server/worker_main.hpp"
+
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <limits>
+#include <new>
+#include <string>
+
+#include "compute/fault_injection.hpp"
+#include "server/worker_channel.hpp"
+#include "server/worker_protocol.hpp"
+
+namespace swatchd::server {
+namespace {
+
+// Requests are bounded by the pool's limits; this only keeps a broken stream from growing a
+// buffer without end.
+constexpr std::uint64_t kMaxRequestBytes = std::uint64_t(4) << 30;
+
+bool send(int fd, wire::MessageType type, const std::string& payload) {
+  const std::string frame = wire::encode_frame(type, payload);
+  return send_frame(fd, frame, Clock::time_point::max()).ok();
+}
+
+wire::Reply render_one(compute::Renderer& renderer, const wire::RenderRequest& request) {
+  wire::Reply reply;
+  reply.id = request.id;
+  try {
+    auto result = renderer.render(request.batch);
+    reply.ok = result.ok();
+    if (result)
+      reply.result = std::move(*result);
+    else
+      reply.error = result.error();
+  } catch (const std::bad_alloc&) {
+    reply.error = api::make_error(api::ErrorCode::WorkerMemoryLimit,
+                                  "the render worker ran out of memory for this batch");
+  } catch (const std::exception& e) {
+    reply.error = api::make_error(api::ErrorCode::RenderFailed,
+                                  std::string("the renderer threw: ") + e.what());
+  }
+  return reply;
+}
+
+}  // namespace
+
+int run_worker(compute::Renderer& renderer, int fd) {
+  wire::Hello hello;
+  hello.ok = true;
+  hello.pid = int(::getpid());
+  hello.device = renderer.device_info();
+  hello.environments = renderer.builtin_environments();
+  if (!send(fd, wire::MessageType::Hello, wire::encode(hello))) return 0;
+  compute::arm_render_faults();
+  for (;;) {
+    ReceivedFrame frame;
+    const IoOutcome in = receive_frame(fd, kMaxRequestBytes, Clock::time_point::max(), frame);
+    if (in.status == IoStatus::Closed) return 0;
+    if (!in.ok() || frame.header.type != wire::MessageType::Render) {
+      std::fprintf(stderr, "swatchd worker: bad frame from the pool: %s\n", in.detail.c_str());
+      return 3;
+    }
+    wire::Reply reply;
+    if (auto request = wire::decode_render_request(frame.payload)) {
+      frame.payload = std::string();  // the batch holds what it needs
+      reply = render_one(renderer, *request);
+    } else {
+      reply.error = request.error();
+    }
+    if (!send(fd, wire::MessageType::Reply, wire::encode(reply))) return 0;
+  }
+}
+
+int report_worker_failure(const api::ApiError& error, int fd) {
+  wire::Hello hello;
+  hello.ok = false;
+  hello.pid = int(::getpid());
+  hello.error = error;
+  send(fd, wire::MessageType::Hello, wire::encode(hello));
+  return 3;
+}
+
+int worker_main(int argc, char** argv, const RendererFactory& factory) {
+  int fd = -1;
+  for (int i = 2; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--fd") fd = std::atoi(argv[i + 1]);
+  if (fd < 3) {
+    std::fprintf(stderr, "usage: %s worker --fd N (started by swatchd serve, not by hand)\n",
+                 argc > 0 ? argv[0] : "swatchd");
+    return 2;
+  }
+  // Die with the pool; take no descriptor of the HTTP process (listening socket, clients) along.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  ::close_range(3, unsigned(fd) - 1, 0);
+  ::close_range(unsigned(fd) + 1, std::numeric_limits<unsigned>::max(), 0);
+  std::signal(SIGPIPE, SIG_IGN);
+  auto renderer = factory();
+  if (!renderer) return report_worker_failure(renderer.error(), fd);
+  return run_worker(**renderer, fd);
+}
+
+}  // namespace swatchd::server

@@ -1,0 +1,27 @@
+// The render worker process (`swatchd worker --fd N`): it owns one renderer (one Vulkan device,
+// its pipelines and caches, kept warm across requests) and answers the Render frames the worker
+// pool (server/worker_pool.hpp) sends over the socket N, one at a time, until the socket closes.
+#pragma once
+
+#include <functional>
+#include <memory>
+
+#include "api/error.hpp"
+#include "compute/renderer.hpp"
+
+namespace swatchd::server {
+
+// Says Hello with the renderer's device, then serves Render frames until the pool closes the
+// socket (returns 0) or sends something that is not a frame of ours (returns 3).
+int run_worker(compute::Renderer& renderer, int fd);
+
+// Says Hello with the error that kept the worker from having a renderer; returns 3.
+int report_worker_failure(const api::ApiError& error, int fd);
+
+using RendererFactory = std::function<api::Expected<std::unique_ptr<compute::Renderer>>()>;
+
+// The whole worker command: `argv[0] worker --fd N`. Closes every other descriptor, dies with
+// the process that started it, makes the renderer with `factory` and runs it.
+int worker_main(int argc, char** argv, const RendererFactory& factory);
+
+}  // namespace swatchd::server
