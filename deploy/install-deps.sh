@@ -31,9 +31,9 @@ BUILD=(
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )
-# podman/buildah with runc (deploy/containers.conf), netavark for the published port, and
+# podman/buildah with runc (deploy/containers.conf), netavark (+ iptables) for the published port, and
 # debootstrap for the Debian base image.
-IMAGE=(podman buildah runc netavark aardvark-dns debootstrap)
+IMAGE=(podman buildah runc netavark aardvark-dns iptables debootstrap)
 
 PACKAGES=("${BUILD[@]}" "${RUNTIME[@]}")
 for flag in "$@"; do
