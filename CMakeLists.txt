@@ -19,7 +19,12 @@ endif()
 # Warnings live in one INTERFACE target that every project target links.
 add_library(swatchd_warnings INTERFACE)
 target_compile_options(swatchd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
-if(SWATCHD_WERROR)
+# GCC 12 warns -Wrestrict inside libstdc++ for `"literal" + std::string` at -O2 (GCC bug 105329,
+# a false positive); it would break every -Werror build.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(swatchd_warnings INTERFACE -Wno-restrict)
+endif()
+if(SWATCHD_WERROR)  # CI builds with it (.ci/run)
   target_compile_options(swatchd_warnings INTERFACE -Werror)
 endif()
 if(SWATCHD_SANITIZE)

@@ -45,7 +45,7 @@ inline double gltf_albedo(double mu, double roughness, double base, double metal
       const double ch = 1 / std::sqrt(1 + tan2), shh = std::sqrt(1 - ch * ch);
       for (int j = 0; j < n; ++j) {
         const double phi = 2 * M_PI * (j + 0.5) / n;
-        const double hx = shh * std::cos(phi), hy = shh * std::sin(phi), hz = ch;
+        const double hx = shh * std::cos(phi), hz = ch;  // h.y does not enter: V has no y
         const double vh = vx * hx + vz * hz;
         if (vh <= 0) continue;
         const double lz = 2 * vh * hz - vz;

@@ -70,10 +70,13 @@ TEST(Optics, FresnelAndSnellMatchTheTextbookBothWays) {
     const bool tir = (1 - cos_i * cos_i) / (eta * eta) >= 1;
     if (std::abs((1 - cos_i * cos_i) / (eta * eta) - 1) > 1e-5) {
       EXPECT_EQ(r[i].refracted == 1.0f, !tir);
-      if (tir) EXPECT_EQ(r[i].fresnel, 1.0f);  // total: exactly 1
+      if (tir) {
+        EXPECT_EQ(r[i].fresnel, 1.0f);  // total: exactly 1
+      }
     }
-    if (r[i].refracted == 1.0f && cos_i < 0.999)
+    if (r[i].refracted == 1.0f && cos_i < 0.999) {
       EXPECT_NEAR(r[i].snell, 1.0, 1e-4);  // n_i sin_i = n_t sin_t
+    }
   }
   // Normal incidence: ((n - 1) / (n + 1))^2 from either side.
   EXPECT_NEAR(fresnel(1.0, 1.5), 0.04, 1e-12);

@@ -134,7 +134,9 @@ TEST(TransmissionRoughnessTest, DefaultIorMaterialUses15) {
     }
     const std::regex rule(R"(Mat_IOR_([0-9.]+))");
     std::smatch g;
-    if (std::regex_match(m.name, g, rule)) EXPECT_NEAR(s.ior, std::stod(g[1]), 1e-6) << m.name;
+    if (std::regex_match(m.name, g, rule)) {
+      EXPECT_NEAR(s.ior, std::stod(g[1]), 1e-6) << m.name;
+    }
   }
   EXPECT_EQ(found, 1);
   // The transmissive materials got the transmission variant, the plain ones not.
