@@ -1,7 +1,8 @@
 // Seed corpus generator: writes tests/fuzz/corpus/<target>/<name> for every fuzz target, built
 // from the project's own fixtures (tests/support/gltf_fixtures: glTF, GLB, PNG, raw GLB chunks)
-// and OIIO's writers (HDR, EXR, PNG, JPEG, as the service links them), never from third-party assets. Deterministic: the
-// fuzz_corpus_is_generated test regenerates into a temporary directory and compares.
+// and OIIO's writers (HDR, EXR, PNG, JPEG, as the service links them), never from third-party
+// assets. Deterministic: the fuzz_corpus_is_generated test regenerates into a temporary directory
+// and compares.
 //
 //   fuzz_make_corpus OUT_DIR     (tests/fuzz/run.sh corpus writes tests/fuzz/corpus)
 #include <OpenImageIO/filesystem.h>
