@@ -7,6 +7,8 @@
 #   --browser    also what tests/browser/run.sh needs: Debian's chromium (playwright-core drives
 #                it), and Node.js with npm unless the machine has them already
 #   --fuzz       also clang-14 and its libFuzzer/sanitizer runtimes (tests/fuzz/)
+#   --lint       also the C++ checks: clang-format-14 and clang-tidy-14 (deploy/check-format.sh,
+#                deploy/lint.sh)
 #   --manifests  Node.js with npm unless the machine has them (tests/manifests/run.sh)
 #   --image      also what builds and tests the container image here (deploy/image.sh)
 # Idempotent: packages already present are left alone; apt-get update runs only when something is missing.
@@ -46,9 +48,10 @@ for flag in "$@"; do
     --bench) PACKAGES+=(python3-matplotlib) ;;
     --browser) PACKAGES+=(chromium); node_and_npm ;;
     --fuzz) PACKAGES+=(clang-14 libclang-rt-14-dev) ;;
+    --lint) PACKAGES+=(clang-format-14 clang-tidy-14) ;;
     --manifests) node_and_npm ;;
     --image) PACKAGES+=("${IMAGE[@]}") ;;
-    *) echo "install-deps: unknown flag $flag (known: --runtime, --bench, --browser, --fuzz, --manifests, --image)" >&2; exit 2 ;;
+    *) echo "install-deps: unknown flag $flag (known: --runtime, --bench, --browser, --fuzz, --lint, --manifests, --image)" >&2; exit 2 ;;
   esac
 done
 
