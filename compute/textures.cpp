@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "api/srgb.hpp"
+
 namespace swatchd::compute {
 namespace {
 
@@ -11,7 +13,7 @@ const std::array<float, 256>& srgb_table() {
     std::array<float, 256> out{};
     for (int i = 0; i < 256; ++i) {
       const double c = i / 255.0;
-      out[std::size_t(i)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      out[std::size_t(i)] = float(api::srgb_decode(c));
     }
     return out;
   }();
@@ -24,7 +26,7 @@ const std::array<float, 255>& srgb_thresholds() {
     std::array<float, 255> out{};
     for (int k = 0; k < 255; ++k) {
       const double c = (k + 0.5) / 255.0;
-      out[std::size_t(k)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      out[std::size_t(k)] = float(api::srgb_decode(c));
     }
     return out;
   }();

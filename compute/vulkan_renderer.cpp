@@ -8,6 +8,7 @@
 #include <mutex>
 #include <tuple>
 
+#include "api/srgb.hpp"
 #include "compute/environment.hpp"
 #include "compute/features.hpp"
 #include "compute/gpu_types.hpp"
@@ -53,10 +54,6 @@ struct LutPush {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-float srgb_decode(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
 float finite_or(float v, float fallback, float hi) {
@@ -253,7 +250,7 @@ class VulkanRenderer final : public Renderer {
         const std::uint32_t pitch = 256u * 1024u;
         TonemapPush push{};
         if (s.background.kind == api::Background::Kind::Color)
-          for (int i = 0; i < 3; ++i) push.matte_color[i] = srgb_decode(s.background.srgb[i]);
+          for (int i = 0; i < 3; ++i) push.matte_color[i] = api::srgb_decode(s.background.srgb[i]);
         push.count = count;
         push.row_pitch = pitch;
         push.tonemap = s.tonemap == api::Tonemap::PbrNeutral ? 0

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "api/base64.hpp"
+#include "api/srgb.hpp"
 #include "server/image_io.hpp"
 #include "server/texture_decode.hpp"
 
@@ -25,10 +26,6 @@ std::string format_number(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-float srgb_decode(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
 nlohmann::json warnings_json(const api::Warnings& warnings) {
@@ -56,7 +53,8 @@ api::Warnings all_warnings(const RenderedSwatches& r) {
 std::vector<float> linear_for_output(const compute::LinearImage& img, const api::Background& bg) {
   std::vector<float> px = img.rgba;
   if (bg.kind != api::Background::Kind::Color) return px;
-  const float c[3] = {srgb_decode(bg.srgb[0]), srgb_decode(bg.srgb[1]), srgb_decode(bg.srgb[2])};
+  const float c[3] = {api::srgb_decode(bg.srgb[0]), api::srgb_decode(bg.srgb[1]),
+                      api::srgb_decode(bg.srgb[2])};
   for (std::size_t i = 0; i < px.size(); i += 4) {
     const float a = std::clamp(px[i + 3], 0.0f, 1.0f);
     for (int k = 0; k < 3; ++k) px[i + k] += (1.0f - a) * c[k];

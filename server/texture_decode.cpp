@@ -1,5 +1,6 @@
 #include "server/texture_decode.hpp"
 
+#include "api/srgb.hpp"
 #include "server/image_io.hpp"
 
 #include <OpenImageIO/filesystem.h>
@@ -80,7 +81,7 @@ const std::array<float, 256>& srgb_table() {
     std::array<float, 256> out{};
     for (int i = 0; i < 256; ++i) {
       const double c = i / 255.0;
-      out[std::size_t(i)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      out[std::size_t(i)] = float(api::srgb_decode(c));
     }
     return out;
   }();
@@ -92,7 +93,7 @@ std::uint8_t encode_srgb8(float v) {
     std::array<float, 255> out{};
     for (int k = 0; k < 255; ++k) {
       const double c = (k + 0.5) / 255.0;
-      out[std::size_t(k)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      out[std::size_t(k)] = float(api::srgb_decode(c));
     }
     return out;
   }();
