@@ -15,7 +15,8 @@
 // exactly when a pixel accumulated a NaN: the resolve clamps max(0, x), which turns NaN into 0,
 // so the image alone would hide it.
 //
-// SWATCHD_SWEEP_REPORT=<path> writes the findings as Markdown (docs/stability.md is that file).
+// SWATCHD_SWEEP_REPORT=<path> writes the findings as Markdown (docs/stability.md is that file):
+// stability_findings.hpp holds them and the tolerances, stability_report.hpp writes them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,20 +25,18 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <set>
-#include <sstream>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "api/material.hpp"
 #include "tests/compute/albedo.hpp"
 #include "tests/compute/render_fixture.hpp"
+#include "tests/compute/stability_findings.hpp"
+#include "tests/compute/stability_report.hpp"
 
 namespace swatchd::compute {
 // compute/environment.hpp (not included: it pulls in the Vulkan device types, which the
@@ -48,38 +47,12 @@ std::shared_ptr<const EnvironmentImage> make_builtin_environment(const std::stri
 namespace swatchd::test {
 namespace {
 
+using namespace sweep;  // the findings, tolerances and report of this sweep
+
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-std::string fmt(double v, const char* f = "%.3g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
-// ---- Tolerances (one place; the report prints this table) -----------------------------------
-
-struct Tolerances {
-  // Split sum, in albedo units (radiance / peak environment radiance).
-  double split_identity = 1e-4;  // model=physical, base colour 1 under white: exactly 1 (README)
-  double split_lut = 4e-3;       // anything read through the 65 x 65 lookup table (2048 samples
-                                 // per texel, bilinear): as tests/compute/physics_test.cpp
-  // Monte Carlo at 32 samples per pixel: per pixel and for the mean over the covered pixels.
-  double mc_pixel = 0.35;
-  double mc_mean = 0.01;
-  // Emissive radiance E is added in float: |error| <= E * eps_emissive (one rounding for the
-  // split sum; Monte Carlo sums 32 samples in float: 32 roundings, n eps for a sum of n terms).
-  double split_emissive = std::ldexp(1.0, -22);
-  double mc_emissive = 32 * std::ldexp(1.0, -23);
-  // Continuity: 8-bit sRGB display values (the renderer's own tone-mapped output).
-  int neighbour_bytes = 1;
-  // Monotonicity in ior: a decrease beyond this (relative to the larger value) is a failure.
-  double split_monotone = 1e-6;  // float rounding: a few ulps of the multiple-scattering term
-  double mc_monotone = 1e-3;     // measured 0: neighbours share random numbers (job index)
-};
-const Tolerances kTol;
 
 // ---- The axes: one row per parameter ---------------------------------------------------------
 
@@ -367,58 +340,7 @@ const Geometry& geometry(int size) {
   return cache.emplace(size, std::move(g)).first->second;
 }
 
-// ---- Findings, aggregated for the report -----------------------------------------------------
-
-// The worst (largest dev / tol) of one check over a group of images.
-struct Worst {
-  double dev = -1e300, tol = 1, ratio = -1e300;
-  std::string where;
-  long images = 0, failures = 0;
-  // `w` is the location: a string, or a callable making one (only called for a new worst).
-  template <class W>
-  void add(double d, double t, W&& w) {
-    const double r = t > 0 ? d / t : (d > 0 ? 1e300 : d);
-    if (r > ratio) {
-      ratio = r, dev = d, tol = t;
-      if constexpr (std::is_invocable_v<W>)
-        where = w();
-      else
-        where = w;
-    }
-  }
-  void merge(const Worst& o) {
-    if (o.ratio > ratio) ratio = o.ratio, dev = o.dev, tol = o.tol, where = o.where;
-    images += o.images;
-    failures += o.failures;
-  }
-  bool pass() const { return failures == 0; }
-};
-
-enum Check { kFinite, kBound, kReference, kMean, kNeighbour, kMonotone, kChecks };
-const char* kCheckNames[kChecks] = {"finite, >= 0",           "bound",     "reference",
-                                    "reference (image mean)", "neighbour", "monotone"};
-
-struct Report {
-  std::mutex mutex;
-  // (row, integrator) -> per check. Rows: input classes ("ior = 1e30"), setups, regions.
-  std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>> by_class, by_setup,
-      by_region;
-  std::vector<std::string> class_order;
-  std::map<std::string, double> seconds;  // per TEST
-  long images = 0, renders = 0;
-  std::vector<std::string> notes;
-  std::map<std::string, double> exempt;  // continuity pairs where the physics predicts a change
-
-  std::set<std::string> failing;  // "check: input class: setup", every failure (no cap)
-  void add(std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& table,
-           const std::string& row, const std::string& integrator, Check c, const Worst& w) {
-    table[row][integrator][c].merge(w);
-  }
-};
-Report& report() {
-  static Report r;
-  return r;
-}
+// ---- Recording findings --------------------------------------------------------------------
 
 struct CaseKey {
   const Family* family;
@@ -434,7 +356,7 @@ struct CaseKey {
 // Records one check's result for a case in every table it belongs to.
 void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w,
             bool silhouette_row, const Worst* silhouette) {
-  Report& r = report();
+  SweepFindings& r = findings();
   std::lock_guard<std::mutex> lock(r.mutex);
   const std::string integ = setup.integrator();
   const std::string klass = setup.size == 64 ? k.klass() : "size = " + std::to_string(setup.size);
@@ -446,10 +368,7 @@ void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w,
     r.failing.insert(std::string(kCheckNames[c]) + ": " + klass + ": " + setup.name());
   if (silhouette_row && silhouette)
     r.add(r.by_region, "silhouette pixels (N.V -> 0)", integ, c, *silhouette);
-  if (silhouette_row) {
-    Worst inner = w;  // everything else is recorded under "all pixels"
-    r.add(r.by_region, "all pixels", integ, c, inner);
-  }
+  if (silhouette_row) r.add(r.by_region, "all pixels", integ, c, w);  // every pixel
 }
 
 // ---- Checks of one image ---------------------------------------------------------------------
@@ -633,8 +552,8 @@ Rendered render_setup(const RenderSetup& setup, std::vector<Family>& fams,
     auto r = shared_renderer().render({jobs, setup.settings()});
     out.render_seconds += seconds_since(t_render);
     {
-      std::lock_guard<std::mutex> lock(report().mutex);
-      ++report().renders;
+      std::lock_guard<std::mutex> lock(findings().mutex);
+      ++findings().renders;
     }
     if (!r) {
       errors.push_back(setup.name() + " round " + std::to_string(k) + ": " + r.error().detail);
@@ -776,8 +695,8 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
           const albedo::Grey ga = grey_of(ja), gb = grey_of(jb);
           const double df0 = std::abs(ga.f0 - gb.f0) * ga.weight;
           if (df0 * setup.env->peak > 3e-4 && df0 > 1e-4 * std::max(ga.f0, gb.f0) * ga.weight) {
-            std::lock_guard<std::mutex> lock(report().mutex);
-            report().exempt[n.klass + ": " + setup.env->name + ", " + fams[f].slots[s].label] =
+            std::lock_guard<std::mutex> lock(findings().mutex);
+            findings().exempt[n.klass + ": " + setup.env->name + ", " + fams[f].slots[s].label] =
                 df0 * setup.env->peak;
             continue;
           }
@@ -795,7 +714,7 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
           failure_log.push_back(setup.name() + " / " + n.klass + " / " + fams[f].slots[s].label +
                                 ": " + std::to_string(bytes) + " bytes at " + where);
         }
-        Report& rep = report();
+        SweepFindings& rep = findings();
         std::lock_guard<std::mutex> lock(rep.mutex);
         if (std::find(rep.class_order.begin(), rep.class_order.end(), n.klass) ==
             rep.class_order.end())
@@ -845,7 +764,7 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
         ++failed_images;
         failure_log.push_back(setup.name() + " / " + mono_class + ": " + w.where);
       }
-      Report& rep = report();
+      SweepFindings& rep = findings();
       std::lock_guard<std::mutex> lock(rep.mutex);
       if (std::find(rep.class_order.begin(), rep.class_order.end(), mono_class) ==
           rep.class_order.end())
@@ -860,323 +779,29 @@ void run_setup(const RenderSetup& setup, Tier tier, SetupTotals& totals) {
   totals.images += images;
   totals.failures += failed_images;
   {
-    std::lock_guard<std::mutex> lock(report().mutex);
-    report().images += images;
+    std::lock_guard<std::mutex> lock(findings().mutex);
+    findings().images += images;
   }
   std::printf("[sweep] %-34s %4ld images, %3ld failing, %.1f s (render %.1f s)\n",
               setup.name().c_str(), images, failed_images, seconds_since(t0), r.render_seconds);
   std::fflush(stdout);
 }
 
-// ---- The report -------------------------------------------------------------------------------
-
-struct Fix {
-  std::string integrator;            // the report rows it applies to: "split sum", "Monte Carlo"
-  std::string scope;                 // where the sweep saw it
-  std::vector<std::string> classes;  // the input classes (report rows) it made pass
-  std::string file, before, after, why;
-};
-// Every instability the sweep found in the renderer, and what removed it. Kept in the source:
-// the report is generated, and this list is part of what it states. The classes are those
-// that failed with the fix reverted (the sweep run on the code before the fix).
-const std::vector<Fix>& fixes() {
-  static const std::vector<Fix> list = {
-      {"split sum",
-       "split sum, model=physical, `sun 1e5`: radiance down to -1.1e-5 (negative) on smooth "
-       "dielectrics with f0 -> 1 and black dielectrics; the monotonicity in ior broke with it",
-       {"base colour = 0",
-        "ior = 0 (infinite mode)",
-        "ior = 1",
-        "ior = 1+1e-4",
-        "ior = 1+1e-7",
-        "ior = 1.0001",
-        "ior = 1.33",
-        "ior = 1.5",
-        "ior = 10",
-        "ior = 100",
-        "ior = 1e30",
-        "ior = 1e4",
-        "ior = 1e8",
-        "ior = 2.42",
-        "ior = 3",
-        "ior = FLT_MAX",
-        "metallic = 1",
-        "monotone: black base colour, reflectance vs ior (centre to rim)",
-        "roughness = 0",
-        "roughness = 0.001",
-        "roughness = 0.0099",
-        "roughness = 0.012",
-        "roughness = 0.045",
-        "roughness = 1e-06",
-        "specularColor = 1000"},
-       "compute/shaders/swatch.comp (shade), compute/shaders/material.glsl (view_terms)",
-       "float e_ms = 1.0 - (A + B);",
-       "float e_ms = max(1.0 - (A + B), 0.0);",
-       "the lookup table's float sums leave A + B a few ulps above 1 near roughness 0, so the "
-       "multiple-scattering energy 1 - (A + B) was a tiny negative number that a 1e5 sun turned "
-       "into visibly negative radiance"},
-      {"split sum",
-       "draft (split sum, spherical-harmonic irradiance), `white`: 0.984 at the equator to 1.022 "
-       "at the poles, a bound violation of the furnace (model=physical must be 1)",
-       {"base colour = 1",
-        "emissive strength = 0",
-        "emissive strength = 10000",
-        "ior = 0 (infinite mode)",
-        "ior = 1",
-        "ior = 1+1e-4",
-        "ior = 1+1e-7",
-        "ior = 1.0001",
-        "ior = 1.33",
-        "ior = 1.5",
-        "ior = 10",
-        "ior = 100",
-        "ior = 1e30",
-        "ior = 1e4",
-        "ior = 1e8",
-        "ior = 2.42",
-        "ior = 3",
-        "ior = FLT_MAX",
-        "metallic = 0",
-        "metallic = 1",
-        "roughness = 0",
-        "roughness = 0.001",
-        "roughness = 0.0099",
-        "roughness = 0.012",
-        "roughness = 0.045",
-        "roughness = 0.5",
-        "roughness = 1",
-        "roughness = 1e-06",
-        "specular = 0",
-        "specular = 1",
-        "specularColor = 0",
-        "specularColor = 1",
-        "specularColor = 1000"},
-       "compute/environment.cpp (prefilter_environment, the SH projection)",
-       "sh[k] += p * Y_k(texel centre) * texel solid angle;  sh *= 4 pi / sum(solid angles)",
-       "sh[k] += p * Int_texel Y_k dOmega  (closed form per texel row and column)",
-       "the midpoint rule is off by O(dtheta^2): 2% on the 16 x 8 `white` map, so a uniform map "
-       "did not stay uniform; integrating each basis function exactly over each texel makes the "
-       "projection of a piecewise-constant map exact (uniform map: only the constant band)"},
-      {"Monte Carlo",
-       "Monte Carlo, model=gltf, `white`: single pixels 0.38 above the bound / outside the "
-       "reference at f0 = 1 (ior 0, >= 100, specularColor 1000) with 32 samples: noise from a "
-       "cancellation, not a bias (the image means matched)",
-       {"ior = 0 (infinite mode)", "ior = 100", "ior = 1e30", "ior = 1e4", "ior = 1e8",
-        "ior = FLT_MAX", "specularColor = 1000"},
-       "compute/shaders/swatch_mc.comp (eval_bsdf, shade_mc)",
-       "control variate baseColor x irradiance; residual -specular max(F) baseColor/pi; "
-       "e_rest = w max3(f0 + 0.1 (1 - f0)) baseColor",
-       "control variate w_d baseColor x irradiance (w_d = the cosine-lobe mean of "
-       "1 - specular max(F), as model=physical); residual (w_d - 1 + specular max(F)) "
-       "baseColor/pi; "
-       "e_rest = w (1 - max3(f0)) 0.1 baseColor",
-       "at f0 -> 1 the diffuse is 0, but was computed as 1 - 1 by Monte Carlo (the full diffuse "
-       "added exactly, then subtracted by sampling); the residual is now 0 there and small "
-       "elsewhere, and the technique selection follows its size"},
-  };
-  return list;
-}
-
-// Things the sweep noticed that needed no fix (stated in the report).
-const std::vector<std::string>& observations() {
-  static const std::vector<std::string> list = {
-      "NaN would be invisible in Monte Carlo images: the resolve (compute/vulkan_renderer.cpp) "
-      "writes max(0, mean), and std::max(0, NaN) is 0. The sweep therefore also requires a "
-      "finite RenderResult::std_error_rms (NaN whenever a pixel accumulated one; the prefix of "
-      "the round that first shows it is bisected to name the swatch). No NaN was found.",
-      "The GGX denominator 1 + (N.H)^2 (alpha^2 - 1) of the Monte Carlo kernel (eval_bsdf, "
-      "bsdf_pdf) cancels for alpha below ~2.4e-4 (roughness 0.0099 < r < 0.0155, just above the "
-      "mirror threshold) in float, and in the fp64 variant too (its half vector is float): D is "
-      "wrong near its peak. Harmless: the same D is in the BSDF technique's f and pdf, where it "
-      "cancels, and MIS gives that technique the weight there; roughness 0.012 meets the furnace "
-      "as closely as 0.045 (tables above). A stable form, if ever needed: (h.x^2 + h.y^2) + "
-      "h.z^2 alpha^2 in the tangent frame. Left alone.",
-      "Test side: the furnace reference first integrated the specular lobe on a grid in the "
-      "GGX half-vector CDF (as physics_test.cpp); at N.V 1e-4 that grid is 1.5% low even with "
-      "640^2 points, which showed up as a false bound violation at 2048 px. albedo.hpp "
-      "integrates over the distribution of visible normals (Heitz 2018) instead; 160^2 points "
-      "agree with 640^2 to 2e-4 at every N.V.",
-      "Monte Carlo silhouette pixels are means of the a x 32 samples that hit the sphere; their "
-      "per-pixel tolerance is the 32-sample tolerance x sqrt(32 / hits).",
-  };
-  return list;
-}
-
-std::string cell(const std::array<Worst, kChecks>* w, Check c) {
-  if (!w || (*w)[c].images == 0) return "-";
-  const Worst& x = (*w)[c];
-  if (c == kFinite)
-    return x.failures ? "**FAIL** (" + std::to_string(x.failures) + " images)" : "0 bad values";
-  std::string s = fmt(x.dev) + " (tol " + fmt(x.tol) + ")";
-  return x.failures ? "**FAIL** " + s : s;
-}
-
-void write_table(std::ostream& o, const std::string& first,
-                 const std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& t,
-                 const std::vector<std::string>& order, bool fix_column) {
-  o << "| " << first << " | integrator | images";
-  for (const char* c : kCheckNames) o << " | " << c;
-  o << " | result" << (fix_column ? " | fix |\n" : " |\n");
-  o << "|---|---|---";
-  for (int c = 0; c < kChecks; ++c) o << "|---";
-  o << "|---" << (fix_column ? "|---|\n" : "|\n");
-  for (const std::string& row : order) {
-    auto it = t.find(row);
-    if (it == t.end()) continue;
-    for (const auto& [integ, w] : it->second) {
-      long images = 0;
-      bool pass = true;
-      for (const Worst& x : w) images = std::max(images, x.images), pass = pass && x.pass();
-      o << "| " << row << " | " << integ << " | " << images;
-      for (int c = 0; c < kChecks; ++c) o << " | " << cell(&w, Check(c));
-      o << " | " << (pass ? "pass" : "**FAIL**");
-      if (fix_column) {
-        std::string f;
-        for (std::size_t i = 0; i < fixes().size(); ++i)
-          if (fixes()[i].integrator == integ &&
-              std::find(fixes()[i].classes.begin(), fixes()[i].classes.end(), row) !=
-                  fixes()[i].classes.end())
-            f += (f.empty() ? "" : ", ") + ("F" + std::to_string(i + 1));
-        o << " | " << (f.empty() ? "none needed" : f);
-      }
-      o << " |\n";
-    }
-  }
-}
-
-void write_worst_list(
-    std::ostream& o,
-    const std::map<std::string, std::map<std::string, std::array<Worst, kChecks>>>& t,
-    const std::vector<std::string>& order) {
-  for (const std::string& row : order) {
-    auto it = t.find(row);
-    if (it == t.end()) continue;
-    for (const auto& [integ, w] : it->second)
-      for (int c = kBound; c < kChecks; ++c)
-        if (w[c].images && !w[c].where.empty())
-          o << "- " << row << ", " << integ << ", " << kCheckNames[c] << ": " << fmt(w[c].dev)
-            << " at " << w[c].where << "\n";
-  }
-}
-
-void write_report(const std::string& path) {
-  Report& r = report();
-  std::lock_guard<std::mutex> lock(r.mutex);
-  std::ofstream o(path);
-  o << "# Numerical stability sweep\n\n"
-    << "Generated by `SWATCHD_SWEEP_REPORT=docs/stability.md build/tests/test_compute "
-       "--gtest_filter='StabilitySweep*'` (source: `tests/compute/stability_sweep_test.cpp`, "
-       "reference integrals: `tests/compute/albedo.hpp`). Do not edit by hand.\n\n";
-  o << "Every image is rendered by the real renderer on lavapipe (64 x 64 unless stated, "
-       "background transparent so that alpha is the sphere's coverage) and checked pixel by pixel, "
-       "silhouette pixels included. "
-    << r.images << " images in " << r.renders << " render calls";
-  double total = 0;
-  for (const auto& [name, s] : r.seconds) total += s;
-  o << ", " << fmt(total, "%.0f") << " s (";
-  bool first = true;
-  for (const auto& [name, s] : r.seconds)
-    o << (first ? "" : ", ") << name << " " << fmt(s, "%.0f") << " s", first = false;
-  o << ").\n\n";
-  o << "## What is swept\n\n"
-    << "Axes (one row each in `axes()`; a new parameter joins the sweep by adding a row):\n\n";
-  for (const Axis& a : axes()) {
-    o << "- **" << a.name << "**: ";
-    for (std::size_t i = 0; i < a.values.size(); ++i) o << (i ? ", " : "") << a.values[i].label;
-    o << "\n";
-  }
-  o << "\nCases (`families()`): each axis one at a time from the base materials (split sum: "
-       "white dielectric roughness 0.5, white dielectric roughness 0, white metal roughness 0.5; "
-       "Monte Carlo: the first only), plus the crossings ior x roughness x metallic of a black "
-       "(base colour 0) dielectric or metal (split sum: every roughness, metallic 0 and 1; Monte "
-       "Carlo: roughness 0, 0.012, 0.5, metallic 0) and specularColor x ior (split sum: "
-       "specularColor 0, 1, 1000 on a black mirror and a white roughness 0.5 dielectric; Monte "
-       "Carlo: specularColor 1000 on the black mirror). Per Monte Carlo setup 94 swatches, per "
-       "split-sum setup 432.\n\n"
-    << "Setups: every preset (draft, preview: split sum; final, reference: Monte Carlo, each in "
-       "fp32 and fp64) x model (physical, gltf) x environment (`white`; `studio`; `sun 1e5`, a "
-       "1024 x 512 map generated by the test: black with a sun of radiance 1e5 covering the texels "
-       "within 0.4 degrees of one direction, passed as `custom_environment`). Sizes 16 and 2048 "
-       "once each (preview, both models, `white`, five materials). Monte Carlo runs 32 samples "
-       "per pixel (quality.samples = 24 rounds up to two batches of 16; target_error = 0): the "
-       "sweep checks stability, not convergence.\n\n";
-  o << "## Checks and tolerances\n\n"
-    << "- **finite, >= 0**: every linear value (rgb and alpha) of every pixel is finite and "
-       "non-negative, alpha <= 1; no light where coverage is 0. For Monte Carlo also "
-       "`std_error_rms` finite (the resolve's max(0, x) would turn a NaN pixel into black).\n"
-    << "- **bound** (albedo units: (value - emissive) / peak radiance of the environment; "
-       "rgb un-premultiplied by coverage, so a silhouette pixel is held to the same bound as the "
-       "centre): under `white`, model=physical <= 1, model=gltf <= the max of the literal BRDF's "
-       "directional albedo over the N.V range of the pixel; under `studio` and `sun 1e5`: <= the "
-       "material's largest albedo (1 for physical) at the environment's peak radiance. "
-       "Tolerance: split sum "
-    << kTol.split_identity << " (physical) / " << kTol.split_lut
-    << " (gltf, the lookup table's sampling error); Monte Carlo " << kTol.mc_pixel
-    << " per pixel (32-sample noise, measured worst in the tables below).\n"
-    << "- **reference** (`white` only): the value lies in [min, max] of the furnace value the "
-       "test integrates itself (`albedo.hpp`: both models, any grey material) over the N.V range "
-       "of the pixel and the lookup-table roughness rows around the material's roughness. "
-       "Tolerance: split sum "
-    << kTol.split_identity
-    << " where the value is an identity "
-       "(physical, base colour 1: exactly 1), "
-    << kTol.split_lut << " otherwise; Monte Carlo " << kTol.mc_pixel << " per pixel and "
-    << kTol.mc_mean << " for the mean over the covered pixels.\n"
-    << "- Emissive radiance E adds float rounding to both: E x " << fmt(kTol.split_emissive)
-    << " (split sum, one addition), E x " << fmt(kTol.mc_emissive)
-    << " (Monte Carlo, a float sum of 32 samples).\n"
-    << "- **neighbour**: the pairs below render alike: the largest difference of the "
-       "renderer's own 8-bit sRGB display output (PBR Neutral, rgb and alpha) <= "
-    << kTol.neighbour_bytes
-    << " (1/255). Neighbours share job indices, hence Monte Carlo random "
-       "numbers.\n"
-    << "- **monotone**: for every black base-colour slot of a family sweeping ior, the "
-       "un-premultiplied red value of every pixel from the centre to the silhouette along the "
-       "middle row never decreases from one ior to the next (ior 0, the infinite mode, last); "
-       "tolerance relative to the larger value: split sum "
-    << kTol.split_monotone << " (float rounding), Monte Carlo " << kTol.mc_monotone << ".\n\n"
-    << "Each cell: the worst deviation (largest deviation / tolerance; negative = headroom) and "
-       "its tolerance.\n\n";
-  o << "## By input class\n\n";
-  write_table(o, "input class", r.by_class, r.class_order, true);
-  o << "\n## Silhouette pixels\n\n";
-  write_table(o, "pixels", r.by_region, {"all pixels", "silhouette pixels (N.V -> 0)"}, false);
-  o << "\n## By setup\n\n";
-  std::vector<std::string> setups;
-  for (const auto& [name, _] : r.by_setup) setups.push_back(name);
-  write_table(o, "setup", r.by_setup, setups, false);
-  o << "\n## Where the worst deviations are\n\n";
-  write_worst_list(o, r.by_class, r.class_order);
-  o << "\n## Failures\n\n";
-  if (r.failing.empty()) o << "None: every check passed.\n";
-  for (const std::string& f : r.failing) o << "- " << f << "\n";
-  o << "\n## Fixes\n\n";
-  if (fixes().empty()) o << "The sweep found no instability: no fix was needed.\n";
-  for (std::size_t i = 0; i < fixes().size(); ++i) {
-    const Fix& f = fixes()[i];
-    o << "**F" << i + 1 << "** (" << f.integrator << "), `" << f.file << "`. Found: " << f.scope
-      << ".\n\n"
-      << "- before: `" << f.before << "`\n- after: `" << f.after << "`\n- why: " << f.why << "\n"
-      << "- input classes it made pass: ";
-    for (std::size_t c = 0; c < f.classes.size(); ++c) o << (c ? "; " : "") << f.classes[c];
-    o << "\n\n";
-  }
-  if (!r.exempt.empty()) {
-    o << "\n## Continuity pairs exempt (the physics predicts a visible change)\n\n"
-      << "Change of effective f0 x peak radiance (linear), for every preset and model:\n\n";
-    for (const auto& [what, d] : r.exempt) o << "- " << what << ": " << fmt(d) << "\n";
-  }
-  o << "\n## Noticed, no fix needed\n\n";
-  for (const std::string& n : observations()) o << "- " << n << "\n";
-  for (const std::string& n : r.notes) o << "- " << n << "\n";
-}
+// ---- The report, written once every sweep test has run ------------------------------------
 
 class ReportWriter : public ::testing::Environment {
  public:
   void TearDown() override {
     const char* path = std::getenv("SWATCHD_SWEEP_REPORT");
-    if (!path || !*path || report().images == 0) return;
-    write_report(path);
+    SweepFindings& r = findings();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    if (!path || !*path || r.images == 0) return;
+    std::vector<SweptAxis> swept;
+    for (const Axis& a : axes()) {
+      swept.push_back({a.name, {}});
+      for (const Value& v : a.values) swept.back().labels.push_back(v.label);
+    }
+    write_stability_report(path, r, swept);
     std::printf("[sweep] report written to %s\n", path);
   }
 };
@@ -1193,8 +818,8 @@ void run_presets(const std::vector<std::string>& presets, const std::string& tes
           RenderSetup s{preset, q, model, &env};
           run_setup(s, s.monte_carlo() ? Tier::MonteCarlo : Tier::Full, totals);
         }
-  std::lock_guard<std::mutex> lock(report().mutex);
-  report().seconds[test_name] = seconds_since(t0);
+  std::lock_guard<std::mutex> lock(findings().mutex);
+  findings().seconds[test_name] = seconds_since(t0);
   EXPECT_EQ(totals.failures, 0) << totals.images << " images";
 }
 
@@ -1211,8 +836,8 @@ TEST(StabilitySweep, SplitSumPresets) {
       run_setup(s, Tier::Size, totals);
     }
   EXPECT_EQ(totals.failures, 0);
-  std::lock_guard<std::mutex> lock(report().mutex);
-  report().seconds["sizes 16, 2048"] = seconds_since(t0);
+  std::lock_guard<std::mutex> lock(findings().mutex);
+  findings().seconds["sizes 16, 2048"] = seconds_since(t0);
 }
 
 TEST(StabilitySweep, MonteCarloFinal) {
