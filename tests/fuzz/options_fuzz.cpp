@@ -5,7 +5,7 @@
 #include <string>
 
 #include "api/options.hpp"
-#include "server/http_server.hpp"
+#include "server/query.hpp"
 #include "tests/fuzz/fuzz_target.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,0 +1,240 @@
+#include "server/connection.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace swatchd::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Millis = std::chrono::milliseconds;
+
+// httplib's own pool queues accepted connections without bound; this one holds at most
+// `max_pending` and makes the accept loop wait beyond that (the kernel backlog takes over). A
+// job can never be dropped: it owns an accepted socket that only the job closes.
+class BoundedPool final : public httplib::TaskQueue {
+ public:
+  BoundedPool(std::size_t threads, std::size_t max_pending) : max_pending_(max_pending) {
+    threads_.reserve(threads);
+    for (std::size_t i = 0; i < threads; ++i) threads_.emplace_back([this] { work(); });
+  }
+  ~BoundedPool() override { shutdown(); }
+
+  void enqueue(std::function<void()> fn) override {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [&] { return jobs_.size() < max_pending_ || shutdown_; });
+    jobs_.push_back(std::move(fn));
+    lock.unlock();
+    work_.notify_one();
+  }
+
+  void shutdown() override {
+    {
+      std::lock_guard lock(mutex_);
+      if (shutdown_ && threads_.empty()) return;
+      shutdown_ = true;
+    }
+    work_.notify_all();
+    space_.notify_all();
+    for (auto& t : threads_) t.join();  // workers drain the queue first
+    threads_.clear();
+  }
+
+ private:
+  void work() {
+    for (;;) {
+      std::function<void()> fn;
+      {
+        std::unique_lock lock(mutex_);
+        work_.wait(lock, [&] { return shutdown_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;  // shutdown_ and nothing left
+        fn = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      space_.notify_one();
+      fn();
+    }
+  }
+
+  const std::size_t max_pending_;
+  std::vector<std::thread> threads_;
+  std::deque<std::function<void()>> jobs_;
+  std::mutex mutex_;
+  std::condition_variable work_, space_;
+  bool shutdown_ = false;
+};
+
+int poll_ms(Millis budget) {
+  return static_cast<int>(std::clamp<Millis::rep>(budget.count(), 0, 1000 * 3600));
+}
+
+bool wait_for(int fd, short events, Millis budget) {
+  if (budget.count() <= 0) return false;
+  pollfd p{fd, events, 0};
+  for (;;) {
+    const int r = ::poll(&p, 1, poll_ms(budget));
+    if (r < 0 && errno == EINTR) continue;
+    return r > 0;
+  }
+}
+
+std::pair<std::string, int> socket_address(int fd, bool peer) {
+  sockaddr_storage addr{};
+  socklen_t len = sizeof addr;
+  const int r = peer ? ::getpeername(fd, reinterpret_cast<sockaddr*>(&addr), &len)
+                     : ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  if (r != 0) return {"", -1};
+  char text[INET6_ADDRSTRLEN] = {0};
+  if (addr.ss_family == AF_INET) {
+    const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
+    ::inet_ntop(AF_INET, &a->sin_addr, text, sizeof text);
+    return {text, ntohs(a->sin_port)};
+  }
+  if (addr.ss_family == AF_INET6) {
+    const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
+    ::inet_ntop(AF_INET6, &a->sin6_addr, text, sizeof text);
+    return {text, ntohs(a->sin6_port)};
+  }
+  return {"", -1};
+}
+
+// httplib's SocketStream bounds each recv (read timeout) but not the request: a client sending
+// a byte every few seconds holds a worker forever (threat T9). This stream also has a deadline
+// for everything read on the connection (request line, headers and body).
+class DeadlineStream final : public httplib::Stream {
+ public:
+  DeadlineStream(int fd, Millis read_timeout, Millis write_timeout, Clock::time_point deadline)
+      : fd_(fd), read_timeout_(read_timeout), write_timeout_(write_timeout), deadline_(deadline) {}
+
+  bool is_readable() const override { return pos_ < end_ || wait_for(fd_, POLLIN, read_budget()); }
+  bool is_writable() const override { return wait_for(fd_, POLLOUT, write_timeout_); }
+
+  ssize_t read(char* ptr, std::size_t size) override {
+    if (size == 0) return 0;
+    if (pos_ == end_) {
+      if (!wait_for(fd_, POLLIN, read_budget())) return -1;
+      // Large reads (bodies) go straight to the caller; small ones (httplib reads the request
+      // line and headers a byte at a time) are served from the buffer.
+      if (size >= sizeof buffer_) return recv_some(ptr, size);
+      const ssize_t n = recv_some(buffer_, sizeof buffer_);
+      if (n <= 0) return n;
+      pos_ = 0;
+      end_ = static_cast<std::size_t>(n);
+    }
+    const std::size_t k = std::min(size, end_ - pos_);
+    std::memcpy(ptr, buffer_ + pos_, k);
+    pos_ += k;
+    return static_cast<ssize_t>(k);
+  }
+
+  ssize_t write(const char* ptr, std::size_t size) override {
+    std::size_t done = 0;
+    while (done < size) {
+      if (!wait_for(fd_, POLLOUT, write_timeout_)) return -1;
+      const ssize_t n = ::send(fd_, ptr + done, size - done, MSG_NOSIGNAL);
+      if (n < 0) {
+        if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) continue;
+        return -1;
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    return static_cast<ssize_t>(done);
+  }
+
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    std::tie(ip, port) = socket_address(fd_, true);
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    std::tie(ip, port) = socket_address(fd_, false);
+  }
+  socket_t socket() const override { return fd_; }
+
+ private:
+  Millis read_budget() const {
+    const auto left = std::chrono::duration_cast<Millis>(deadline_ - Clock::now());
+    return std::min(read_timeout_, left);
+  }
+  ssize_t recv_some(char* ptr, std::size_t size) {
+    for (;;) {
+      const ssize_t n = ::recv(fd_, ptr, size, 0);
+      if (n < 0 && errno == EINTR) continue;
+      return n;
+    }
+  }
+
+  const int fd_;
+  const Millis read_timeout_, write_timeout_;
+  const Clock::time_point deadline_;
+  char buffer_[4096];
+  std::size_t pos_ = 0, end_ = 0;
+};
+
+std::pair<time_t, time_t> seconds_and_micros(Millis ms) {
+  return {static_cast<time_t>(ms.count() / 1000), static_cast<time_t>((ms.count() % 1000) * 1000)};
+}
+
+constexpr std::size_t kMaxLingerBytes = 8u << 20;
+
+}  // namespace
+
+OneShotServer::OneShotServer(const ConnectionConfig& config) : config_(config) {
+  const auto [rs, rus] = seconds_and_micros(config_.read_timeout);
+  const auto [ws, wus] = seconds_and_micros(config_.write_timeout);
+  set_read_timeout(rs, rus);
+  set_write_timeout(ws, wus);
+  set_keep_alive_max_count(1);
+  set_keep_alive_timeout(1);
+  const std::size_t threads = std::max<std::size_t>(1, config_.worker_threads);
+  const std::size_t pending = std::max<std::size_t>(1, config_.max_pending_connections);
+  new_task_queue = [threads, pending] { return new BoundedPool(threads, pending); };
+}
+
+bool OneShotServer::process_and_close_socket(socket_t sock) {
+  bool ok = false;
+  try {
+    DeadlineStream stream(sock, config_.read_timeout, config_.write_timeout,
+                          Clock::now() + config_.request_read_deadline);
+    bool connection_closed = false;
+    // Ranges are never served (the guards refuse them); dropping them here keeps httplib from
+    // slicing or multiplying any body it writes (threat T10).
+    ok = process_request(stream, /*close_connection=*/true, connection_closed,
+                         [](httplib::Request& req) { req.ranges.clear(); });
+  } catch (...) {
+    ok = false;  // never let an exception end the worker thread
+  }
+  linger_and_close(sock);
+  return ok;
+}
+
+void OneShotServer::linger_and_close(int fd) const {
+  ::shutdown(fd, SHUT_WR);
+  const auto until = Clock::now() + config_.linger_timeout;
+  std::size_t drained = 0;
+  char sink[16384];
+  while (drained < kMaxLingerBytes) {
+    if (!wait_for(fd, POLLIN, std::chrono::duration_cast<Millis>(until - Clock::now()))) break;
+    const ssize_t n = ::recv(fd, sink, sizeof sink, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    drained += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+}
+
+}  // namespace swatchd::server

@@ -1,0 +1,40 @@
+// How swatchd holds a connection, below the routes (threat T9, docs/threats.md):
+//   - exactly one request per connection, so an unread body can never be taken for the next
+//     request;
+//   - a per-recv read timeout, and a deadline for everything read on the connection (request
+//     line, headers and body), so a slow sender cannot hold a worker;
+//   - a lingering close: the answer, FIN, then a short drain of what the client still sends, so
+//     a refused body does not turn the answer into a RST (RFC 9112 9.6);
+//   - a bounded worker pool: at most max_pending accepted connections wait for a worker, past
+//     that the accept loop waits (the kernel backlog takes over).
+#pragma once
+
+#include <httplib.h>
+
+#include <chrono>
+#include <cstddef>
+
+namespace swatchd::server {
+
+struct ConnectionConfig {
+  std::chrono::milliseconds read_timeout{5000};            // per recv
+  std::chrono::milliseconds write_timeout{5000};           // per send
+  std::chrono::milliseconds request_read_deadline{60000};  // the whole request
+  std::chrono::milliseconds linger_timeout{1000};          // drain after the answer
+  std::size_t worker_threads = 1;
+  std::size_t max_pending_connections = 64;
+};
+
+// httplib::Server with the connection handling above. Routes and handlers are set as usual.
+class OneShotServer final : public httplib::Server {
+ public:
+  explicit OneShotServer(const ConnectionConfig& config);
+
+ private:
+  bool process_and_close_socket(socket_t sock) override;
+  void linger_and_close(int fd) const;
+
+  const ConnectionConfig config_;
+};
+
+}  // namespace swatchd::server

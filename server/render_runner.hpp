@@ -1,0 +1,24 @@
+// The seam between the routes and whatever runs renders. The routes hand over a parsed request
+// and get the response or an error (503 busy when there is no room); they know nothing of
+// slots, queues or threads. Today: server/render_gate (a bounded gate in front of
+// SwatchService::handle, on the request's thread). A scheduler can take its place.
+#pragma once
+
+#include "api/error.hpp"
+#include "server/swatch_service.hpp"
+
+namespace swatchd::server {
+
+struct RenderLoad {
+  int active = 0, waiting = 0;  // renders running / queued right now
+};
+
+class RenderRunner {
+ public:
+  virtual ~RenderRunner() = default;
+  // The response, the service's own error, or Busy when the request found no room.
+  virtual api::Expected<SwatchResponse> run(const SwatchRequest& request) = 0;
+  virtual RenderLoad load() const = 0;
+};
+
+}  // namespace swatchd::server

@@ -1,0 +1,154 @@
+#include "server/routes.hpp"
+
+#include <algorithm>
+#include <cstdint>
+
+#include "server/guards.hpp"
+#include "server/multipart.hpp"
+#include "server/query.hpp"
+#include "server/static_page.hpp"
+
+namespace swatchd::server {
+namespace {
+
+using api::ErrorCode;
+using httplib::Request;
+using httplib::Response;
+
+constexpr const char* kAcceptedTypes = "model/gltf-binary, model/gltf+json, multipart/form-data";
+
+Problem read_failure(const Response& res, std::size_t body_limit) {
+  if (res.status == 413) return problem_for_status(413, body_limit);
+  return problem_from_error(api::make_error(
+      ErrorCode::MalformedUpload,
+      "the request body could not be read: the connection closed or timed out before "
+      "Content-Length bytes arrived, or the multipart body is malformed"));
+}
+
+// The body of POST /v1/swatches into request.upload (and the environment part); a problem when
+// it cannot be read or is not an accepted media type.
+std::optional<Problem> read_upload(const Request& req, const httplib::ContentReader& reader,
+                                   Response& res, const api::Limits& limits,
+                                   SwatchRequest& request) {
+  const std::string type = media_type(req.get_header_value("Content-Type"));
+  const std::size_t limit = limits.max_body_bytes;
+  if (type == "model/gltf-binary" || type == "model/gltf+json") {
+    request.upload.kind =
+        type == "model/gltf-binary" ? api::Upload::Kind::Glb : api::Upload::Kind::GltfJson;
+    std::string& body = request.upload.document;
+    const auto declared = req.get_header_value<std::uint64_t>("Content-Length");
+    body.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(declared, limit)));
+    const bool ok = reader([&](const char* data, std::size_t size) {
+      if (body.size() + size > limit) return false;
+      body.append(data, size);
+      return true;
+    });
+    if (!ok) return read_failure(res, limit);
+    return std::nullopt;
+  }
+  if (type == "multipart/form-data" && !req.is_multipart_form_data()) {
+    // httplib only runs its multipart parser for the lower-case spelling.
+    return problem_from_error(
+        api::make_error(ErrorCode::UnsupportedMediaType,
+                        std::string("write the Content-Type as \"multipart/form-data\" in lower "
+                                    "case; accepted: ") +
+                            kAcceptedTypes));
+  }
+  if (type == "multipart/form-data") {
+    auto boundary = multipart_boundary(req.get_header_value("Content-Type"));
+    if (!boundary) return problem_from_error(boundary.error());
+    MultipartCollector parts(limits);
+    const bool ok = reader(
+        [&](const httplib::MultipartFormData& part) {
+          return parts.on_part(part.name, part.filename);
+        },
+        [&](const char* data, std::size_t size) { return parts.on_data(data, size); });
+    if (!ok) return parts.error() ? problem_from_error(*parts.error()) : read_failure(res, limit);
+    auto upload = parts.finish();
+    if (!upload) return problem_from_error(upload.error());
+    request.upload = std::move(upload->upload);
+    request.environment_bytes = std::move(upload->environment_bytes);
+    return std::nullopt;
+  }
+  return problem_from_error(api::make_error(
+      ErrorCode::UnsupportedMediaType,
+      std::string(type.empty() ? "the request has no Content-Type header; accepted: "
+                               : "Content-Type is not accepted; accepted: ") +
+          kAcceptedTypes));
+}
+
+void handle_swatches(const RouteContext& c, const Request& req, Response& res,
+                     const httplib::ContentReader& reader) {
+  if (!c.ready.load()) {
+    c.reply.error(res, api::make_error(ErrorCode::NotReady,
+                                       "the service is stopping; retry on another instance"));
+    return;
+  }
+  auto params = parse_query(req.target);
+  if (!params) {
+    c.reply.error(res, params.error());
+    return;
+  }
+  SwatchRequest request;
+  request.params = std::move(*params);
+  if (auto p = read_upload(req, reader, res, c.service.config().limits, request)) {
+    c.reply.problem(res, *p);
+    return;
+  }
+  auto response = c.runner.run(request);
+  if (!response) {
+    c.reply.error(res, response.error());
+    return;
+  }
+  res.status = 200;
+  for (const auto& [name, value] : response->headers) res.set_header(name, value);
+  res.set_header("Server-Timing", server_timing(response->timings));
+  res.set_header("Cache-Control", "no-store");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_header("Content-Type", response->content_type);
+  res.body = std::move(response->body);
+}
+
+}  // namespace
+
+const Route* find_route(std::string_view path) {
+  for (const Route& r : kRoutes) {
+    if (path == r.path) return &r;
+  }
+  static constexpr Route kStaticFile{"", "GET, HEAD", false};
+  return find_static_file(path) != nullptr ? &kStaticFile : nullptr;
+}
+
+std::string route_list() {
+  std::string out;
+  const std::size_t n = std::size(kRoutes);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) out += i + 1 == n ? " and " : ", ";
+    out += std::string(kRoutes[i].post ? "POST " : "GET ") + kRoutes[i].path;
+    if (kRoutes[i].note != nullptr) out += std::string(" (") + kRoutes[i].note + ")";
+  }
+  return out;
+}
+
+void install_routes(httplib::Server& svr, const RouteContext& context) {
+  const RouteContext c = context;
+  svr.Post("/v1/swatches",
+           [c](const Request& req, Response& res, const httplib::ContentReader& reader) {
+             handle_swatches(c, req, res, reader);
+           });
+  svr.Get("/healthz", [c](const Request&, Response& res) {
+    c.reply.json(res, 200, {{"status", "ok"}});
+  });
+  svr.Get("/readyz", [c](const Request&, Response& res) {
+    if (c.ready.load()) {
+      c.reply.json(res, 200, {{"status", "ready"}});
+    } else {
+      c.reply.error(res, api::make_error(ErrorCode::NotReady, "the service is stopping"));
+    }
+  });
+  svr.Get("/v1/info",
+          [c](const Request&, Response& res) { c.reply.json(res, 200, c.service.info()); });
+  add_static_routes(svr);  // GET / and the files of the upload page
+}
+
+}  // namespace swatchd::server
