@@ -1,0 +1,65 @@
+// The command line of `swatchd serve` and `swatchd render`: flags and SWATCHD_* environment
+// variables in, a validated configuration out (or the exit code and text to end with). No I/O
+// beyond the lookup of environment variables, which tests may replace.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "api/error.hpp"
+#include "api/options.hpp"
+#include "compute/renderer.hpp"
+#include "server/http_server.hpp"
+#include "server/swatch_service.hpp"
+
+namespace swatchd::cli {
+
+// Reads an environment variable (nullptr when unset); std::getenv by default.
+using EnvLookup = std::function<const char*(const char*)>;
+EnvLookup process_environment();
+
+// How a command ends without running: --help (code 0, text on stdout) or a bad flag or variable
+// (code 2, text on stderr).
+struct Exit {
+  int code = 0;
+  std::string out, err;
+};
+
+struct ServeConfig {
+  server::ServiceConfig service;
+  server::HttpConfig http;
+  compute::RendererConfig renderer;
+};
+
+struct RenderConfig {
+  server::ServiceConfig service;
+  compute::RendererConfig renderer;
+  std::vector<std::string> files;
+  api::Params params;  // the request options, as the query string would carry them
+  std::filesystem::path out_dir = ".";
+  std::optional<std::string> env_file;  // --env-file: an .hdr/.exr to light with
+};
+
+// args are the command's own arguments (argv[2..]); variables and flags override `defaults`.
+std::variant<ServeConfig, Exit> parse_serve(const std::vector<std::string>& args,
+                                            const EnvLookup& env = process_environment(),
+                                            ServeConfig defaults = {});
+std::variant<RenderConfig, Exit> parse_render(const std::vector<std::string>& args,
+                                              const EnvLookup& env = process_environment());
+
+// The renderer's settings from SWATCHD_VK_DEVICE (all three commands that render read it).
+compute::RendererConfig renderer_from_environment(const EnvLookup& env = process_environment());
+
+std::string usage();
+std::string serve_help();
+std::string render_help();
+
+// "swatchd: error <code>: <detail> (at <pointer>)".
+void print_error(std::ostream& out, const api::ApiError& e);
+
+}  // namespace swatchd::cli

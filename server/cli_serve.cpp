@@ -1,0 +1,47 @@
+#include "server/cli_serve.hpp"
+
+#include <pthread.h>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+namespace swatchd::cli {
+
+int run_serve(const ServeConfig& config) {
+  // SIGINT/SIGTERM are taken by a thread with sigwait: a graceful stop, not async-signal code.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  auto renderer = compute::create_vulkan_renderer(config.renderer);
+  if (!renderer) {
+    print_error(std::cerr, renderer.error());
+    return 1;
+  }
+  const auto info = (*renderer)->device_info();
+  server::SwatchService service(**renderer, config.service);
+  server::HttpServer server(service, config.http);
+  const server::HttpConfig& http = config.http;
+  if (!server.bind_to_port(http.host, http.port)) {
+    std::cerr << "swatchd: cannot listen on " << http.host << ":" << http.port << "\n";
+    return 1;
+  }
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::fprintf(stderr, "swatchd: signal %d, stopping\n", sig);
+    server.stop();
+  });
+  std::fprintf(stderr, "swatchd: listening on http://%s:%d (device: %s)\n", http.host.c_str(),
+               server.port(), info.device_name.c_str());
+  const bool ok = server.listen_after_bind();
+  pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter if listen ended by itself
+  waiter.join();
+  return ok ? 0 : 1;
+}
+
+}  // namespace swatchd::cli

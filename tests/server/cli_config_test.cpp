@@ -1,0 +1,120 @@
+// The command line alone: flags and SWATCHD_* variables -> configuration, or the exit to take.
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "server/cli_config.hpp"
+
+namespace {
+
+using namespace swatchd;
+
+cli::EnvLookup fake_env(std::map<std::string, std::string> vars) {
+  return [vars = std::move(vars)](const char* name) -> const char* {
+    auto it = vars.find(name);
+    return it == vars.end() ? nullptr : it->second.c_str();
+  };
+}
+
+const cli::EnvLookup kNoEnv = fake_env({});
+
+template <class Config>
+cli::Exit exit_of(const std::variant<Config, cli::Exit>& r) {
+  EXPECT_TRUE(std::holds_alternative<cli::Exit>(r));
+  return std::get<cli::Exit>(r);
+}
+
+TEST(CliServe, EnvironmentSetsLimitsAndAddressAndFlagsOverrideIt) {
+  auto r = cli::parse_serve({"--max-body-bytes", "200", "--port", "9000"},
+                            fake_env({{"SWATCHD_MAX_BODY_BYTES", "100"},
+                                      {"SWATCHD_MAX_PARTS", "7"},
+                                      {"SWATCHD_HOST", "0.0.0.0"},
+                                      {"SWATCHD_PORT", "8081"},
+                                      {"SWATCHD_VK_DEVICE", "llvmpipe"}}));
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(r));
+  const auto& c = std::get<cli::ServeConfig>(r);
+  EXPECT_EQ(c.service.limits.max_body_bytes, 200u);
+  EXPECT_EQ(c.service.limits.max_multipart_parts, 7);
+  EXPECT_EQ(c.http.host, "0.0.0.0");
+  EXPECT_EQ(c.http.port, 9000);
+  EXPECT_EQ(c.renderer.device_substring, "llvmpipe");
+}
+
+TEST(CliServe, RenderGateFlagsSetTheHttpConfig) {
+  auto r = cli::parse_serve({"--max-concurrent", "0", "--max-queued", "3"}, kNoEnv);
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(r));
+  const auto& c = std::get<cli::ServeConfig>(r);
+  EXPECT_EQ(c.http.max_concurrent_renders, 1);  // at least one render runs
+  EXPECT_EQ(c.http.max_queued, 3);
+}
+
+TEST(CliServe, FlagsOverrideTheDefaultsTheCpuQuotaChose) {
+  cli::ServeConfig quota;
+  quota.http.max_concurrent_renders = 3;
+  quota.http.max_queued = 12;
+  auto r = cli::parse_serve({"--max-queued", "2"}, kNoEnv, quota);
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(r));
+  EXPECT_EQ(std::get<cli::ServeConfig>(r).http.max_concurrent_renders, 3);
+  EXPECT_EQ(std::get<cli::ServeConfig>(r).http.max_queued, 2);
+}
+
+TEST(CliServe, LimitVariableThatIsNotAWholeNumberExits2NamingIt) {
+  const cli::Exit e = exit_of(cli::parse_serve({}, fake_env({{"SWATCHD_MAX_SWATCHES", "12x"}})));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("SWATCHD_MAX_SWATCHES=12x"), std::string::npos) << e.err;
+}
+
+TEST(CliServe, BadFlagValueExits2WithTheHelp) {
+  const cli::Exit e = exit_of(cli::parse_serve({"--port", "http"}, kNoEnv));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("--port http"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("usage: swatchd serve"), std::string::npos) << e.err;
+}
+
+TEST(CliServe, HelpExits0AndListsEveryLimit) {
+  const cli::Exit e = exit_of(cli::parse_serve({"--help"}, kNoEnv));
+  EXPECT_EQ(e.code, 0);
+  EXPECT_TRUE(e.err.empty());
+  for (const char* name : {"--max-body-bytes", "SWATCHD_MAX_ENVIRONMENT_SIDE", "--host"})
+    EXPECT_NE(e.out.find(name), std::string::npos) << name;
+}
+
+TEST(CliRender, CollectsFilesOptionsAndOutputFolder) {
+  auto r = cli::parse_render(
+      {"a.gltf", "--size", "64", "--strict", "b.glb", "--out", "previews", "--ior", "1,1.5"},
+      kNoEnv);
+  ASSERT_TRUE(std::holds_alternative<cli::RenderConfig>(r));
+  const auto& c = std::get<cli::RenderConfig>(r);
+  EXPECT_EQ(c.files, (std::vector<std::string>{"a.gltf", "b.glb"}));
+  EXPECT_EQ(c.params, (api::Params{{"size", "64"}, {"strict", "true"}, {"ior", "1,1.5"}}));
+  EXPECT_EQ(c.out_dir, "previews");
+}
+
+TEST(CliRender, LimitFlagWithoutAWholeNumberExits2) {
+  const cli::Exit e = exit_of(cli::parse_render({"a.gltf", "--max-materials", "many"}, kNoEnv));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("--max-materials needs a whole number"), std::string::npos) << e.err;
+}
+
+TEST(CliRender, UnknownFlagExits2) {
+  const cli::Exit e = exit_of(cli::parse_render({"a.gltf", "--colour", "red"}, kNoEnv));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("unknown option --colour"), std::string::npos) << e.err;
+}
+
+TEST(CliRender, OptionWithoutValueExits2) {
+  const cli::Exit e = exit_of(cli::parse_render({"a.gltf", "--size"}, kNoEnv));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("--size needs a value"), std::string::npos) << e.err;
+}
+
+TEST(CliRender, NoFileExits2WithTheHelp) {
+  const cli::Exit e = exit_of(cli::parse_render({"--size", "64"}, kNoEnv));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("usage: swatchd render"), std::string::npos) << e.err;
+}
+
+}  // namespace
