@@ -8,24 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/percent_encoding.hpp"
+
 namespace swatchd::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string percent_decode(const std::string& s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit((unsigned char)s[i + 1]) &&
-        std::isxdigit((unsigned char)s[i + 2])) {
-      out += char(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
 
 bool read_file(const fs::path& p, std::string& out) {
   std::ifstream in(p, std::ios::binary);
@@ -57,7 +45,10 @@ api::Upload upload_from_file(const fs::path& path, const std::string& bytes) {
       if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
       const std::string uri = item["uri"].get<std::string>();
       if (uri.rfind("data:", 0) == 0) continue;
-      const std::string name = percent_decode(uri);
+      // A broken escape is left to the loader, which refuses the uri.
+      const auto decoded = api::percent_decode(uri);
+      if (!decoded) continue;
+      const std::string& name = *decoded;
       if (name.find("..") != std::string::npos || fs::path(name).is_absolute()) continue;
       std::string data;
       if (read_file(path.parent_path() / name, data)) up.resources[name] = std::move(data);
