@@ -1,13 +1,7 @@
-// The glTF upload: bytes in, validated materials out. Only what a swatch needs is processed:
-// materials, textures, samplers, images (kept as undecoded byte sources), and the
-// bufferViews/buffers images live in. Meshes, accessors, animations, skins, nodes are dropped
-// before tinygltf ever sees the document, so a .gltf sent without the .bin that only its meshes
-// use still yields swatches (with a warning).
-//
-// Safety (threats T1-T7 of shared/research/reliability.md): no uri can read a server file
-// (tinygltf's file-system callbacks are replaced; absolute, relative-escaping, percent-encoded
-// escapes and any scheme but data: are rejected); JSON depth is pre-scanned; GLB chunk lengths
-// and image bufferView ranges are validated before anything reads them; no image is decoded here.
+// The glTF upload: bytes in, validated materials out (docs/upload.md). Only what a swatch needs
+// is read: materials, textures, samplers, and images kept as undecoded bytes with the
+// bufferViews/buffers they live in; meshes and the rest are dropped unread. No uri can reach a
+// server file, and bad values are rejected with their JSON pointer, never clamped.
 #pragma once
 
 #include <map>
@@ -18,6 +12,7 @@
 #include "api/error.hpp"
 #include "api/limits.hpp"
 #include "api/material.hpp"
+#include "api/sampler.hpp"
 
 namespace swatchd::api {
 
@@ -44,20 +39,6 @@ struct ImageSource {
 struct TextureSource {
   int image = -1;    // index into Asset::images, -1 = none
   int sampler = -1;  // index into Asset::samplers, -1 = the default SamplerSpec{}
-};
-
-// A glTF sampler, validated: every field is one of the glTF 2.0 enum values (WebGL constants).
-// glTF leaves the filters "undefined" when absent; ours are LINEAR / LINEAR_MIPMAP_LINEAR then.
-struct SamplerSpec {
-  static constexpr int kNearest = 9728, kLinear = 9729;
-  static constexpr int kNearestMipmapNearest = 9984, kLinearMipmapNearest = 9985,
-                       kNearestMipmapLinear = 9986, kLinearMipmapLinear = 9987;
-  static constexpr int kClampToEdge = 33071, kMirroredRepeat = 33648, kRepeat = 10497;
-
-  int mag_filter = kLinear;              // NEAREST or LINEAR
-  int min_filter = kLinearMipmapLinear;  // NEAREST, LINEAR or one of the four *_MIPMAP_*
-  int wrap_s = kRepeat;                  // CLAMP_TO_EDGE, MIRRORED_REPEAT or REPEAT
-  int wrap_t = kRepeat;
 };
 
 struct Asset {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "api/extension_names.hpp"
+
 namespace swatchd::api {
 
 double dielectric_f0(double ior) {
@@ -52,6 +54,44 @@ const char* texture_slot_name(TextureSlot s) {
       break;
   }
   return "texture";
+}
+
+std::string slot_pointer(int material, TextureSlot slot) {
+  if (material < 0) return "";
+  const std::string m = "/materials/" + std::to_string(material);
+  const std::string name = texture_slot_name(slot);
+  const auto ext = [&](std::string_view e) {
+    return m + "/extensions/" + std::string(e) + "/" + name;
+  };
+  switch (slot) {
+    case TextureSlot::BaseColor:
+    case TextureSlot::MetallicRoughness:
+      return m + "/pbrMetallicRoughness/" + name;
+    case TextureSlot::Normal:
+    case TextureSlot::Occlusion:
+    case TextureSlot::Emissive:
+      return m + "/" + name;
+    case TextureSlot::Specular:
+    case TextureSlot::SpecularColor:
+      return ext(kSpecular);
+    case TextureSlot::Transmission:
+      return ext(kTransmission);
+    case TextureSlot::Thickness:
+      return ext(kVolume);
+    case TextureSlot::Clearcoat:
+    case TextureSlot::ClearcoatRoughness:
+    case TextureSlot::ClearcoatNormal:
+      return ext(kClearcoat);
+    case TextureSlot::Iridescence:
+    case TextureSlot::IridescenceThickness:
+      return ext(kIridescence);
+    case TextureSlot::SheenColor:
+    case TextureSlot::SheenRoughness:
+      return ext(kSheen);
+    case TextureSlot::Count:
+      break;
+  }
+  return m;
 }
 
 }  // namespace swatchd::api

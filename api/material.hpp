@@ -74,6 +74,10 @@ constexpr bool texture_slot_is_srgb(TextureSlot s) {
 // The JSON name of a slot's textureInfo ("baseColorTexture", "clearcoatNormalTexture", ...).
 const char* texture_slot_name(TextureSlot s);
 
+// The JSON pointer of the textureInfo a material's slot is read from
+// ("/materials/2/extensions/KHR_materials_sheen/sheenColorTexture"); "" for a material < 0.
+std::string slot_pointer(int material, TextureSlot slot);
+
 inline constexpr double kInfiniteDistance = std::numeric_limits<double>::infinity();
 
 struct Material {

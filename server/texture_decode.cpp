@@ -137,43 +137,6 @@ std::size_t mip_texels(int w, int h) {
   return n;
 }
 
-// The JSON pointer of a material's textureInfo for a slot (as api/gltf_upload.cpp writes them).
-std::string slot_pointer(int material, api::TextureSlot slot) {
-  if (material < 0) return "";
-  const std::string m = "/materials/" + std::to_string(material);
-  const std::string name = api::texture_slot_name(slot);
-  const auto ext = [&](const char* e) { return m + "/extensions/" + e + "/" + name; };
-  switch (slot) {
-    case api::TextureSlot::BaseColor:
-    case api::TextureSlot::MetallicRoughness:
-      return m + "/pbrMetallicRoughness/" + name;
-    case api::TextureSlot::Normal:
-    case api::TextureSlot::Occlusion:
-    case api::TextureSlot::Emissive:
-      return m + "/" + name;
-    case api::TextureSlot::Specular:
-    case api::TextureSlot::SpecularColor:
-      return ext("KHR_materials_specular");
-    case api::TextureSlot::Transmission:
-      return ext("KHR_materials_transmission");
-    case api::TextureSlot::Thickness:
-      return ext("KHR_materials_volume");
-    case api::TextureSlot::Clearcoat:
-    case api::TextureSlot::ClearcoatRoughness:
-    case api::TextureSlot::ClearcoatNormal:
-      return ext("KHR_materials_clearcoat");
-    case api::TextureSlot::Iridescence:
-    case api::TextureSlot::IridescenceThickness:
-      return ext("KHR_materials_iridescence");
-    case api::TextureSlot::SheenColor:
-    case api::TextureSlot::SheenRoughness:
-      return ext("KHR_materials_sheen");
-    case api::TextureSlot::Count:
-      break;
-  }
-  return m;
-}
-
 std::string material_label(const api::Material& m) {
   return "material " + std::to_string(m.index) + (m.name.empty() ? "" : " \"" + m.name + "\"");
 }
@@ -346,7 +309,7 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
     api::Warning w{
         code,
         material_label(m) + ": " + api::texture_slot_name(api::TextureSlot(slot)) + " " + what,
-        slot_pointer(m.index, api::TextureSlot(slot))};
+        api::slot_pointer(m.index, api::TextureSlot(slot))};
     res.job_warnings[job].push_back(w);
     jobs[job].material.warnings.push_back(std::move(w));
   };
