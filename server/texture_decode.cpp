@@ -19,34 +19,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr int kMagLinear = 9729, kMinLinearMipmapLinear = 9987, kRepeat = 10497;
-
 struct SamplerCodes {
-  int mag = kMagLinear, min = kMinLinearMipmapLinear, wrap_s = kRepeat, wrap_t = kRepeat;
+  int mag = api::SamplerSpec::kLinear, min = api::SamplerSpec::kLinearMipmapLinear;
+  int wrap_s = api::SamplerSpec::kRepeat, wrap_t = api::SamplerSpec::kRepeat;
   auto tie() const { return std::tie(mag, min, wrap_s, wrap_t); }
 };
 
-int valid_filter(int f, bool mag) {
-  if (f == 9728 || f == 9729) return f;
-  if (!mag && f >= 9984 && f <= 9987) return f;
-  return mag ? kMagLinear : kMinLinearMipmapLinear;
-}
-int valid_wrap(int w) {
-  return w == 33071 || w == 33648 || w == 10497 ? w : kRepeat;
-}
-
 // glTF: "When undefined, a sampler with repeat wrapping and auto filtering SHOULD be used";
-// auto = LINEAR magnification, LINEAR_MIPMAP_LINEAR minification (trilinear), which is also
-// what api::SamplerSpec{} holds for a sampler whose filters are absent.
+// auto = LINEAR magnification, LINEAR_MIPMAP_LINEAR minification (trilinear), which is what
+// api::SamplerSpec{} holds, and what api::valid_or_default puts in place of an invalid field.
 SamplerCodes sampler_codes(const api::Asset& asset, int index) {
-  SamplerCodes s;
-  if (index >= 0 && std::size_t(index) < asset.samplers.size()) {
-    const api::SamplerSpec& sp = asset.samplers[std::size_t(index)];
-    s.mag = sp.mag_filter, s.min = sp.min_filter, s.wrap_s = sp.wrap_s, s.wrap_t = sp.wrap_t;
-  }
-  s.mag = valid_filter(s.mag, true), s.min = valid_filter(s.min, false);
-  s.wrap_s = valid_wrap(s.wrap_s), s.wrap_t = valid_wrap(s.wrap_t);
-  return s;
+  api::SamplerSpec sp;
+  if (index >= 0 && std::size_t(index) < asset.samplers.size())
+    sp = asset.samplers[std::size_t(index)];
+  sp = api::valid_or_default(sp);
+  return {sp.mag_filter, sp.min_filter, sp.wrap_s, sp.wrap_t};
 }
 
 // One stored texture: an image with a sampler in a colour space.
