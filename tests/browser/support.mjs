@@ -128,6 +128,19 @@ export function unlitGltf(materials) {
   };
 }
 
+// A GLB of a glTF document with no binary chunk (JSON padded with spaces to 4 bytes).
+export function glb(doc) {
+  let json = Buffer.from(JSON.stringify(doc));
+  if (json.length % 4) json = Buffer.concat([json, Buffer.alloc(4 - (json.length % 4), 0x20)]);
+  const header = Buffer.alloc(20);
+  header.writeUInt32LE(0x46546c67, 0);  // "glTF"
+  header.writeUInt32LE(2, 4);
+  header.writeUInt32LE(20 + json.length, 8);
+  header.writeUInt32LE(json.length, 12);
+  header.writeUInt32LE(0x4e4f534a, 16);  // "JSON"
+  return Buffer.concat([header, json]);
+}
+
 const crcTable = Array.from({ length: 256 }, (_, n) => {
   let c = n;
   for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;

@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { after, before, test } from 'node:test';
 import {
-  displayed, launchBrowser, pngSize, solidPng, srgbDecode, startSwatchd, uniformHdr, unlitGltf,
+  displayed, glb, launchBrowser, pngSize, solidPng, srgbDecode, startSwatchd, uniformHdr, unlitGltf,
 } from './support.mjs';
 
 let server;
@@ -159,6 +159,40 @@ test('changing an option renders again, and the sheet downloads whole', async ()
   await setField('background-color', '#00ff00');
   await waitForSheet('orange.gltf', 3, { background: '#00ff00' });
   assert.deepEqual((await canvasPixel(0, 1, 1)).slice(0, 3), [0, 255, 0], 'the corner shows the matte colour');
+});
+
+test('dropping a .glb on the drop zone renders it with no further click', async () => {
+  await openPage();
+  await setField('size', 40);
+  const red = [0.6, 0.1, 0.1];
+  const bytes = glb(unlitGltf([{ name: 'dropped', color: red }]));
+  // A drop as the browser delivers it: a DataTransfer holding the file, on the drop zone.
+  await page.evaluate((b64) => {
+    const raw = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    const transfer = new DataTransfer();
+    transfer.items.add(new File([raw], 'dropped.glb', { type: 'model/gltf-binary' }));
+    const zone = document.querySelector('#drop-zone');
+    for (const type of ['dragenter', 'dragover', 'drop']) {
+      zone.dispatchEvent(new DragEvent(type, { dataTransfer: transfer, bubbles: true, cancelable: true }));
+    }
+  }, bytes.toString('base64'));
+  await waitForSheet('dropped.glb', 1, { size: '40' });
+  assertColour(await canvasPixel(0, 20, 20), displayed(red), 'centre of the dropped sphere');
+});
+
+test('at a phone width nothing scrolls sideways', async () => {
+  // Continues with the sheet above.
+  await setField('ior', '1.0,1.33,1.5,2.42');
+  await waitForSheet('dropped.glb', 4, { ior: '1.0,1.33,1.5,2.42' });
+  await page.setViewportSize({ width: 360, height: 740 });
+  try {
+    const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    assert.ok(overflow <= 0, `the page is ${overflow} px wider than a 360 px screen`);
+    const widest = await page.$$eval('canvas[data-swatch]', (cs) => Math.max(...cs.map((c) => c.getBoundingClientRect().right)));
+    assert.ok(widest <= 360, `a swatch ends at ${widest} px`);
+  } finally {
+    await page.setViewportSize({ width: 1100, height: 900 });
+  }
 });
 
 test('a .gltf chosen with its files renders its external texture', async () => {
