@@ -295,7 +295,9 @@ async function takeFiles(fileList) {
   }
   if (chosen.environment) useEnvironmentFile(chosen.environment, false);
   if (!chosen.model) {
-    if (chosen.environment) render();
+    if (!chosen.environment) return;  // nothing chosen (the dialog was cancelled)
+    if (state.upload) render();
+    else $('file-summary').textContent = `Environment: ${chosen.environment.name}. Now choose a .gltf or .glb.`;
     return;
   }
   state.upload = await resolveResources(chosen.model, chosen.others);
