@@ -108,8 +108,13 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
       int(limits.max_environment_side) * int(limits.max_environment_side / 2) * 16 / (1 << 20) + 1);
   MemoryImageInput opened = open_image_in_memory(bytes, name, config);
   using Failure = MemoryImageInput::Failure;
+  // OIIO 2.4's create() with an IOProxy already checks the bytes: it finds no reader for a
+  // truncated or corrupt file, so this is the client's bad file, not a missing plugin.
   if (opened.failure == Failure::NoReader)
-    return api::make_error(api::ErrorCode::Internal, "no OIIO reader for environments");
+    return api::make_error(api::ErrorCode::InvalidOption,
+                           "environment: the file could not be decoded (its header is not a valid "
+                           "Radiance .hdr / OpenEXR header)",
+                           field);
   if (opened.failure == Failure::NoProxy)
     return api::make_error(api::ErrorCode::Internal, "the OIIO reader takes no IOProxy");
   if (opened.failure == Failure::Open)

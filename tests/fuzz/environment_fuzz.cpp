@@ -14,6 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   limits.max_environment_side = 256;
   limits.max_environment_bytes = 1u << 20;
   auto env = server::decode_environment(fuzz::bytes(data, size), limits, "fuzz");
+  if (!env) fuzz::expect_not_internal(env.error(), "decode_environment");
   if (env) {  // what the renderer will read: width x height RGB floats
     const auto& img = **env;
     if (img.rgb.size() != std::size_t(img.width) * img.height * 3) __builtin_trap();

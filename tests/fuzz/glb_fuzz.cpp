@@ -14,6 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   upload.document = fuzz::bytes(data, size);
   upload.resources = fuzz::upload_resources();
   auto asset = api::load_gltf(upload, api::Limits{});
+  if (!asset) fuzz::expect_not_internal(asset.error(), "load_gltf");
   if (asset) api::drop_unavailable_textures(*asset);
   return 0;
 }

@@ -68,10 +68,14 @@ class FuzzServer final : public httplib::Server {
           return parts.on_part(part.name, part.filename);
         },
         [&](const char* data, std::size_t size) { return parts.on_data(data, size); });
+    if (parts.error()) fuzz::expect_not_internal(*parts.error(), "MultipartCollector");
     res.status = ok ? 200 : 400;
     if (!ok) return;
     auto upload = parts.finish();
-    if (upload) (void)api::load_gltf(upload->upload, limits_);
+    if (!upload) fuzz::expect_not_internal(upload.error(), "MultipartCollector::finish");
+    if (!upload) return;
+    auto asset = api::load_gltf(upload->upload, limits_);
+    if (!asset) fuzz::expect_not_internal(asset.error(), "load_gltf");
   }
   swatchd::api::Limits limits_;
 };
