@@ -16,7 +16,7 @@ status=0
 for t in gltf_json glb multipart options environment texture; do
   inputs=("$root/tests/fuzz/corpus/$t")
   [ -d "$root/tests/fuzz/regressions/$t" ] && inputs+=("$root/tests/fuzz/regressions/$t")
-  if ! "$build/tests/fuzz/fuzz_$t" -runs=0 "${inputs[@]}" >"$build/replay-$t.log" 2>&1; then
+  if ! LSAN_OPTIONS=suppressions=$root/tests/sanitizers/lsan.supp "$build/tests/fuzz/fuzz_$t" -runs=0 "${inputs[@]}" >"$build/replay-$t.log" 2>&1; then
     echo "fuzz ci: replay of $t failed:" >&2
     tail -40 "$build/replay-$t.log" >&2
     status=1

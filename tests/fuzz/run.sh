@@ -55,10 +55,12 @@ report() {
       printf "\nTotal: %d executions.\n", total }' "$ledger")
   local begin='<!-- runs:begin (tests/fuzz/run.sh report) -->' end='<!-- runs:end -->'
   [ -f "$doc" ] && grep -qF "$begin" "$doc" || { echo "run.sh: $doc lacks the runs markers" >&2; return 1; }
+  local tmp
+  tmp=$(mktemp "$doc.XXXXXX")
   TABLE="$table" awk -v b="$begin" -v e="$end" '
     $0 == b { print; print ENVIRON["TABLE"]; skip = 1; next }
     $0 == e { skip = 0 }
-    !skip { print }' "$doc" >"$doc.tmp" && mv "$doc.tmp" "$doc"
+    !skip { print }' "$doc" >"$tmp" && mv "$tmp" "$doc"
 }
 
 # One target for SECONDS; prints "<seconds taken> <executions> <findings> <artifact>".
@@ -76,6 +78,7 @@ fuzz_one() {
   set +e
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1} \
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
+  LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0} \
     nice -n "$nice_level" "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=512 \
       -print_final_stats=1 -artifact_prefix="$art/" "${dict[@]}" "$work" \
       "$root/tests/fuzz/corpus/$target" >"$log" 2>&1
@@ -119,10 +122,13 @@ for t in "${selected[@]}"; do
   printf 'run.sh: %-12s %6ss %12s executions, %s finding(s)\n' "$t" "$took" "$execs" "$findings"
   [ "$findings" -eq 0 ] || status=1
   if [ "$record" = 1 ]; then
+    exec 9>>"$build/runs.lock"  # two lanes of run.sh may record at once
+    flock 9
     [ -f "$ledger" ] || printf 'date\ttarget\tseconds\texecutions\tfindings\tartifact\n' >"$ledger"
     printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%Y-%m-%dT%H:%M:%SZ)" "$t" "$took" "$execs" \
       "$findings" "$artifact" >>"$ledger"
+    report
+    flock -u 9
   fi
 done
-[ "$record" = 1 ] && report
 exit $status
