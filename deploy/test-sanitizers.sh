@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# CI job: the unit and HTTP tests under sanitizers, each sanitizer in its own build directory.
+#
+#   deploy/test-sanitizers.sh asan   build-asan/ (gcc, -DSWATCHD_SANITIZE=ON: ASan + UBSan):
+#                                    test_api, test_server (units, HTTP, e2e over lavapipe) and the
+#                                    fuzz corpus replays (fuzz_replay_*)
+#   deploy/test-sanitizers.sh tsan   build-tsan/ (gcc, -DSWATCHD_TSAN=ON): test_server
+#   deploy/test-sanitizers.sh        both, asan first
+#
+# Any report fails the run (halt_on_error), leaks included. Suppressions, each with its reason,
+# are in tests/sanitizers/ (only driver and system-library frames). Not run here: test_compute
+# (every test is a lavapipe render or sweep: physics, quality, stability, transmission,
+# textures; minutes each under a sanitizer and none of it is request-facing code), the
+# benchmarks, and under TSan the test_api suite (single-threaded code). Each gtest binary runs
+# as two shards in parallel (2 cores).
+#
+# Status: not yet in .ci/run. No run has finished on the shared development machine (the cold
+# ASan build alone took over 40 min there under load); time it on an idle runner first
+# (docs/fuzzing.md, CI).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+supp=$root/tests/sanitizers
+export SWATCHD_SHARED_DIR=${SWATCHD_SHARED_DIR:-$(cd "$root/.." && pwd)/shared}
+export MESA_SHADER_CACHE_DISABLE=true
+
+build() {  # build DIR TARGET... (configure once; -O1: the usual sanitizer trade, faster to build)
+  local dir=$1
+  shift
+  if [ ! -f "$dir/CMakeCache.txt" ]; then
+    cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+      -DSWATCHD_BUILD_TESTS=ON \
+      -DSWATCHD_BUILD_BENCH=OFF "${extra_cmake[@]}" \
+      ${CMAKE_CXX_COMPILER_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CMAKE_CXX_COMPILER_LAUNCHER} \
+      >/dev/null
+  fi
+  cmake --build "$dir" -j2 --target "$@" >/dev/null
+}
+
+# A gtest binary as two shards in parallel; fails if either does.
+run_sharded() {
+  local exe=$1
+  shift
+  local pids=() status=0
+  for i in 0 1; do
+    GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$i "$exe" --gtest_brief=1 "$@" \
+      >"$exe.shard$i.log" 2>&1 &
+    pids+=($!)
+  done
+  for i in 0 1; do
+    if ! wait "${pids[$i]}"; then
+      status=1
+      echo "test-sanitizers: $(basename "$exe") shard $i failed:" >&2
+      tail -60 "$exe.shard$i.log" >&2
+    fi
+  done
+  grep -h "PASSED\|FAILED\|SKIPPED" "$exe".shard*.log | sed "s|^|  $(basename "$exe"): |" || true
+  return $status
+}
+
+asan() {
+  local dir=$root/build-asan start=$SECONDS
+  extra_cmake=(-DSWATCHD_SANITIZE=ON)
+  build "$dir" test_api test_server fuzz_replay_gltf_json fuzz_replay_glb fuzz_replay_multipart \
+    fuzz_replay_options fuzz_replay_environment fuzz_replay_texture
+  echo "test-sanitizers: asan build $((SECONDS - start)) s"
+  # The Vulkan loader dlcloses lavapipe at vkDestroyInstance; what the driver's globals still held
+  # then looks leaked from "<unknown module>", which no suppression can name. Preloading the
+  # driver keeps it resident, so LSan sees those blocks as reachable (tests/sanitizers/lsan.supp).
+  # The ASan runtime is then not first in the library list, which is harmless here.
+  local lvp
+  lvp=$(ls /usr/lib/*/libvulkan_lvp.so 2>/dev/null | head -1)
+  export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:verify_asan_link_order=0
+  export LD_PRELOAD=$lvp
+  export LSAN_OPTIONS=suppressions=$supp/lsan.supp:print_suppressions=0
+  export UBSAN_OPTIONS=suppressions=$supp/ubsan.supp:halt_on_error=1:print_stacktrace=1
+  local status=0 t0=$SECONDS
+  run_sharded "$dir/tests/test_api" || status=1
+  run_sharded "$dir/tests/test_server" || status=1
+  for t in gltf_json glb multipart options environment texture; do
+    local inputs=("$root/tests/fuzz/corpus/$t")
+    [ -d "$root/tests/fuzz/regressions/$t" ] && inputs+=("$root/tests/fuzz/regressions/$t")
+    "$dir/tests/fuzz/fuzz_replay_$t" "${inputs[@]}" || status=1
+  done
+  echo "test-sanitizers: asan tests $((SECONDS - t0)) s, status $status"
+  unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS LD_PRELOAD
+  return $status
+}
+
+tsan() {
+  local dir=$root/build-tsan start=$SECONDS
+  extra_cmake=(-DSWATCHD_TSAN=ON)
+  build "$dir" test_server
+  echo "test-sanitizers: tsan build $((SECONDS - start)) s"
+  export TSAN_OPTIONS=suppressions=$supp/tsan.supp:halt_on_error=1:second_deadlock_stack=1
+  local status=0 t0=$SECONDS
+  run_sharded "$dir/tests/test_server" || status=1
+  echo "test-sanitizers: tsan tests $((SECONDS - t0)) s, status $status"
+  unset TSAN_OPTIONS
+  return $status
+}
+
+case ${1:-all} in
+  asan) asan ;;
+  tsan) tsan ;;
+  all)
+    s=0
+    asan || s=1
+    tsan || s=1
+    exit $s ;;
+  *) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+esac
