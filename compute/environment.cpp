@@ -266,17 +266,20 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
     int irradiance_source;
     int pad;
   };
-  auto kernel = device.kernel("prefilter.comp", {}, 3, sizeof(Push));
+  constexpr Workgroup kWorkgroup{8, 8};
+  auto kernel = device.kernel("prefilter.comp", {}, {kWorkgroup, sizeof(Push), {}});
   if (!kernel) return kernel.error();
   std::vector<Dispatch> dispatches;
   auto add = [&](std::array<int, 4> target, float roughness) {
     Push push{target, roughness, std::uint32_t(std::clamp(settings.samples, 1, 4096)), irr_source,
               0};
     dispatches.push_back({*kernel,
-                          {source->get(), out.texels.get(), source_layout->get()},
+                          {{Binding::PrefilterSource, source->get()},
+                           {Binding::EnvTexels, out.texels.get()},
+                           {Binding::PrefilterSourceLayout, source_layout->get()}},
                           push_bytes(push),
-                          std::uint32_t((target[1] + 7) / 8),
-                          std::uint32_t((target[2] + 7) / 8),
+                          groups_for(std::uint32_t(target[1]), kWorkgroup.x),
+                          groups_for(std::uint32_t(target[2]), kWorkgroup.y),
                           1});
   };
   for (int i = 1; i < levels; ++i) {

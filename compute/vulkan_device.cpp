@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "compute/fault_injection.hpp"
+#include "compute/shader_interface.hpp"
 
 namespace swatchd::compute {
 namespace {
@@ -15,6 +16,27 @@ api::ApiError vulkan_error(const std::string& what, const std::exception& e) {
 std::string version_string(std::uint32_t v) {
   return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
          "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+// A dispatch binds a buffer to each binding its kernel declares, and to nothing else.
+api::Status check_bindings(const Dispatch& d) {
+  std::vector<std::uint32_t> given;
+  for (const BufferBinding& b : d.buffers) {
+    if (!b.buffer)
+      return api::make_error(api::ErrorCode::Internal, d.kernel->key + ": no buffer for " +
+                                                           binding_name(std::uint32_t(b.binding)));
+    given.push_back(std::uint32_t(b.binding));
+  }
+  std::sort(given.begin(), given.end());
+  if (given == d.kernel->buffers) return api::ok_status();
+  for (std::uint32_t b : d.kernel->buffers)
+    if (!std::binary_search(given.begin(), given.end(), b))
+      return api::make_error(api::ErrorCode::Internal,
+                             d.kernel->key + ": no buffer for " + binding_name(b));
+  return api::make_error(api::ErrorCode::Internal,
+                         d.kernel->key +
+                             ": a buffer for a binding the shader does not declare, "
+                             "or one binding given twice");
 }
 
 }  // namespace
@@ -134,22 +156,48 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
   }
 }
 
+namespace {
+
+// "swatch.comp|MODEL_GLTF=1|#0=8|#1=8|#2=65": the variant key plus the constants ('#' cannot
+// start a define name, so the two parts never collide).
+std::string kernel_key(const std::string& shader, const Defines& defines,
+                       const std::map<std::uint32_t, std::int32_t>& constants) {
+  std::string key = variant_key(shader, defines);
+  for (const auto& [id, value] : constants)
+    key += "|#" + std::to_string(id) + "=" + std::to_string(value);
+  return key;
+}
+
+}  // namespace
+
 api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Defines& defines,
-                                            std::uint32_t buffer_count, std::uint32_t push_size) {
-  const std::string key = variant_key(shader, defines);
+                                            const KernelSpec& spec) {
+  std::map<std::uint32_t, std::int32_t> constants;
+  constants[std::uint32_t(SpecConstant::WorkgroupX)] = std::int32_t(spec.workgroup.x);
+  constants[std::uint32_t(SpecConstant::WorkgroupY)] = std::int32_t(spec.workgroup.y);
+  for (const auto& [id, value] : spec.constants) constants[std::uint32_t(id)] = value;
+  const std::string key = kernel_key(shader, defines, constants);
   std::lock_guard<std::mutex> lock(kernels_mutex_);
   if (auto it = kernels_.find(key); it != kernels_.end()) return it->second.get();
 
   auto spirv = compile_compute_shader(shader, defines);
   if (!spirv) return spirv.error();
+  auto interface = read_shader_interface(*spirv, shader);
+  if (!interface) return interface.error();
+  for (std::uint32_t id : interface->spec_constants)
+    if (!constants.count(id))
+      return api::make_error(
+          api::ErrorCode::Internal,
+          "shader " + shader + " has specialization constant " + std::to_string(id) + ", not set");
   auto k = std::make_unique<Kernel>();
   k->key = key;
-  k->buffer_count = buffer_count;
-  k->push_bytes = push_size;
+  k->workgroup = spec.workgroup;
+  k->buffers = interface->buffers;
+  k->push_bytes = spec.push_bytes;
   try {
     std::vector<vk::DescriptorSetLayoutBinding> bindings;
-    for (std::uint32_t i = 0; i < buffer_count; ++i)
-      bindings.push_back({.binding = i,
+    for (std::uint32_t b : k->buffers)
+      bindings.push_back({.binding = b,
                           .descriptorType = vk::DescriptorType::eStorageBuffer,
                           .descriptorCount = 1,
                           .stageFlags = vk::ShaderStageFlagBits::eCompute});
@@ -158,19 +206,34 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
                      .bindingCount = static_cast<std::uint32_t>(bindings.size()),
                      .pBindings = bindings.data()});
     vk::PushConstantRange range{
-        .stageFlags = vk::ShaderStageFlagBits::eCompute, .offset = 0, .size = push_size};
+        .stageFlags = vk::ShaderStageFlagBits::eCompute, .offset = 0, .size = spec.push_bytes};
     vk::DescriptorSetLayout set_layout = *k->set_layout;
     k->layout = vk::raii::PipelineLayout(
         device_, vk::PipelineLayoutCreateInfo{.setLayoutCount = 1,
                                               .pSetLayouts = &set_layout,
-                                              .pushConstantRangeCount = push_size ? 1u : 0u,
+                                              .pushConstantRangeCount = spec.push_bytes ? 1u : 0u,
                                               .pPushConstantRanges = &range});
     vk::raii::ShaderModule module(
         device_, vk::ShaderModuleCreateInfo{.codeSize = spirv->size() * sizeof(std::uint32_t),
                                             .pCode = spirv->data()});
-    vk::ComputePipelineCreateInfo info{
-        .stage = {.stage = vk::ShaderStageFlagBits::eCompute, .module = *module, .pName = "main"},
-        .layout = *k->layout};
+    // Every constant the host knows, 4 bytes each; ids the shader lacks are ignored by Vulkan.
+    std::vector<vk::SpecializationMapEntry> entries;
+    std::vector<std::int32_t> values;
+    for (const auto& [id, value] : constants) {
+      entries.push_back({.constantID = id,
+                         .offset = std::uint32_t(values.size() * sizeof(std::int32_t)),
+                         .size = sizeof(std::int32_t)});
+      values.push_back(value);
+    }
+    vk::SpecializationInfo specialization{.mapEntryCount = std::uint32_t(entries.size()),
+                                          .pMapEntries = entries.data(),
+                                          .dataSize = values.size() * sizeof(std::int32_t),
+                                          .pData = values.data()};
+    vk::ComputePipelineCreateInfo info{.stage = {.stage = vk::ShaderStageFlagBits::eCompute,
+                                                 .module = *module,
+                                                 .pName = "main",
+                                                 .pSpecializationInfo = &specialization},
+                                       .layout = *k->layout};
     k->pipeline = vk::raii::Pipeline(device_, nullptr, info);
   } catch (const std::exception& e) {
     return vulkan_error("creating the pipeline " + key, e);
@@ -187,10 +250,12 @@ std::size_t Device::compiled_kernels() const {
 
 api::Status Device::run(const std::vector<Dispatch>& dispatches) {
   if (dispatches.empty()) return api::ok_status();
+  for (const Dispatch& d : dispatches)
+    if (auto st = check_bindings(d); !st) return st;
   std::lock_guard<std::mutex> lock(queue_mutex_);
   try {
     std::uint32_t buffer_total = 0;
-    for (const auto& d : dispatches) buffer_total += d.kernel->buffer_count;
+    for (const auto& d : dispatches) buffer_total += std::uint32_t(d.kernel->buffers.size());
     vk::DescriptorPoolSize pool_size{.type = vk::DescriptorType::eStorageBuffer,
                                      .descriptorCount = std::max(buffer_total, 1u)};
     vk::raii::DescriptorPool pool(
@@ -208,12 +273,12 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
                        .descriptorPool = *pool, .descriptorSetCount = 1, .pSetLayouts = &layout});
       sets.push_back(std::move(allocated[0]));
       std::vector<vk::DescriptorBufferInfo> infos;
-      for (const Buffer* b : d.buffers)
-        infos.push_back({.buffer = b->handle(), .offset = 0, .range = VK_WHOLE_SIZE});
+      for (const BufferBinding& b : d.buffers)
+        infos.push_back({.buffer = b.buffer->handle(), .offset = 0, .range = VK_WHOLE_SIZE});
       std::vector<vk::WriteDescriptorSet> writes;
-      for (std::uint32_t i = 0; i < infos.size(); ++i)
+      for (std::size_t i = 0; i < infos.size(); ++i)
         writes.push_back({.dstSet = *sets.back(),
-                          .dstBinding = i,
+                          .dstBinding = std::uint32_t(d.buffers[i].binding),
                           .descriptorCount = 1,
                           .descriptorType = vk::DescriptorType::eStorageBuffer,
                           .pBufferInfo = &infos[i]});
@@ -256,7 +321,7 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
     vk::CommandBuffer raw = *cb;
     queue_.submit(vk::SubmitInfo{.commandBufferCount = 1, .pCommandBuffers = &raw}, *fence);
     // Dispatches are bounded by validated inputs (size, samples, swatch count), so this wait
-    // ends; lavapipe cannot cancel a dispatch anyway (reliability.md T13).
+    // ends; lavapipe cannot cancel a dispatch anyway (docs/threats.md, T13).
     const auto result = device_.waitForFences(*fence, VK_TRUE, UINT64_MAX);
     if (result != vk::Result::eSuccess)
       return api::make_error(api::ErrorCode::RenderFailed,

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "api/error.hpp"
+#include "compute/bindings.hpp"
 #include "compute/renderer.hpp"
 #include "compute/shader_compiler.hpp"
 
@@ -48,23 +49,49 @@ class Buffer {
   std::size_t size_;
 };
 
-// A compute pipeline with a layout of `buffer_count` storage buffers (bindings 0..n-1) and a
-// push-constant block.
+// Invocations per workgroup (the kernel's SPEC_WORKGROUP_X/Y constants); z is 1.
+struct Workgroup {
+  std::uint32_t x = 1, y = 1;
+};
+
+// Specialization constant values besides the workgroup size (compute/bindings.hpp).
+using SpecValues = std::map<SpecConstant, std::int32_t>;
+
+// How to build a kernel: its workgroup, push-constant block and size constants. The storage
+// buffers come from the shader itself (compute/shader_interface.hpp).
+struct KernelSpec {
+  Workgroup workgroup;
+  std::uint32_t push_bytes = 0;
+  SpecValues constants;
+};
+
+// A compute pipeline; its layout has one storage buffer per binding the shader declares.
 struct Kernel {
   std::string key;
-  std::uint32_t buffer_count = 0;
+  Workgroup workgroup;
+  std::vector<std::uint32_t> buffers;  // binding numbers, ascending
   std::uint32_t push_bytes = 0;
   vk::raii::DescriptorSetLayout set_layout{nullptr};
   vk::raii::PipelineLayout layout{nullptr};
   vk::raii::Pipeline pipeline{nullptr};
 };
 
+struct BufferBinding {
+  Binding binding;
+  const Buffer* buffer = nullptr;
+};
+
 struct Dispatch {
   const Kernel* kernel = nullptr;
-  std::vector<const Buffer*> buffers;  // one per binding
+  std::vector<BufferBinding> buffers;  // exactly the kernel's bindings, by name, in any order
   std::vector<std::uint8_t> push;      // push-constant bytes
   std::uint32_t groups_x = 1, groups_y = 1, groups_z = 1;
 };
+
+// Workgroups of `per_group` invocations that cover `n`.
+constexpr std::uint32_t groups_for(std::uint64_t n, std::uint32_t per_group) {
+  return std::uint32_t((n + per_group - 1) / per_group);
+}
 
 template <class T>
 std::vector<std::uint8_t> push_bytes(const T& value) {
@@ -79,12 +106,14 @@ class Device {
 
   api::Expected<std::unique_ptr<Buffer>> create_buffer(std::size_t bytes);
 
-  // Compiles (once per variant key) and returns the kernel. Thread-safe.
+  // Compiles (once per variant and constants) and returns the kernel. Fails if the shader has a
+  // specialization constant that `spec` does not set. Thread-safe.
   api::Expected<const Kernel*> kernel(const std::string& shader, const Defines& defines,
-                                      std::uint32_t buffer_count, std::uint32_t push_bytes);
+                                      const KernelSpec& spec);
 
   // Records the dispatches in order, with a compute->compute memory barrier between
-  // consecutive ones, submits them as one command buffer and waits for the fence.
+  // consecutive ones, submits them as one command buffer and waits for the fence. Fails
+  // (Internal) before recording if a dispatch's buffers are not exactly its kernel's bindings.
   api::Status run(const std::vector<Dispatch>& dispatches);
 
   const DeviceInfo& info() const { return info_; }

@@ -1,25 +1,27 @@
 #version 460
 // The GGX lookup table of the split-sum integration, one texel per (mu = N.V, roughness) grid
-// point: x = i / (n-1) -> mu (mu = 0 is evaluated at 1e-4), y = j / (n-1) -> roughness.
+// point: x = i / (n-1) -> mu (mu = 0 is evaluated at 1e-4), y = j / (n-1) -> roughness, n =
+// LUT_SIZE.
 //   A  = mean over visible-normal samples of (1 - s) G2/G1    } directional albedo of the lobe:
 //   B  = mean of s G2/G1, s = (1 - V.H)^5                      } E(mu) = f0 A + f90 B
 //   Dd = (1/pi) Int s cos(theta_l) dl: the Schlick weight averaged over a cosine lobe, so that
 //        the literal glTF diffuse weight 1 - F(V.H) integrates to 1 - f0 (1 - Dd) - f90 Dd.
+#include "bindings.glsl"
 #include "sampling.glsl"
 #include "brdf.glsl"
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
-layout(std430, binding = 0) writeonly buffer Lut { vec4 lut[]; };
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_LUT) writeonly buffer Lut { vec4 lut[]; };
+layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;  // set by the host
 layout(push_constant) uniform Push {
-  int n;
   uint samples;  // <= 65535: lavapipe silently stops longer loops
 } pc;
 
 void main() {
   ivec2 id = ivec2(gl_GlobalInvocationID.xy);
-  if (id.x >= pc.n || id.y >= pc.n) return;
-  float mu = max(float(id.x) / float(pc.n - 1), 1e-4);
-  float roughness = float(id.y) / float(pc.n - 1);
+  if (id.x >= LUT_SIZE || id.y >= LUT_SIZE) return;
+  float mu = max(float(id.x) / float(LUT_SIZE - 1), 1e-4);
+  float roughness = float(id.y) / float(LUT_SIZE - 1);
   float alpha = roughness * roughness;
   vec3 v = vec3(sqrt(max(1.0 - mu * mu, 0.0)), 0.0, mu);
   float a = 0.0, b = 0.0, dd = 0.0;
@@ -37,5 +39,5 @@ void main() {
     vec3 lc = sample_cosine(u);
     dd += schlick_weight(dot(v, normalize(v + lc)));
   }
-  lut[id.y * pc.n + id.x] = vec4(a, b, dd, 0.0) / float(pc.samples);
+  lut[id.y * LUT_SIZE + id.x] = vec4(a, b, dd, 0.0) / float(pc.samples);
 }

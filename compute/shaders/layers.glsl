@@ -2,9 +2,9 @@
 // KHR_materials_sheen (a Charlie lobe over the base) and KHR_materials_clearcoat (a GGX coat of
 // fixed IOR 1.5 on top). Shared by both integrators.
 //
-// The including kernel declares `buffer { float sheen_lut[]; }` (SHEEN_LUT_SIZE^2 directional
-// albedos of the sheen lobe, x = N.V, y = sheen roughness, built on the CPU by
-// compute/vulkan_renderer.cpp) and has included material.glsl.
+// The including kernel declares `buffer { float sheen_lut[]; }` (BINDING_SHEEN_LUT:
+// SHEEN_LUT_SIZE^2 directional albedos of the sheen lobe, x = N.V, y = sheen roughness, built on
+// the CPU by compute/lookup_tables.cpp) and has included material.glsl.
 #ifndef SWATCHD_LAYERS_GLSL
 #define SWATCHD_LAYERS_GLSL
 

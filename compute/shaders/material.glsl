@@ -10,7 +10,7 @@
 // model=gltf: Appendix B as written: f = F D V + (1 - specular max(F(V.H))) baseColor / pi,
 //   single scattering.
 //
-// The including kernel declares `buffer { vec4 lut[]; }` and LUT_SIZE.
+// The including kernel declares `buffer { vec4 lut[]; }` (BINDING_LUT) and the LUT_SIZE constant.
 #ifndef SWATCHD_MATERIAL_GLSL
 #define SWATCHD_MATERIAL_GLSL
 #include "brdf.glsl"

@@ -4,14 +4,15 @@
 //   x = fresnel_dielectric(cos_i, eta)
 //   y = 1 if refract_dir found a refracted ray (no total internal reflection), else 0
 //   z = sin(theta_t) * eta / sin(theta_i) of that ray (Snell: 1), w = its cos(theta_t)
-// Not used by the renderer. Bindings: 0 queries (vec2), 1 results; push: query count.
+// Not used by the renderer. Buffers: queries (vec2), results; push: query count.
+#include "bindings.glsl"
 #include "common.glsl"
 #include "sampling.glsl"
 #include "random.glsl"
 
-layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer Queries { vec2 queries[]; };
-layout(std430, binding = 1) writeonly buffer Results { vec4 results[]; };
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_PROBE_QUERIES) readonly buffer Queries { vec2 queries[]; };
+layout(std430, binding = BINDING_PROBE_RESULTS) writeonly buffer Results { vec4 results[]; };
 layout(push_constant) uniform Push { int count; } pc;
 
 vec3 scene_radiance(vec3 o, vec3 d) { return vec3(0.0); }

@@ -6,13 +6,14 @@
 //  mode 1, irradiance: cosine-weighted mean radiance (E / pi) by brute force over a small source
 //          level, weighted by each texel's exact solid angle. No spherical harmonics: a tiny bright
 //          sun cannot ring into negative values.
+#include "bindings.glsl"
 #include "sampling.glsl"
 #include "brdf.glsl"
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer Source { vec4 env_texels[]; };
-layout(std430, binding = 1) writeonly buffer Target { vec4 target_texels[]; };
-layout(std430, binding = 2) readonly buffer SourceLayout {
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_PREFILTER_SOURCE) readonly buffer Source { vec4 env_texels[]; };
+layout(std430, binding = BINDING_ENV_TEXELS) writeonly buffer Target { vec4 target_texels[]; };
+layout(std430, binding = BINDING_PREFILTER_SOURCE_LAYOUT) readonly buffer SourceLayout {
   ivec4 source_levels[16];  // (first texel, width, height, 0); level 0 is full resolution
   ivec4 source_count;       // x = number of levels
 };

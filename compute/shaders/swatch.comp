@@ -1,6 +1,6 @@
 #version 460
 // Renders every swatch of a batch in one dispatch: x, y = pixel, z = swatch (job).
-// Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF, LUT_SIZE,
+// Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF,
 // LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), and the material's
 // feature set (compute/features.cpp): FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
 // FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, TEXTURE_<slot>. Code for a feature the
@@ -12,6 +12,7 @@
 // Integration: split sum. Specular = prefiltered radiance(R, roughness) x E_spec(mu), with
 // E_spec = f0 A + f90 B from the GGX lookup table; diffuse = irradiance/pi x baseColor x weight.
 // The two layering models are defined in material.glsl.
+#include "bindings.glsl"
 #include "common.glsl"
 #include "scene.glsl"
 #include "sampling.glsl"
@@ -21,16 +22,18 @@
 #error "define MODEL_PHYSICAL or MODEL_GLTF"
 #endif
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer Materials { GpuMaterial materials[]; };
-layout(std430, binding = 1) writeonly buffer Output { vec4 pixels[]; };
-layout(std430, binding = 2) readonly buffer EnvTexels { vec4 env_texels[]; };
-layout(std430, binding = 3) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
-layout(std430, binding = 4) readonly buffer Lut { vec4 lut[]; };
-layout(std430, binding = 5) readonly buffer SheenLut { float sheen_lut[]; };
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_MATERIALS) readonly buffer Materials { GpuMaterial materials[]; };
+layout(std430, binding = BINDING_LINEAR) writeonly buffer Output { vec4 pixels[]; };
+layout(std430, binding = BINDING_ENV_TEXELS) readonly buffer EnvTexels { vec4 env_texels[]; };
+layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
+layout(std430, binding = BINDING_LUT) readonly buffer Lut { vec4 lut[]; };
+layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };
+layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;              // set by the host
+layout(constant_id = SPEC_SHEEN_LUT_SIZE) const int SHEEN_LUT_SIZE = 2;  // set by the host
 // Per pixel: the radiance a white furnace would lose to the truncated interior bounces (the
 // weight still inside after the last chord, times the share that entered), max over rgb.
-layout(std430, binding = 6) writeonly buffer Truncation { float truncated[]; };
+layout(std430, binding = BINDING_TRUNCATION) writeonly buffer Truncation { float truncated[]; };
 float g_truncated = 0.0;  // set by shade() for the pixel being shaded
 
 layout(push_constant) uniform Push {
@@ -52,9 +55,9 @@ vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o
 #include "transmission.glsl"
 #define TEXTURE_SLOT_COUNT 16
 #include "texture_types.glsl"
-layout(std430, binding = 7) readonly buffer TextureTable { GpuTexture textures[]; };
-layout(std430, binding = 8) readonly buffer Texels { uint texels[]; };
-layout(std430, binding = 9) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
+layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable { GpuTexture textures[]; };
+layout(std430, binding = BINDING_TEXELS) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
 #include "textures.glsl"
 #include "surface.glsl"
 

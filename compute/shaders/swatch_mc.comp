@@ -16,9 +16,10 @@
 // Transmission: each sample follows one path through the ball (transmission.glsl), at one
 // wavelength when the material disperses (spectral: lambda stratified over 380..730 nm, weighted
 // by spectral_rgb). The clear coat's lobe has its own two techniques (see shade_mc).
-// Variant defines: the feature set (see swatch.comp), MODEL_PHYSICAL / MODEL_GLTF, LUT_SIZE, PRECISION_FP64 (the BRDF
+// Variant defines: the feature set (see swatch.comp), MODEL_PHYSICAL / MODEL_GLTF, PRECISION_FP64 (the BRDF
 // arithmetic, MIS weights and accumulation in double; directions and environment lookups stay
 // float, since GLSL has no double transcendentals).
+#include "bindings.glsl"
 #include "common.glsl"
 #include "sampling.glsl"
 #include "scene.glsl"
@@ -34,16 +35,18 @@
 #define real4 vec4
 #endif
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer Materials { GpuMaterial materials[]; };
-layout(std430, binding = 1) buffer Accumulator { real4 accumulator[]; };   // sum of batch means
-layout(std430, binding = 2) buffer Moments { real moments[]; };             // sum of mean lum^2
-layout(std430, binding = 7) buffer BatchSum { real4 batch_sum[]; };         // the open batch
-layout(std430, binding = 3) readonly buffer EnvTexels { vec4 env_texels[]; };
-layout(std430, binding = 4) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
-layout(std430, binding = 5) readonly buffer Lut { vec4 lut[]; };
-layout(std430, binding = 6) readonly buffer EnvCdf { float env_cdf[]; };
-layout(std430, binding = 8) readonly buffer SheenLut { float sheen_lut[]; };
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_MATERIALS) readonly buffer Materials { GpuMaterial materials[]; };
+layout(std430, binding = BINDING_ACCUMULATOR) buffer Accumulator { real4 accumulator[]; };  // sum of batch means
+layout(std430, binding = BINDING_MOMENTS) buffer Moments { real moments[]; };              // sum of mean lum^2
+layout(std430, binding = BINDING_BATCH_SUM) buffer BatchSum { real4 batch_sum[]; };        // the open batch
+layout(std430, binding = BINDING_ENV_TEXELS) readonly buffer EnvTexels { vec4 env_texels[]; };
+layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
+layout(std430, binding = BINDING_LUT) readonly buffer Lut { vec4 lut[]; };
+layout(std430, binding = BINDING_ENV_CDF) readonly buffer EnvCdf { float env_cdf[]; };
+layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };
+layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;              // set by the host
+layout(constant_id = SPEC_SHEEN_LUT_SIZE) const int SHEEN_LUT_SIZE = 2;  // set by the host
 
 const float MIRROR_ALPHA = 1e-4;
 
@@ -67,9 +70,9 @@ vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o
 #include "transmission.glsl"
 #define TEXTURE_SLOT_COUNT 16
 #include "texture_types.glsl"
-layout(std430, binding = 9) readonly buffer TextureTable { GpuTexture textures[]; };
-layout(std430, binding = 10) readonly buffer Texels { uint texels[]; };
-layout(std430, binding = 11) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
+layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable { GpuTexture textures[]; };
+layout(std430, binding = BINDING_TEXELS) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
 #include "textures.glsl"
 #include "surface.glsl"
 

@@ -7,23 +7,24 @@
 //   mode 3: r0.x = sphere_uv_footprint(a.xyz, b.xyz, b.w)
 //   mode 4: r0.xyz = perturb_normal(a.xyz, b.xyz, b.w)
 //   mode 5: r0.xyz = sample_normal_slot(job, slot, b.xyz, a.xy, a.z)
-// Bindings: 0 TextureTable, 1 Texels, 2 MaterialSlots, 3 queries, 4 results; push: query count.
+// Buffers: the three texture buffers, queries, results; push: query count.
+#include "bindings.glsl"
 #include "common.glsl"
 #define TEXTURE_SLOT_COUNT 16
 #include "texture_types.glsl"
 
-layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer TextureTable { GpuTexture textures[]; };
-layout(std430, binding = 1) readonly buffer Texels { uint texels[]; };
-layout(std430, binding = 2) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable { GpuTexture textures[]; };
+layout(std430, binding = BINDING_TEXELS) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
 
 struct ProbeQuery {
   vec4 a;
   vec4 b;
   ivec4 c;  // x mode, y job, z slot
 };
-layout(std430, binding = 3) readonly buffer Queries { ProbeQuery queries[]; };
-layout(std430, binding = 4) writeonly buffer Results { vec4 results[]; };
+layout(std430, binding = BINDING_PROBE_QUERIES) readonly buffer Queries { ProbeQuery queries[]; };
+layout(std430, binding = BINDING_PROBE_RESULTS) writeonly buffer Results { vec4 results[]; };
 
 layout(push_constant) uniform Push { int count; } pc;
 

@@ -4,9 +4,9 @@
 //
 //   #define TEXTURE_SLOT_COUNT 16
 //   #include "texture_types.glsl"
-//   layout(std430, binding = A) readonly buffer TextureTable  { GpuTexture textures[]; };
-//   layout(std430, binding = B) readonly buffer Texels        { uint texels[]; };
-//   layout(std430, binding = C) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
+//   layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable  { GpuTexture textures[]; };
+//   layout(std430, binding = BINDING_TEXELS) readonly buffer Texels        { uint texels[]; };
+//   layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots { GpuTextureSlot material_slots[]; };
 //   #include "textures.glsl"
 #ifndef SWATCHD_TEXTURE_STRUCTS
 #define SWATCHD_TEXTURE_STRUCTS

@@ -2,11 +2,12 @@
 // Linear scene-referred RGBA (premultiplied) -> tone-mapped, sRGB-encoded RGBA8.
 // A matte background (transparent, or a colour) is composited here, in display space, so that
 // `background=#rrggbb` comes out as exactly that colour whatever the tone mapper.
+#include "bindings.glsl"
 #include "tonemap.glsl"
 
-layout(local_size_x = 256, local_size_y = 1, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer Linear { vec4 linear_pixels[]; };
-layout(std430, binding = 1) writeonly buffer Display { uint display_pixels[]; };
+layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
+layout(std430, binding = BINDING_LINEAR) readonly buffer Linear { vec4 linear_pixels[]; };
+layout(std430, binding = BINDING_DISPLAY) writeonly buffer Display { uint display_pixels[]; };
 
 const int TONEMAP_PBR_NEUTRAL = 0;
 const int TONEMAP_ACES = 1;

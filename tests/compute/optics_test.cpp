@@ -26,19 +26,21 @@ struct Optics {
 };
 
 std::vector<Optics> probe(const std::vector<std::array<float, 2>>& q) {
-  auto kernel = device().kernel("optics_probe.comp", {}, 2, sizeof(std::int32_t));
+  constexpr Workgroup kWorkgroup{64, 1};
+  auto kernel = device().kernel("optics_probe.comp", {}, {kWorkgroup, sizeof(std::int32_t), {}});
   EXPECT_TRUE(kernel) << (kernel ? "" : kernel.error().detail);
   auto in = device().create_buffer(q.size() * 8);
   auto out = device().create_buffer(q.size() * 16);
   EXPECT_TRUE(in && out);
   std::memcpy((*in)->data(), q.data(), q.size() * 8);
   const std::int32_t count = std::int32_t(q.size());
-  auto st = device().run({{*kernel,
-                           {in->get(), out->get()},
-                           push_bytes(count),
-                           std::uint32_t((q.size() + 63) / 64),
-                           1,
-                           1}});
+  auto st =
+      device().run({{*kernel,
+                     {{Binding::ProbeQueries, in->get()}, {Binding::ProbeResults, out->get()}},
+                     push_bytes(count),
+                     groups_for(q.size(), kWorkgroup.x),
+                     1,
+                     1}});
   EXPECT_TRUE(st);
   std::vector<Optics> r(q.size());
   std::memcpy(r.data(), (*out)->data(), q.size() * 16);

@@ -40,16 +40,21 @@ std::unique_ptr<Buffer> upload(const std::vector<T>& v) {
 
 // Runs the queries; two vec4 per query.
 std::vector<std::array<float, 4>> probe(const TextureTables& tt, const std::vector<ProbeQuery>& q) {
-  auto kernel = device().kernel("texture_probe.comp", {}, 5, sizeof(std::int32_t));
+  constexpr Workgroup kWorkgroup{64, 1};
+  auto kernel = device().kernel("texture_probe.comp", {}, {kWorkgroup, sizeof(std::int32_t), {}});
   if (!kernel) throw std::runtime_error(kernel.error().detail);
   auto b0 = upload(tt.textures), b1 = upload(tt.texels), b2 = upload(tt.slots), b3 = upload(q);
   auto out = device().create_buffer(q.size() * 32);
   if (!out) throw std::runtime_error(out.error().detail);
   const std::int32_t count = std::int32_t(q.size());
   Dispatch d{*kernel,
-             {b0.get(), b1.get(), b2.get(), b3.get(), out->get()},
+             {{Binding::TextureTable, b0.get()},
+              {Binding::Texels, b1.get()},
+              {Binding::MaterialSlots, b2.get()},
+              {Binding::ProbeQueries, b3.get()},
+              {Binding::ProbeResults, out->get()}},
              push_bytes(count),
-             std::uint32_t((q.size() + 63) / 64),
+             groups_for(q.size(), kWorkgroup.x),
              1,
              1};
   if (auto st = device().run({d}); !st) throw std::runtime_error(st.error().detail);

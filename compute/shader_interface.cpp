@@ -1,0 +1,59 @@
+#include "compute/shader_interface.hpp"
+
+#include <algorithm>
+#include <map>
+
+namespace swatchd::compute {
+namespace {
+
+// From the SPIR-V specification (1.5): opcodes, decorations and a storage class.
+constexpr std::uint32_t kMagic = 0x07230203;
+constexpr std::uint32_t kOpVariable = 59;
+constexpr std::uint32_t kOpDecorate = 71;
+constexpr std::uint32_t kDecorationSpecId = 1;
+constexpr std::uint32_t kDecorationBinding = 33;
+constexpr std::uint32_t kDecorationDescriptorSet = 34;
+constexpr std::uint32_t kStorageClassStorageBuffer = 12;
+
+api::ApiError bad(const std::string& shader, const std::string& why) {
+  return api::make_error(api::ErrorCode::Internal, "shader " + shader + ": " + why);
+}
+
+}  // namespace
+
+api::Expected<ShaderInterface> read_shader_interface(const std::vector<std::uint32_t>& spirv,
+                                                     const std::string& shader) {
+  if (spirv.size() < 5 || spirv[0] != kMagic) return bad(shader, "not a SPIR-V module");
+  std::map<std::uint32_t, std::uint32_t> binding_of, set_of;  // variable id -> number
+  std::map<std::uint32_t, std::uint32_t> storage_of;          // variable id -> storage class
+  ShaderInterface out;
+  for (std::size_t at = 5; at < spirv.size();) {
+    const std::uint32_t opcode = spirv[at] & 0xffffu, words = spirv[at] >> 16;
+    if (words == 0 || at + words > spirv.size()) return bad(shader, "truncated SPIR-V");
+    const std::uint32_t* op = &spirv[at + 1];
+    if (opcode == kOpDecorate && words >= 4) {
+      if (op[1] == kDecorationBinding) binding_of[op[0]] = op[2];
+      if (op[1] == kDecorationDescriptorSet) set_of[op[0]] = op[2];
+      if (op[1] == kDecorationSpecId) out.spec_constants.push_back(op[2]);
+    } else if (opcode == kOpVariable && words >= 4) {
+      storage_of[op[1]] = op[2];
+    }
+    at += words;
+  }
+  for (const auto& [id, binding] : binding_of) {
+    if (set_of.count(id) && set_of[id] != 0)
+      return bad(shader, "binding " + std::to_string(binding) + " is not in descriptor set 0");
+    if (!storage_of.count(id) || storage_of[id] != kStorageClassStorageBuffer)
+      return bad(shader, "binding " + std::to_string(binding) + " is not a storage buffer");
+    out.buffers.push_back(binding);
+  }
+  std::sort(out.buffers.begin(), out.buffers.end());
+  std::sort(out.spec_constants.begin(), out.spec_constants.end());
+  if (std::adjacent_find(out.buffers.begin(), out.buffers.end()) != out.buffers.end())
+    return bad(shader, "two buffers share a binding number");
+  out.spec_constants.erase(std::unique(out.spec_constants.begin(), out.spec_constants.end()),
+                           out.spec_constants.end());
+  return out;
+}
+
+}  // namespace swatchd::compute

@@ -1,0 +1,25 @@
+// What a compiled kernel declares to the host, read from its SPIR-V decorations: the storage
+// buffers it binds (descriptor set 0) and the specialization constants it takes. The device
+// layer builds pipeline layouts from this and checks each dispatch against it, so no list of
+// bindings or buffer count is written by hand.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "api/error.hpp"
+
+namespace swatchd::compute {
+
+struct ShaderInterface {
+  std::vector<std::uint32_t> buffers;         // binding numbers, ascending
+  std::vector<std::uint32_t> spec_constants;  // SpecId values, ascending
+};
+
+// Fails (Internal) on a malformed module, a descriptor set other than 0, or a binding that is
+// not a storage buffer: the only descriptor kind the kernels use.
+api::Expected<ShaderInterface> read_shader_interface(const std::vector<std::uint32_t>& spirv,
+                                                     const std::string& shader);
+
+}  // namespace swatchd::compute

@@ -1,0 +1,44 @@
+// The binding contract of every kernel: one number per storage buffer, the same in every kernel
+// that binds it, and the ids of the specialization constants the host sets (sizes). The C++
+// mirror is compute/bindings.hpp; tests/compute/bindings_test.cpp checks that the two agree and
+// that no kernel writes a literal binding number or workgroup size. All buffers are std430
+// storage buffers in descriptor set 0.
+#ifndef SWATCHD_BINDINGS_GLSL
+#define SWATCHD_BINDINGS_GLSL
+
+// What the swatch kernels read.
+#define BINDING_MATERIALS 0       // GpuMaterial per job, in variant-sorted order
+#define BINDING_ENV_TEXELS 1      // prefiltered environment levels (prefilter.comp writes them)
+#define BINDING_ENV_LAYOUT 2      // EnvLayout: where each level is
+#define BINDING_ENV_CDF 3         // luminance CDFs of level 0 (Monte Carlo light sampling)
+#define BINDING_LUT 4             // the GGX split-sum table (brdf_lut.comp writes it)
+#define BINDING_SHEEN_LUT 5       // sheen directional albedo
+#define BINDING_TEXTURE_TABLE 6   // GpuTexture per texture
+#define BINDING_TEXELS 7          // every texture's levels, RGBA8 per uint
+#define BINDING_MATERIAL_SLOTS 8  // GpuTextureSlot per job and slot
+
+// What they write.
+#define BINDING_LINEAR 9        // linear RGBA per pixel (split sum writes, tonemap.comp reads)
+#define BINDING_TRUNCATION 10   // split sum: radiance lost to truncated interior bounces
+#define BINDING_ACCUMULATOR 11  // Monte Carlo: sum of batch means
+#define BINDING_MOMENTS 12      // Monte Carlo: sum of squared batch-mean luminance
+#define BINDING_BATCH_SUM 13    // Monte Carlo: the open batch
+#define BINDING_DISPLAY 14      // tone-mapped RGBA8 per pixel
+
+// The prefilter's source (it writes BINDING_ENV_TEXELS).
+#define BINDING_PREFILTER_SOURCE 15         // the source mip chain
+#define BINDING_PREFILTER_SOURCE_LAYOUT 16  // where each source level is
+
+// Test kernels (optics_probe.comp, texture_probe.comp).
+#define BINDING_PROBE_QUERIES 17
+#define BINDING_PROBE_RESULTS 18
+
+// Specialization constant ids. Sizes are set by the host at pipeline creation; a kernel whose
+// constants the host does not all set is refused (compute/vulkan_device.cpp), so the defaults
+// in the shaders are never used.
+#define SPEC_WORKGROUP_X 0  // layout(local_size_x_id = SPEC_WORKGROUP_X, ...) in;
+#define SPEC_WORKGROUP_Y 1
+#define SPEC_LUT_SIZE 2        // grid points per axis of the GGX table
+#define SPEC_SHEEN_LUT_SIZE 3  // grid points per axis of the sheen table
+
+#endif
