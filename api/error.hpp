@@ -39,9 +39,10 @@ int http_status(ErrorCode code);
 
 struct ApiError {
   ErrorCode code = ErrorCode::Internal;
-  std::string detail;   // names the field, the value and the rule
-  std::string field;    // query parameter or multipart part, "" when it is not an option
-  std::string pointer;  // RFC 6901 JSON pointer into the uploaded glTF, "" when none applies
+  std::string detail;     // names the field, the value and the rule
+  std::string field;      // query parameter or multipart part, "" when it is not an option
+  std::string pointer;    // RFC 6901 JSON pointer into the uploaded glTF, "" when none applies
+  int retry_after_s = 0;  // 503: the Retry-After to send (0 = the server's default)
 };
 
 struct Warning {

@@ -12,6 +12,7 @@
 // Ready = at least one worker holds an initialised device.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "compute/renderer.hpp"
+#include "server/scheduler.hpp"
 #include "server/worker_channel.hpp"
 
 namespace swatchd::server {
@@ -43,7 +45,7 @@ struct WorkerPoolConfig {
 // The default worker count: the CPUs this process may run on (sched_getaffinity), at least 1.
 int default_worker_count();
 
-class WorkerPoolRenderer final : public compute::Renderer {
+class WorkerPoolRenderer final : public compute::Renderer, public RenderBackend {
  public:
   explicit WorkerPoolRenderer(WorkerPoolConfig config);  // starts the workers, returns at once
   ~WorkerPoolRenderer() override;  // waits for renders in flight, then ends every worker
@@ -53,7 +55,8 @@ class WorkerPoolRenderer final : public compute::Renderer {
   // render(batch) = render(batch, now + render_deadline).
   api::Expected<compute::RenderResult> render(const compute::RenderBatch& batch) override;
   api::Expected<compute::RenderResult> render(const compute::RenderBatch& batch,
-                                              Clock::time_point deadline);
+                                              Clock::time_point deadline) override;
+  int workers() const override { return std::max(1, config_.workers); }
   // The device of the first worker that started; empty until one has.
   compute::DeviceInfo device_info() const override;
   std::vector<std::string> builtin_environments() const override;

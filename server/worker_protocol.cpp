@@ -27,7 +27,7 @@ SWATCHD_SERIALISED(compute::SwatchJob, 888);
 SWATCHD_SERIALISED(compute::RenderSettings, 184);
 SWATCHD_SERIALISED(compute::RenderResult, 200);
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
-SWATCHD_SERIALISED(api::ApiError, 104);
+SWATCHD_SERIALISED(api::ApiError, 112);
 
 // ---- api:: ------------------------------------------------------------------------------------
 
@@ -36,12 +36,14 @@ void put(Writer& w, const api::ApiError& e) {
   w.str(e.detail);
   w.str(e.field);
   w.str(e.pointer);
+  w.i32(e.retry_after_s);
 }
 void get(Reader& r, api::ApiError& e) {
   e.code = r.enumeration<api::ErrorCode>(std::uint32_t(api::ErrorCode::DeadlineExceeded));
   r.str(e.detail);
   r.str(e.field);
   r.str(e.pointer);
+  r.i32(e.retry_after_s);
 }
 
 void put(Writer& w, const api::TextureRef& t) {

@@ -235,6 +235,7 @@ TEST(WorkerProtocol, RoundTripsAResultAndAnError) {
   wire::Reply bad;
   bad.id = 6;
   bad.error = api::make_error(api::ErrorCode::DeadlineExceeded, "late", "timeout_ms", "/x");
+  bad.error.retry_after_s = 7;
   auto e = wire::decode_reply(wire::encode(bad));
   ASSERT_TRUE(e.ok());
   EXPECT_FALSE(e->ok);
@@ -242,6 +243,7 @@ TEST(WorkerProtocol, RoundTripsAResultAndAnError) {
   EXPECT_EQ(e->error.detail, "late");
   EXPECT_EQ(e->error.field, "timeout_ms");
   EXPECT_EQ(e->error.pointer, "/x");
+  EXPECT_EQ(e->error.retry_after_s, 7);
 }
 
 TEST(WorkerProtocol, RoundTripsHelloWithDeviceOrError) {
