@@ -33,8 +33,11 @@ TEST(BatchPlan, GroupsJobsByVariantKeepingRequestOrderWithin) {
   for (const ChunkSpan& c : plan.chunks)
     for (std::size_t j = 0; j < c.count; ++j) EXPECT_EQ(jobs[plan.order[c.first + j]], c.features);
   // Within a variant, jobs keep their request order (the sort is stable).
-  for (std::size_t i = 1; i < plan.order.size(); ++i)
-    if (jobs[plan.order[i]] == jobs[plan.order[i - 1]]) EXPECT_LT(plan.order[i - 1], plan.order[i]);
+  for (std::size_t i = 1; i < plan.order.size(); ++i) {
+    if (jobs[plan.order[i]] == jobs[plan.order[i - 1]]) {
+      EXPECT_LT(plan.order[i - 1], plan.order[i]);
+    }
+  }
   std::set<std::size_t> seen(plan.order.begin(), plan.order.end());
   EXPECT_EQ(seen.size(), jobs.size());
 }
