@@ -26,7 +26,7 @@ enum class ErrorCode {
   StrictWarning,         // 422: strict=true and the request produced a warning
   NotFound,              // 404
   Busy,                  // 503 + Retry-After: the render queue is full
-  NotReady,              // 503: the renderer is not initialised
+  NotReady,              // 503 + Retry-After: the server is stopping and takes no new work
   RenderFailed,          // 500: the device or a shader failed
   Internal,              // 500
   WorkerCrashed,         // 500: the worker process rendering the request died (it is respawned)

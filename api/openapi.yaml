@@ -141,7 +141,7 @@ paths:
         - name: seed
           in: query
           description: Monte Carlo sequence seed; the same request and seed give bit-identical output.
-          schema: {type: integer, minimum: 0, maximum: 2147483647}
+          schema: {type: integer, minimum: 0, maximum: 2147483647, default: 1}
       requestBody:
         required: true
         content:

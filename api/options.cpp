@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "api/material.hpp"
+#include "api/option_table.hpp"
 
 namespace swatchd::api {
 namespace {
@@ -156,41 +157,90 @@ int hex_digit(char c) {
   return -1;
 }
 
+// The kind of each word of the table's background row, in its order.
+constexpr Background::Kind kBackgroundKinds[] = {
+    Background::Kind::Checker, Background::Kind::Pattern, Background::Kind::Environment,
+    Background::Kind::Transparent};
+static_assert(std::size(kBackgroundKinds) == std::size(option_words::kBackground));
+
 Expected<Background> parse_background(const std::string& text) {
+  const OptionSpec& spec = option("background");
   Background b;
-  if (text == "checker")
-    b.kind = Background::Kind::Checker;
-  else if (text == "environment")
-    b.kind = Background::Kind::Environment;
-  else if (text == "transparent")
-    b.kind = Background::Kind::Transparent;
-  else if (text == "pattern")
-    b.kind = Background::Kind::Pattern;
-  else if (text.size() == 7 && text[0] == '#') {
+  if (const int i = choice_index(spec, text); i >= 0) {
+    b.kind = kBackgroundKinds[i];
+  } else if (text.size() == 7 && text[0] == '#') {
     b.kind = Background::Kind::Color;
-    for (int i = 0; i < 3; ++i) {
-      const int hi = hex_digit(text[1 + 2 * i]), lo = hex_digit(text[2 + 2 * i]);
+    for (int c = 0; c < 3; ++c) {
+      const int hi = hex_digit(text[1 + 2 * c]), lo = hex_digit(text[2 + 2 * c]);
       if (hi < 0 || lo < 0)
         return invalid("background", quote(text) + " is not a #rrggbb colour (hex digits)");
-      b.srgb[i] = static_cast<float>(hi * 16 + lo) / 255.0f;
+      b.srgb[c] = static_cast<float>(hi * 16 + lo) / 255.0f;
     }
   } else {
-    return invalid("background", quote(text) +
-                                     " is not one of checker, pattern, environment, transparent or "
-                                     "#rrggbb (in a URL, write # as %23)");
+    return invalid("background", quote(text) + " is not one of " + choice_list(spec) +
+                                     " or #rrggbb (in a URL, write # as %23)");
   }
   return b;
 }
 
+// The index of `text` among a Choice option's words (its C++ enum value).
+Expected<int> parse_choice(const OptionSpec& spec, const std::string& text) {
+  const int i = choice_index(spec, text);
+  if (i < 0)
+    return invalid(std::string(spec.name), quote(text) + " is not one of " + choice_list(spec));
+  return i;
+}
+
 template <class E>
-Expected<E> parse_enum(const std::string& field, const std::string& text,
-                       std::initializer_list<std::pair<const char*, E>> choices) {
-  std::string names;
-  for (const auto& [name, value] : choices) {
-    if (text == name) return value;
-    names += names.empty() ? name : std::string(", ") + name;
+Expected<E> parse_enum(const std::string& name, const std::string& text) {
+  auto i = parse_choice(option(name), text);
+  if (!i) return i.error();
+  return static_cast<E>(*i);
+}
+
+// An Integer option within its range; the range error names the option's help as the rule.
+Expected<int> parse_ranged(const std::string& name, const std::string& text) {
+  const OptionSpec& spec = option(name);
+  auto v = parse_int(name, text);
+  if (!v) return v.error();
+  if (*v < spec.range.min || *v > spec.range.max)
+    return invalid(name, quote(text) + " is out of range: " + std::string(spec.help) + ", " +
+                             std::to_string(spec.range.min) + " to " +
+                             std::to_string(spec.range.max));
+  return *v;
+}
+
+// Sets one quality knob (applied over the preset, after every other option).
+Status apply_knob(Quality& q, const std::string& name, const std::string& value) {
+  if (name == "integrator" || name == "lighting" || name == "precision") {
+    auto i = parse_choice(option(name), value);
+    if (!i) return i.error();
+    if (name == "integrator") q.integrator = static_cast<Integrator>(*i);
+    if (name == "lighting") q.lighting = static_cast<Lighting>(*i);
+    if (name == "precision") q.precision = static_cast<Precision>(*i);
+    return ok_status();
   }
-  return invalid(field, quote(text) + " is not one of " + names);
+  auto v = parse_ranged(name, value);
+  if (!v) return v.error();
+  if (name == "samples") {
+    q.samples = *v;
+    q.target_error = 0;  // an explicit count is exact, not progressive
+  } else if (name == "aa") {
+    q.aa = *v;
+  } else if (name == "env_width") {
+    q.env_width = *v;
+  } else if (name == "prefilter_samples") {
+    q.prefilter_samples = *v;
+  } else if (name == "specular_levels") {
+    q.specular_levels = *v;
+  } else if (name == "bounces") {
+    q.bounces = *v;
+  } else if (name == "transmission_samples") {
+    q.transmission_samples = *v;
+  } else if (name == "seed") {
+    q.seed = static_cast<unsigned>(*v);
+  }
+  return ok_status();
 }
 
 bool valid_environment_name(const std::string& s) {
@@ -203,28 +253,11 @@ bool valid_environment_name(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& option_names() {
-  static const std::vector<std::string> names = {"ior",
-                                                 "material",
-                                                 "size",
-                                                 "environment",
-                                                 "background",
-                                                 "tonemap",
-                                                 "format",
-                                                 "layout",
-                                                 "model",
-                                                 "strict",
-                                                 "quality",
-                                                 "integrator",
-                                                 "samples",
-                                                 "aa",
-                                                 "env_width",
-                                                 "prefilter_samples",
-                                                 "specular_levels",
-                                                 "precision",
-                                                 "seed",
-                                                 "lighting",
-                                                 "bounces",
-                                                 "transmission_samples"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const OptionSpec& o : kOptionTable) out.emplace_back(o.name);
+    return out;
+  }();
   return names;
 }
 
@@ -256,10 +289,8 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       if (!v) return v.error();
       o.materials = std::move(*v);
     } else if (name == "size") {
-      auto v = parse_int(name, value);
+      auto v = parse_ranged(name, value);
       if (!v) return v.error();
-      if (*v < 16 || *v > 2048)
-        return invalid(name, quote(value) + " is out of range: size is in pixels, 16 to 2048");
       o.size = *v;
     } else if (name == "environment") {
       if (!valid_environment_name(value))
@@ -271,98 +302,38 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       if (!v) return v.error();
       o.background = *v;
     } else if (name == "tonemap") {
-      auto v = parse_enum<Tonemap>(
-          name, value,
-          {{"pbr-neutral", Tonemap::PbrNeutral}, {"aces", Tonemap::Aces}, {"none", Tonemap::None}});
+      auto v = parse_enum<Tonemap>(name, value);
       if (!v) return v.error();
       o.tonemap = *v;
     } else if (name == "format") {
-      auto v = parse_enum<Format>(name, value, {{"png", Format::Png}, {"exr", Format::Exr}});
+      auto v = parse_enum<Format>(name, value);
       if (!v) return v.error();
       o.format = *v;
     } else if (name == "layout") {
-      auto v = parse_enum<Layout>(name, value, {{"sheet", Layout::Sheet}, {"json", Layout::Json}});
+      auto v = parse_enum<Layout>(name, value);
       if (!v) return v.error();
       o.layout = *v;
     } else if (name == "model") {
-      auto v =
-          parse_enum<Model>(name, value, {{"physical", Model::Physical}, {"gltf", Model::Gltf}});
+      auto v = parse_enum<Model>(name, value);
       if (!v) return v.error();
       o.model = *v;
+    } else if (name == "strict") {
+      auto v = parse_choice(option(name), value);
+      if (!v) return v.error();
+      o.strict = option(name).choices[*v] == "true";
     } else if (name == "quality") {
       auto q = quality_preset(value);
       if (!q) return q.error();
       o.quality = *q;
-    } else if (name == "integrator" || name == "samples" || name == "aa" || name == "env_width" ||
-               name == "prefilter_samples" || name == "specular_levels" || name == "precision" ||
-               name == "seed" || name == "lighting" || name == "bounces" ||
-               name == "transmission_samples") {
+    } else if (option(name).knob) {
       knobs.push_back({name, value});
-    } else if (name == "strict") {
-      auto v = parse_enum<bool>(name, value, {{"true", true}, {"false", false}});
-      if (!v) return v.error();
-      o.strict = *v;
+    } else {
+      return make_error(ErrorCode::Internal, name + ": in the option table, but not parsed", name);
     }
   }
-  for (const auto& knob : knobs) {
-    const std::string& name = knob.first;    // not a structured binding: clang 14 (the fuzz build)
-    const std::string& value = knob.second;  // cannot capture those in the lambda below
-    Quality& q = o.quality;
-    auto ranged = [&](int lo, int hi, const char* what) -> Expected<int> {
-      auto v = parse_int(name, value);
-      if (!v) return v.error();
-      if (*v < lo || *v > hi)
-        return invalid(name, quote(value) + " is out of range: " + what + ", " +
-                                 std::to_string(lo) + " to " + std::to_string(hi));
-      return *v;
-    };
-    Expected<int> v = 0;
-    if (name == "integrator") {
-      auto e = parse_enum<Integrator>(
-          name, value,
-          {{"split-sum", Integrator::SplitSum}, {"monte-carlo", Integrator::MonteCarlo}});
-      if (!e) return e.error();
-      q.integrator = *e;
-    } else if (name == "lighting") {
-      auto e =
-          parse_enum<Lighting>(name, value, {{"full", Lighting::Full}, {"draft", Lighting::Draft}});
-      if (!e) return e.error();
-      q.lighting = *e;
-    } else if (name == "precision") {
-      auto e = parse_enum<Precision>(name, value,
-                                     {{"fp32", Precision::Fp32}, {"fp64", Precision::Fp64}});
-      if (!e) return e.error();
-      q.precision = *e;
-    } else if (name == "samples") {
-      if (!(v = ranged(1, 16384, "Monte Carlo samples per pixel"))) return v.error();
-      q.samples = *v;
-      q.target_error = 0;  // an explicit count is exact, not progressive
-    } else if (name == "aa") {
-      if (!(v = ranged(1, 8, "1 = analytic silhouette coverage, n = n x n samples")))
-        return v.error();
-      q.aa = *v;
-    } else if (name == "env_width") {
-      if (!(v = ranged(16, 4096, "environment width in texels"))) return v.error();
-      q.env_width = *v;
-    } else if (name == "prefilter_samples") {
-      if (!(v = ranged(1, 4096, "GGX samples per prefiltered texel"))) return v.error();
-      q.prefilter_samples = *v;
-    } else if (name == "specular_levels") {
-      if (!(v = ranged(2, 8, "prefiltered roughness levels"))) return v.error();
-      q.specular_levels = *v;
-    } else if (name == "bounces") {
-      if (!(v = ranged(1, 256, "interior chords traced through a transmissive ball")))
-        return v.error();
-      q.bounces = *v;
-    } else if (name == "transmission_samples") {
-      if (!(v = ranged(1, 64, "split sum: paths per point through a rough transmissive ball")))
-        return v.error();
-      q.transmission_samples = *v;
-    } else if (name == "seed") {
-      if (!(v = ranged(0, 2147483647, "sampling seed"))) return v.error();
-      q.seed = unsigned(*v);
-    }
-    if (q.preset.find('+') == std::string::npos) q.preset += "+custom";
+  for (const auto& [name, value] : knobs) {
+    if (auto s = apply_knob(o.quality, name, value); !s) return s.error();
+    if (o.quality.preset.find('+') == std::string::npos) o.quality.preset += "+custom";
   }
   const std::uint64_t swatches_per_material = o.iors.size();
   const std::uint64_t pixels = swatches_per_material * std::uint64_t(o.size) * o.size;
@@ -376,41 +347,26 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
 }
 
 const char* to_string(Tonemap t) {
-  switch (t) {
-    case Tonemap::PbrNeutral:
-      return "pbr-neutral";
-    case Tonemap::Aces:
-      return "aces";
-    case Tonemap::None:
-      return "none";
-  }
-  return "?";
+  return option_words::kTonemap[static_cast<int>(t)].data();
 }
 const char* to_string(Format f) {
-  return f == Format::Png ? "png" : "exr";
+  return option_words::kFormat[static_cast<int>(f)].data();
 }
 const char* to_string(Layout l) {
-  return l == Layout::Sheet ? "sheet" : "json";
+  return option_words::kLayout[static_cast<int>(l)].data();
 }
 const char* to_string(Model m) {
-  return m == Model::Physical ? "physical" : "gltf";
+  return option_words::kModel[static_cast<int>(m)].data();
 }
 std::string to_string(const Background& b) {
-  switch (b.kind) {
-    case Background::Kind::Checker:
-      return "checker";
-    case Background::Kind::Environment:
-      return "environment";
-    case Background::Kind::Transparent:
-      return "transparent";
-    case Background::Kind::Pattern:
-      return "pattern";
-    case Background::Kind::Color: {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "#%02x%02x%02x", int(std::lround(b.srgb[0] * 255)),
-                    int(std::lround(b.srgb[1] * 255)), int(std::lround(b.srgb[2] * 255)));
-      return buf;
-    }
+  if (b.kind == Background::Kind::Color) {
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "#%02x%02x%02x", int(std::lround(b.srgb[0] * 255)),
+                  int(std::lround(b.srgb[1] * 255)), int(std::lround(b.srgb[2] * 255)));
+    return buf;
+  }
+  for (std::size_t i = 0; i < std::size(kBackgroundKinds); ++i) {
+    if (kBackgroundKinds[i] == b.kind) return std::string(option_words::kBackground[i]);
   }
   return "?";
 }

@@ -1,6 +1,6 @@
 // Swatch request options: the same names and rules for the HTTP query string, the CLI flags and
 // the tests. Parsing never throws; every rule broken is an ApiError naming the field, the value
-// and the rule.
+// and the rule. Names, words, ranges and defaults come from api/option_table.hpp.
 #pragma once
 
 #include <array>
@@ -11,10 +11,12 @@
 
 #include "api/error.hpp"
 #include "api/limits.hpp"
+#include "api/option_table.hpp"
 #include "api/quality.hpp"
 
 namespace swatchd::api {
 
+// In the order of their words in api/option_table.hpp (option_words::kTonemap, ...).
 enum class Tonemap { PbrNeutral, Aces, None };
 enum class Format { Png, Exr };
 enum class Layout { Sheet, Json };
@@ -24,7 +26,7 @@ struct Background {
   // Pattern: a high-contrast coloured test card behind the sphere (judging refraction: which way
   // is up, how far lines bend). Checker and Pattern are the plane z = -3 (see scene.glsl).
   enum class Kind { Checker, Environment, Transparent, Color, Pattern };
-  Kind kind = Kind::Checker;
+  Kind kind = Kind::Checker;           // the table's default (option_table_test checks)
   std::array<float, 3> srgb{0, 0, 0};  // Color: the display colour, 0..1 sRGB-encoded
 };
 
@@ -38,23 +40,24 @@ struct MaterialSelector {
   std::string name;          // otherwise by exact name
 };
 
+// Defaults: the table's.
 struct SwatchOptions {
-  std::vector<IorChoice> iors{IorChoice{}};
-  std::vector<MaterialSelector> materials;  // empty = all, in glTF order
-  int size = 256;
-  std::string environment = "studio";
+  std::vector<IorChoice> iors{IorChoice{}};  // "material"
+  std::vector<MaterialSelector> materials;   // empty = all, in glTF order
+  int size = default_integer("size");
+  std::string environment{option("environment").default_value};
   Background background;
-  Tonemap tonemap = Tonemap::PbrNeutral;
-  Format format = Format::Png;
-  Layout layout = Layout::Sheet;
-  Model model = Model::Physical;
-  bool strict = false;
+  Tonemap tonemap = default_choice<Tonemap>("tonemap");
+  Format format = default_choice<Format>("format");
+  Layout layout = default_choice<Layout>("layout");
+  Model model = default_choice<Model>("model");
+  bool strict = option("strict").default_value == "true";
   Quality quality;  // quality= preset, then any explicit knob (samples=, aa=, ...)
 };
 
 using Params = std::vector<std::pair<std::string, std::string>>;
 
-// Every query parameter (CLI flag) name parse_options accepts; api/openapi.yaml documents each.
+// Every query parameter (CLI flag) name parse_options accepts: the names of kOptionTable.
 const std::vector<std::string>& option_names();
 
 // Parses and validates. Unknown parameter names are an error (a typo must not be ignored).

@@ -47,15 +47,15 @@ Expected<Quality> quality_preset(const std::string& name) {
 
 nlohmann::json quality_json(const Quality& q) {
   return {{"name", q.preset},
-          {"integrator", q.integrator == Integrator::SplitSum ? "split-sum" : "monte-carlo"},
-          {"lighting", q.lighting == Lighting::Full ? "full" : "draft"},
+          {"integrator", std::string(option_words::kIntegrator[static_cast<int>(q.integrator)])},
+          {"lighting", std::string(option_words::kLighting[static_cast<int>(q.lighting)])},
           {"samples", q.samples},
           {"aa", q.aa},
           {"env_width", q.env_width},
           {"prefilter_samples", q.prefilter_samples},
           {"specular_levels", q.specular_levels},
           {"irradiance_width", q.irradiance_width},
-          {"precision", q.precision == Precision::Fp32 ? "fp32" : "fp64"},
+          {"precision", std::string(option_words::kPrecision[static_cast<int>(q.precision)])},
           {"target_error", q.target_error},
           {"bounces", q.bounces},
           {"transmission_samples", q.transmission_samples},

@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "api/error.hpp"
+#include "api/option_table.hpp"
 
 namespace swatchd::api {
 
+// In the order of their words in api/option_table.hpp (option_words::kIntegrator, ...).
 enum class Integrator { SplitSum, MonteCarlo };
 enum class Precision { Fp32, Fp64 };
 // Split sum only: `full` = two prefiltered levels blended by roughness + irradiance map;
@@ -18,7 +20,7 @@ enum class Precision { Fp32, Fp64 };
 enum class Lighting { Full, Draft };
 
 struct Quality {
-  std::string preset = "preview";
+  std::string preset{option("quality").default_value};
   Integrator integrator = Integrator::SplitSum;
   Lighting lighting = Lighting::Full;
   // Monte Carlo samples per pixel (the cap when target_error > 0). Split sum ignores it.
@@ -41,10 +43,12 @@ struct Quality {
   // luminance, relative to max(value, 0.05)), root mean square over the image, is below this
   // (or `samples` is reached); 0 = exactly `samples`.
   double target_error = 0;
-  unsigned seed = 1;  // Monte Carlo sequences are seeded: deterministic output
+  // Monte Carlo sequences are seeded: deterministic output. No preset changes it.
+  unsigned seed = static_cast<unsigned>(default_integer("seed"));
 };
 
-// draft < preview (default) < final < reference, fastest first.
+// draft < preview (default) < final < reference, fastest first: the words of the table's
+// quality row, in its order.
 const std::vector<Quality>& quality_presets();
 Expected<Quality> quality_preset(const std::string& name);
 nlohmann::json quality_json(const Quality& q);

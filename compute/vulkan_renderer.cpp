@@ -108,8 +108,8 @@ class VulkanRenderer final : public Renderer {
     const RenderSettings& s = batch.settings;
     if (batch.jobs.empty())
       return api::make_error(api::ErrorCode::Internal, "render: a batch needs at least one job");
-    if (s.size < 16 || s.size > 2048)
-      return api::make_error(api::ErrorCode::InvalidOption, "size: 16 to 2048 pixels", "size");
+    if (s.size < api::kSizeRange.min || s.size > api::kSizeRange.max)
+      return api::make_error(api::ErrorCode::InvalidOption, "size: out of api::kSizeRange", "size");
     if (s.quality.integrator == api::Integrator::MonteCarlo &&
         s.quality.precision == api::Precision::Fp64 && !device_->info().shader_float64)
       return api::make_error(api::ErrorCode::InvalidOption,

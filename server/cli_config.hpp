@@ -8,6 +8,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -45,6 +46,24 @@ struct RenderConfig {
   std::optional<std::string> env_file;  // --env-file: an .hdr/.exr to light with
 };
 
+// A setting of `swatchd serve` that is not a limit (those are api::kLimitTable): its flag
+// (--<flag>; empty = a variable only), its variable, and how a value is applied. The defaults are
+// ServeConfig's own; `show` prints one, `unset` says what an empty one means.
+struct ServeSetting {
+  std::string_view flag, env, value_name, help;
+  bool (*apply)(ServeConfig&, const std::string&);  // false: the value is not valid
+  std::string (*show)(const ServeConfig&);
+  std::string_view unset = "";
+};
+const std::vector<ServeSetting>& serve_settings();
+
+// A flag of `swatchd render` that is neither a request option (api::kOptionTable) nor a limit.
+struct RenderFlag {
+  std::string_view flag, value_name, help;
+  void (*apply)(RenderConfig&, const std::string&);
+};
+const std::vector<RenderFlag>& render_flags();
+
 // args are the command's own arguments (argv[2..]); variables and flags override `defaults`.
 std::variant<ServeConfig, Exit> parse_serve(const std::vector<std::string>& args,
                                             const EnvLookup& env = process_environment(),
@@ -54,10 +73,6 @@ std::variant<RenderConfig, Exit> parse_render(const std::vector<std::string>& ar
 
 // The renderer's settings from SWATCHD_VK_DEVICE (all three commands that render read it).
 compute::RendererConfig renderer_from_environment(const EnvLookup& env = process_environment());
-
-std::string usage();
-std::string serve_help();
-std::string render_help();
 
 // "swatchd: error <code>: <detail> (at <pointer>)".
 void print_error(std::ostream& out, const api::ApiError& e);

@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "server/cli_config.hpp"
+#include "server/cli_doc_tables.hpp"
 #include "server/cli_health.hpp"
+#include "server/cli_help.hpp"
 #include "server/cli_render.hpp"
 #include "server/cli_serve.hpp"
 #include "server/cpu_quota.hpp"
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     };
     return server::worker_main(argc, argv, make_renderer);
   }
+  if (cmd == "doc-tables") return cli::run_doc_tables({argv + 2, argv + argc});
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::cout << cli::usage();
     return 0;

@@ -314,11 +314,34 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
   return resp;
 }
 
+namespace {
+
+nlohmann::json words(const api::OptionSpec& o) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::string_view w : o.choices) out.push_back(std::string(w));
+  return out;
+}
+
+// Every limit of the table with its value here, and the size option's range.
+nlohmann::json limits_json(const api::Limits& l) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const api::LimitSpec& spec : api::kLimitTable) out[std::string(spec.key)] = spec.get(l);
+  const api::OptionSpec& size = api::option("size");
+  out["size"] = {
+      {"min", size.range.min}, {"max", size.range.max}, {"default", api::default_integer("size")}};
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json SwatchService::info() const {
   const auto d = renderer_.device_info();
-  const auto& l = config_.limits;
   nlohmann::json envs = renderer_.builtin_environments();
   for (const auto& f : environment_files()) envs.push_back(f);
+  nlohmann::json backgrounds = words(api::option("background"));
+  backgrounds.push_back("#rrggbb");
+  nlohmann::json presets = nlohmann::json::array();
+  for (const auto& q : api::quality_presets()) presets.push_back(api::quality_json(q));
   return {
       {"service", "swatchd"},
       {"device",
@@ -329,35 +352,18 @@ nlohmann::json SwatchService::info() const {
         {"shader_float64", d.shader_float64},
         {"max_workgroup_count_z", d.max_workgroup_count_z},
         {"max_storage_buffer_range", d.max_storage_buffer_range}}},
-      {"limits",
-       {{"max_body_bytes", l.max_body_bytes},
-        {"max_json_depth", l.max_json_depth},
-        {"max_image_pixels", l.max_image_pixels},
-        {"max_total_pixels", l.max_total_pixels},
-        {"max_materials", l.max_materials},
-        {"max_ior_values", l.max_ior_values},
-        {"max_swatches", l.max_swatches},
-        {"max_output_pixels", l.max_output_pixels},
-        {"max_multipart_parts", l.max_multipart_parts},
-        {"max_environment_bytes", l.max_environment_bytes},
-        {"max_environment_side", l.max_environment_side},
-        {"size", {{"min", 16}, {"max", 2048}, {"default", 256}}}}},
+      {"limits", limits_json(config_.limits)},
       {"environments", envs},
-      {"models", {"physical", "gltf"}},
+      {"models", words(api::option("model"))},
       {"extensions",
        {{"rendered", api::rendered_extensions()},
         {"ignored_when_required", api::ignorable_required_extensions()}}},
-      {"backgrounds", {"checker", "pattern", "environment", "transparent", "#rrggbb"}},
+      {"backgrounds", backgrounds},
       {"quality",
-       [] {
-         nlohmann::json presets = nlohmann::json::array();
-         for (const auto& q : api::quality_presets()) presets.push_back(api::quality_json(q));
-         return nlohmann::json{{"default", "preview"}, {"presets", presets}};
-       }()},
-      {"tonemaps", {"pbr-neutral", "aces", "none"}},
-      {"formats", {"png", "exr"}},
-      {"layouts", {"sheet", "json"}},
-      {"backgrounds", {"checker", "environment", "transparent", "#rrggbb"}},
+       {{"default", std::string(api::option("quality").default_value)}, {"presets", presets}}},
+      {"tonemaps", words(api::option("tonemap"))},
+      {"formats", words(api::option("format"))},
+      {"layouts", words(api::option("layout"))},
   };
 }
 

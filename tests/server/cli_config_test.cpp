@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "api/option_table.hpp"
 #include "server/cli_config.hpp"
+#include "server/cli_help.hpp"
 
 namespace {
 
@@ -80,6 +82,53 @@ TEST(CliServe, HelpExits0AndListsEveryLimit) {
   EXPECT_TRUE(e.err.empty());
   for (const char* name : {"--max-body-bytes", "SWATCHD_MAX_ENVIRONMENT_SIDE", "--host"})
     EXPECT_NE(e.out.find(name), std::string::npos) << name;
+}
+
+TEST(CliServe, EverySettingHasAVariableAndItsFlagWinsOverIt) {
+  auto r =
+      cli::parse_serve({"--max-concurrent", "2"}, fake_env({{"SWATCHD_MAX_CONCURRENT", "4"},
+                                                            {"SWATCHD_MAX_QUEUED", "5"},
+                                                            {"SWATCHD_ENV_DIR", "/srv/hdri"}}));
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(r));
+  const auto& c = std::get<cli::ServeConfig>(r);
+  EXPECT_EQ(c.http.max_concurrent_renders, 2);
+  EXPECT_EQ(c.http.max_queued, 5);
+  EXPECT_EQ(c.service.environment_dir, "/srv/hdri");
+  const std::string help = cli::serve_help();
+  for (const auto& s : cli::serve_settings()) {
+    EXPECT_NE(help.find(std::string(s.env)), std::string::npos) << s.env;
+    if (!s.flag.empty()) {
+      EXPECT_NE(help.find("--" + std::string(s.flag)), std::string::npos) << s.flag;
+    }
+  }
+}
+
+TEST(CliServe, SettingVariableThatDoesNotParseExits2NamingIt) {
+  const cli::Exit e = exit_of(cli::parse_serve({}, fake_env({{"SWATCHD_PORT", "eighty"}})));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("SWATCHD_PORT=eighty"), std::string::npos) << e.err;
+}
+
+TEST(CliRender, EveryTableOptionIsAFlagWithItsDefaultInTheHelp) {
+  const std::string help = cli::render_help();
+  for (const auto& o : api::kOptionTable) {
+    const std::string flag = "--" + std::string(o.name);
+    if (o.cli == api::CliForm::None) {
+      EXPECT_EQ(help.find(flag + " "), std::string::npos) << flag;
+      const cli::Exit e = exit_of(cli::parse_render({"a.gltf", flag, "x"}, kNoEnv));
+      EXPECT_EQ(e.code, 2) << flag;
+      continue;
+    }
+    EXPECT_NE(help.find(flag), std::string::npos) << flag;
+    std::vector<std::string> args = {"a.gltf", flag};
+    if (o.cli == api::CliForm::Value) args.push_back("v");
+    auto r = cli::parse_render(args, kNoEnv);
+    ASSERT_TRUE(std::holds_alternative<cli::RenderConfig>(r)) << flag;
+    const auto& params = std::get<cli::RenderConfig>(r).params;
+    ASSERT_EQ(params.size(), 1u) << flag;
+    EXPECT_EQ(params[0].first, o.name);
+  }
+  EXPECT_NE(help.find("(default 256)"), std::string::npos) << help;
 }
 
 TEST(CliRender, CollectsFilesOptionsAndOutputFolder) {
