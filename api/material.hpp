@@ -42,7 +42,7 @@ struct TextureRef {
 };
 
 // Every texture a material can sample, one slot each. The channels each slot reads and its colour
-// space are glTF's: see texture_slot_is_srgb and the README's texture table.
+// space are glTF's: see texture_slot_is_srgb and docs/rendering.md (Textures).
 enum class TextureSlot : int {
   BaseColor,             // rgb sRGB, a linear
   MetallicRoughness,     // g roughness, b metallic

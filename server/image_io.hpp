@@ -1,5 +1,5 @@
 // Image encoding (PNG, EXR) and environment decoding (.hdr, .exr), in memory, with OIIO.
-// Formats are chosen by us from magic bytes, never auto-detected by OIIO (reliability.md T7).
+// Formats are chosen by us from magic bytes, never auto-detected by OIIO (T7, docs/threats.md).
 #pragma once
 
 #include <OpenImageIO/filesystem.h>

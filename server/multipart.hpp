@@ -1,6 +1,6 @@
 // Request-body helpers of the HTTP server, kept free of httplib so they can be tested alone:
 // media types, the multipart boundary check, and the collector that turns multipart parts into
-// an api::Upload (threat T12 of shared/research/reliability.md: parts are counted and sized as
+// an api::Upload (threat T12, docs/threats.md: parts are counted and sized as
 // they arrive, and the first broken rule aborts the read).
 //
 // Multipart layout of POST /v1/swatches:

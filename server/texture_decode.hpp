@@ -31,7 +31,7 @@
 //   texture_undecodable      corrupt or unsupported bytes (the decoder failed)
 //   texture_too_large        the header declares more than Limits::max_image_pixels pixels or a
 //                            side over options.max_declared_side: refused before decoding
-//                            (decompression bombs, reliability.md T6)
+//                            (decompression bombs, T6 in docs/threats.md)
 //   texture_budget_exceeded  decoding it would take the request over Limits::max_total_pixels
 //   texture_downscaled       (the texture is kept) the texel budget of the batch forced a side
 //                            below options.max_side
