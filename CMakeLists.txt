@@ -52,6 +52,7 @@ find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(glm REQUIRED)
+find_package(OpenSSL REQUIRED)  # libcrypto: SHA-256 of the result cache's keys
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
@@ -96,7 +97,8 @@ add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES} ${SWATCHD_EMBEDDED_S
 target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swatchd_server
   PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
-  PRIVATE swatchd_warnings)
+  PRIVATE OpenSSL::Crypto swatchd_warnings)
+target_compile_definitions(swatchd_server PRIVATE SWATCHD_VERSION="${PROJECT_VERSION}")
 
 add_executable(swatchd server/main.cpp)
 target_link_libraries(swatchd PRIVATE swatchd_server swatchd_warnings)

@@ -19,6 +19,9 @@ struct Limits {
   int max_multipart_parts = 64;                   // parts of a multipart upload
   std::size_t max_environment_bytes = 32u << 20;  // an uploaded .hdr/.exr
   int max_environment_side = 8192;                // its width/height
+  // Rendered answers kept by the result cache: in memory (0: none), and in --result-cache-dir.
+  std::uint64_t result_cache_bytes = 64ull << 20;
+  std::uint64_t result_cache_disk_bytes = 1ull << 30;
 };
 
 }  // namespace swatchd::api

@@ -32,7 +32,16 @@ paths:
     post:
       summary: Render swatches of the uploaded asset's materials
       operationId: renderSwatches
+      description: |
+        Answers are content-addressed: the strong `ETag` is the SHA-256 of every uploaded byte, the
+        normalised options and the renderer's version, so the same request gets the same tag (and
+        the same bytes) on any replica of one build. A repeat is served from the result cache
+        (`Swatch-Cache: hit`); `If-None-Match` with the tag answers 304 without rendering.
       parameters:
+        - name: If-None-Match
+          in: header
+          description: ETags of answers the client holds; one naming this request's answers 304.
+          schema: {type: string}
         - name: ior
           in: query
           description: |
@@ -175,11 +184,18 @@ paths:
             Swatch-Quality: {description: the preset name (+custom when knobs override it), schema: {type: string}}
             Swatch-Samples: {description: Monte Carlo samples per pixel taken (1 for split sum), schema: {type: integer}}
             Swatch-Variants: {description: number of shader variants (feature sets) the request rendered with, schema: {type: integer}}
+            ETag: {$ref: "#/components/headers/ETag"}
+            Cache-Control: {description: "`private, no-cache`: keep it, revalidate with If-None-Match", schema: {type: string}}
+            Swatch-Cache: {description: "`hit` (from the result cache) or `miss` (rendered now)", schema: {type: string, enum: [hit, miss]}}
           content:
             image/png: {schema: {type: string, format: binary}}
             image/x-exr: {schema: {type: string, format: binary}}
             application/json:
               schema: {$ref: "#/components/schemas/Manifest"}
+        "304":
+          description: If-None-Match named this request's answer; nothing was rendered.
+          headers:
+            ETag: {$ref: "#/components/headers/ETag"}
         "400": {$ref: "#/components/responses/Problem"}
         "411": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
@@ -205,6 +221,10 @@ paths:
       responses:
         "200": {description: info, content: {application/json: {schema: {type: object}}}}
 components:
+  headers:
+    ETag:
+      description: 'Strong entity tag: "<SHA-256 of the request''s content key, 64 hex digits>"'
+      schema: {type: string}
   responses:
     Problem:
       description: RFC 9457 problem details

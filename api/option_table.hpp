@@ -315,6 +315,10 @@ inline constexpr LimitSpec kLimitTable[] = {
                       max_environment_bytes, "an uploaded .hdr/.exr"),
     SWATCHD_LIMIT_ROW("max-environment-side", "SWATCHD_MAX_ENVIRONMENT_SIDE", max_environment_side,
                       "environment width/height"),
+    SWATCHD_LIMIT_ROW("result-cache-bytes", "SWATCHD_RESULT_CACHE_BYTES", result_cache_bytes,
+                      "rendered answers kept in memory, by content (0 = none)"),
+    SWATCHD_LIMIT_ROW("result-cache-disk-bytes", "SWATCHD_RESULT_CACHE_DISK_BYTES",
+                      result_cache_disk_bytes, "rendered answers kept in `--result-cache-dir`"),
 };
 #undef SWATCHD_LIMIT_ROW
 

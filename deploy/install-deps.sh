@@ -20,6 +20,7 @@ RUNTIME=(
   libvulkan1 mesa-vulkan-drivers                   # Vulkan loader, lavapipe
   libopenimageio2.4                                # PNG / EXR / HDR encode and decode
   libcpp-httplib0.11                               # HTTP server and `swatchd health`'s client
+  libssl3                                          # libcrypto: SHA-256 (result cache keys)
   libstdc++6
 )
 BUILD=(
@@ -30,6 +31,7 @@ BUILD=(
   libopenimageio-dev
   libglm-dev nlohmann-json3-dev
   libcpp-httplib-dev                               # HTTP server (guarded: docs/threats.md, T8-T12)
+  libssl-dev                                       # SHA-256 of the result cache's keys
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )

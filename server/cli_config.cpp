@@ -110,6 +110,14 @@ const std::vector<ServeSetting>& serve_settings() {
          return true;
        },
        [](const ServeConfig& c) { return c.service.environment_dir; }, "none"},
+      {"result-cache-dir", "SWATCHD_RESULT_CACHE_DIR", "DIR",
+       "folder that keeps rendered answers across restarts (bounded by "
+       "`--result-cache-disk-bytes`)",
+       [](ServeConfig& c, const std::string& v) {
+         c.service.result_cache_dir = v;
+         return true;
+       },
+       [](const ServeConfig& c) { return c.service.result_cache_dir; }, "none"},
       {"max-concurrent", "SWATCHD_MAX_CONCURRENT", "N",
        "renders at once (without it, sized from the CPU quota when there is one)",
        [](ServeConfig& c, const std::string& v) {

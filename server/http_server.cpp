@@ -9,6 +9,7 @@
 #include "server/guards.hpp"
 #include "server/render_gate.hpp"
 #include "server/reply.hpp"
+#include "server/result_cache_key.hpp"
 #include "server/routes.hpp"
 
 namespace swatchd::server {
@@ -28,6 +29,10 @@ ConnectionConfig connection_config(const HttpConfig& c) {
   return cc;
 }
 
+ResultCacheConfig result_cache_config(const ServiceConfig& s) {
+  return {s.limits.result_cache_bytes, s.result_cache_dir, s.limits.result_cache_disk_bytes};
+}
+
 }  // namespace
 
 struct HttpServer::Impl {
@@ -36,11 +41,13 @@ struct HttpServer::Impl {
         config(std::move(c)),
         svr(connection_config(config)),
         runner(service, config.max_concurrent_renders, config.max_queued, config.max_queue_wait),
-        reply(config.retry_after_seconds) {
+        reply(config.retry_after_seconds),
+        result_cache(result_cache_config(service.config())),
+        results(result_cache, renderer_version(service.device_info()), service.config()) {
     const std::size_t body_limit = service.config().limits.max_body_bytes;
     svr.set_payload_max_length(body_limit);
     install_guards(svr, reply, body_limit);
-    install_routes(svr, RouteContext{service, runner, ready, reply});
+    install_routes(svr, RouteContext{service, runner, ready, reply, &results});
   }
 
   SwatchService& service;
@@ -48,6 +55,8 @@ struct HttpServer::Impl {
   OneShotServer svr;
   GatedRunner runner;
   Reply reply;
+  ResultCache result_cache;
+  CachedSwatches results;
   std::atomic<bool> ready{true};
   std::atomic<bool> stop_requested{false}, listen_active{false}, listen_done{false};
   std::atomic<int> port{-1};
@@ -127,6 +136,9 @@ bool HttpServer::ready() const {
 }
 HttpServer::RenderLoad HttpServer::render_load() const {
   return impl_->runner.load();
+}
+ResultCacheStats HttpServer::result_cache_stats() const {
+  return impl_->result_cache.stats();
 }
 const HttpConfig& HttpServer::config() const {
   return impl_->config;

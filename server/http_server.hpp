@@ -12,6 +12,7 @@
 #include <string>
 
 #include "server/render_runner.hpp"
+#include "server/result_cache.hpp"
 #include "server/swatch_service.hpp"
 
 namespace swatchd::server {
@@ -63,7 +64,8 @@ class HttpServer {
   bool ready() const;
 
   using RenderLoad = server::RenderLoad;
-  RenderLoad render_load() const;  // renders running / queued right now
+  RenderLoad render_load() const;               // renders running / queued right now
+  ResultCacheStats result_cache_stats() const;  // hits, misses, bytes (for /metrics)
 
   const HttpConfig& config() const;
 

@@ -121,6 +121,7 @@ api::Expected<std::string> encode_exr(const float* rgba, int width, int height) 
   OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::HALF);
   spec.attribute("oiio:ColorSpace", "Linear");
   spec.attribute("compression", "zip");
+  spec.attribute("DateTime", "");  // OIIO stamps the write time otherwise: same render, other bytes
   return encode("swatch.exr", spec, OIIO::TypeDesc::FLOAT, rgba);
 }
 

@@ -95,6 +95,8 @@ void handle_swatches(const RouteContext& c, const Request& req, Response& res,
     c.reply.problem(res, *p);
     return;
   }
+  const auto probe = c.results ? c.results->probe(request) : std::nullopt;
+  if (probe && c.results->answer(*probe, req, res)) return;  // 304, or a hit
   auto response = c.runner.run(request);
   if (!response) {
     c.reply.error(res, response.error());
@@ -103,7 +105,11 @@ void handle_swatches(const RouteContext& c, const Request& req, Response& res,
   res.status = 200;
   for (const auto& [name, value] : response->headers) res.set_header(name, value);
   res.set_header("Server-Timing", server_timing(response->timings));
-  res.set_header("Cache-Control", "no-store");
+  if (probe) {
+    c.results->store(*probe, *response, res);
+  } else {
+    res.set_header("Cache-Control", "no-store");
+  }
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_header("Content-Type", response->content_type);
   res.body = std::move(response->body);

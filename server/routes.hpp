@@ -16,6 +16,7 @@
 
 #include "server/render_runner.hpp"
 #include "server/reply.hpp"
+#include "server/result_cache_http.hpp"
 #include "server/swatch_service.hpp"
 
 namespace swatchd::server {
@@ -45,6 +46,7 @@ struct RouteContext {
   RenderRunner& runner;
   const std::atomic<bool>& ready;  // false: /readyz and new renders answer 503 not_ready
   const Reply& reply;
+  CachedSwatches* results = nullptr;  // the result cache and ETags; nullptr: none
 };
 
 void install_routes(httplib::Server& svr, const RouteContext& context);

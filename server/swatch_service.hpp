@@ -24,6 +24,8 @@ namespace swatchd::server {
 struct ServiceConfig {
   api::Limits limits;
   std::string environment_dir;  // --env-dir: named .hdr/.exr maps users may select by file stem
+  // --result-cache-dir: rendered answers kept across restarts (server/result_cache.hpp)
+  std::string result_cache_dir;
 };
 
 struct SwatchRequest {
@@ -68,6 +70,7 @@ class SwatchService {
 
   nlohmann::json info() const;  // GET /v1/info
   const ServiceConfig& config() const { return config_; }
+  compute::DeviceInfo device_info() const { return renderer_.device_info(); }
 
  private:
   api::Expected<std::shared_ptr<const compute::EnvironmentImage>> resolve_environment(

@@ -42,7 +42,7 @@ void expect_png_swatch(const httplib::Result& res) {
   EXPECT_NE(timing.find("parse"), std::string::npos) << timing;
   EXPECT_NE(timing.find("render"), std::string::npos) << timing;
   EXPECT_NE(timing.find("encode"), std::string::npos) << timing;
-  EXPECT_EQ(res->get_header_value("Cache-Control"), "no-store");
+  EXPECT_EQ(res->get_header_value("Cache-Control"), "private, no-cache");  // result_cache_http
 }
 
 // Status, problem+json content type and the members every problem has; returns the body.
@@ -128,7 +128,7 @@ TEST(HttpSwatch, MultipartWithoutTheResourceIsAProblemNotACrash) {
   }
 }
 
-TEST(HttpSwatch, SwatchResponseIsNoStoreAndNoSniff) {
+TEST(HttpSwatch, SwatchResponseIsNoSniff) {
   RunningServer s;
   auto res = s.client()->Post("/v1/swatches?size=64", kRedGltf, "model/gltf+json");
   ASSERT_TRUE(res);
