@@ -25,6 +25,7 @@ info:
     application/problem+json (RFC 9457) with a stable `code`.
   license:
     name: see README
+    url: https://example.invalid/see-the-repository-readme
 servers:
   - url: http://127.0.0.1:8080
 paths:
@@ -77,7 +78,7 @@ paths:
             anyOf:
               - enum: [checker, pattern, environment, transparent]
               - pattern: "^#[0-9A-Fa-f]{6}$"
-            example: "%23ffffff"
+            example: "#ffffff"
         - name: tonemap
           in: query
           description: Display transform before the piecewise sRGB encoding (PNG only).
@@ -180,7 +181,7 @@ paths:
             Swatch-Cell-Size: {schema: {type: integer}}
             Swatch-Iors: {description: the resolved IOR of each column, schema: {type: string}}
             Swatch-Materials: {description: the material index of each row, schema: {type: string}}
-            Swatch-Warnings: {description: stable warning codes, comma-separated, schema: {type: string}}
+            Swatch-Warnings: {description: "stable warning codes, comma-separated", schema: {type: string}}
             Swatch-Quality: {description: the preset name (+custom when knobs override it), schema: {type: string}}
             Swatch-Samples: {description: Monte Carlo samples per pixel taken (1 for split sum), schema: {type: integer}}
             Swatch-Variants: {description: number of shader variants (feature sets) the request rendered with, schema: {type: integer}}
@@ -204,22 +205,36 @@ paths:
         "416": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
         "503": {$ref: "#/components/responses/Problem"}
+  /:
+    get:
+      summary: The upload page (HTML; its CSS and JavaScript files are served beside it)
+      operationId: uploadPage
+      security: []
+      responses:
+        "200": {description: the page, content: {text/html: {schema: {type: string}}}}
+        "404": {$ref: "#/components/responses/Problem"}
   /healthz:
     get:
       summary: The process is alive
+      operationId: health
+      security: []
       responses:
         "200": {description: alive, content: {application/json: {schema: {type: object}}}}
   /readyz:
     get:
       summary: The renderer is initialised and the server is not stopping
+      operationId: ready
+      security: []
       responses:
         "200": {description: ready, content: {application/json: {schema: {type: object}}}}
         "503": {$ref: "#/components/responses/Problem"}
   /v1/info:
     get:
       summary: Device, driver, limits, environments and option values
+      operationId: info
       responses:
         "200": {description: info, content: {application/json: {schema: {type: object}}}}
+security: []  # no route needs credentials
 components:
   headers:
     ETag:
@@ -246,7 +261,7 @@ components:
                  unsafe_uri, missing_resource, unsupported_extension, limit_exceeded,
                  strict_warning, not_found, busy, not_ready, render_failed, internal,
                  worker_crashed, worker_memory_limit, deadline_exceeded]
-        detail: {type: string, description: names the field, the value and the rule}
+        detail: {type: string, description: "names the field, the value and the rule"}
         field: {type: string, description: the query parameter or multipart part}
         pointer: {type: string, description: RFC 6901 JSON pointer into the uploaded glTF}
       example:

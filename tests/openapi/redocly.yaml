@@ -1,0 +1,3 @@
+# Redocly's recommended rules, all of them; api/openapi.yaml must pass with no error.
+extends:
+  - recommended
