@@ -198,6 +198,7 @@ paths:
           headers:
             ETag: {$ref: "#/components/headers/ETag"}
         "400": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
         "411": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
         "414": {description: "request target over 8192 bytes (cpp-httplib's fixed limit), e.g. an ior list far over max_ior_values", $ref: "#/components/responses/Problem"}
@@ -234,13 +235,33 @@ paths:
       operationId: info
       responses:
         "200": {description: info, content: {application/json: {schema: {type: object}}}}
-security: []  # no route needs credentials
+        "401": {$ref: "#/components/responses/Unauthorized"}
+security:
+  - {}
+  - bearer: []
 components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: |
+        Only when the server runs with --auth-tokens-file: every route but /healthz, /readyz, the
+        upload page's files and (unless --auth-metrics true) /metrics then needs
+        `Authorization: Bearer <token>`, else 401 with WWW-Authenticate.
   headers:
     ETag:
       description: 'Strong entity tag: "<SHA-256 of the request''s content key, 64 hex digits>"'
       schema: {type: string}
   responses:
+    Unauthorized:
+      description: No or a wrong bearer token (only with --auth-tokens-file).
+      headers:
+        WWW-Authenticate:
+          description: 'Bearer realm="swatchd", with error="invalid_token" when a token was wrong'
+          schema: {type: string}
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
     Problem:
       description: RFC 9457 problem details
       content:
@@ -260,7 +281,7 @@ components:
                  range_not_satisfiable, unsupported_media_type, invalid_option, invalid_gltf,
                  unsafe_uri, missing_resource, unsupported_extension, limit_exceeded,
                  strict_warning, not_found, busy, not_ready, render_failed, internal,
-                 worker_crashed, worker_memory_limit, deadline_exceeded]
+                 worker_crashed, worker_memory_limit, deadline_exceeded, unauthorized]
         detail: {type: string, description: "names the field, the value and the rule"}
         field: {type: string, description: the query parameter or multipart part}
         pointer: {type: string, description: RFC 6901 JSON pointer into the uploaded glTF}

@@ -118,6 +118,19 @@ const std::vector<ServeSetting>& serve_settings() {
          return true;
        },
        [](const ServeConfig& c) { return c.service.result_cache_dir; }, "none"},
+      {"auth-tokens-file", "SWATCHD_AUTH_TOKENS_FILE", "F",
+       "bearer tokens, one a line, re-read on SIGHUP; without it no route needs a token",
+       [](ServeConfig& c, const std::string& v) {
+         c.auth.tokens_file = v;
+         return true;
+       },
+       [](const ServeConfig& c) { return c.auth.tokens_file; }, "none"},
+      {"auth-metrics", "SWATCHD_AUTH_METRICS", "B", "`true`: /metrics needs a token too",
+       [](ServeConfig& c, const std::string& v) {
+         c.auth.protect_metrics = v == "true";
+         return v == "true" || v == "false";
+       },
+       [](const ServeConfig& c) { return std::string(c.auth.protect_metrics ? "true" : "false"); }},
       {"max-concurrent", "SWATCHD_MAX_CONCURRENT", "N",
        "renders at once (without it, sized from the CPU quota when there is one)",
        [](ServeConfig& c, const std::string& v) {

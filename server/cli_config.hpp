@@ -15,6 +15,7 @@
 #include "api/error.hpp"
 #include "api/options.hpp"
 #include "compute/renderer.hpp"
+#include "server/auth.hpp"
 #include "server/http_server.hpp"
 #include "server/swatch_service.hpp"
 
@@ -34,6 +35,7 @@ struct Exit {
 struct ServeConfig {
   server::ServiceConfig service;
   server::HttpConfig http;
+  server::AuthConfig auth;
   compute::RendererConfig renderer;
 };
 

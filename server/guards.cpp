@@ -159,24 +159,36 @@ Problem problem_for_status(int status, std::size_t body_limit) {
   }
 }
 
-void install_guards(httplib::Server& svr, const Reply& reply, std::size_t body_limit) {
-  svr.set_pre_routing_handler([&reply, body_limit](const Request& req, Response& res) {
+void install_guards(httplib::Server& svr, const Reply& reply, std::size_t body_limit,
+                    const Auth* auth) {
+  svr.set_pre_routing_handler([&reply, body_limit, auth](const Request& req, Response& res) {
     if (auto p = guard(req, body_limit)) {
       refuse(reply, req, res, *p);
+      return HandlerResponse::Handled;
+    }
+    if (auto denied = auth ? auth->check(req) : std::nullopt) {
+      refuse(reply, req, res, denied->problem);
+      res.set_header("WWW-Authenticate", denied->challenge);
       return HandlerResponse::Handled;
     }
     return HandlerResponse::Unhandled;
   });
 
   // Expect: 100-continue must not invite a body the guards would refuse.
-  svr.set_expect_100_continue_handler([&reply, body_limit](const Request& req, Response& res) {
-    if (auto p = guard(req, body_limit)) {
-      drop_ranges(req);
-      reply.problem(res, *p);
-      return p->status;
-    }
-    return 100;
-  });
+  svr.set_expect_100_continue_handler(
+      [&reply, body_limit, auth](const Request& req, Response& res) {
+        if (auto p = guard(req, body_limit)) {
+          drop_ranges(req);
+          reply.problem(res, *p);
+          return p->status;
+        }
+        if (auto denied = auth ? auth->check(req) : std::nullopt) {
+          reply.problem(res, denied->problem);
+          res.set_header("WWW-Authenticate", denied->challenge);
+          return 401;
+        }
+        return 100;
+      });
 
   // Runs for every answer >= 400 (httplib's and ours) just before it is written.
   svr.set_error_handler(

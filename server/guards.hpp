@@ -8,6 +8,7 @@
 //   POST without Content-Length              411 length_required
 //   repeated / non-numeric Content-Length    400 malformed_upload
 //   Content-Length > limits.max_body_bytes   413 payload_too_large (limit named in detail)
+//   no or a wrong bearer token (server/auth)  401 unauthorized (+ WWW-Authenticate)
 // install_guards also turns httplib's own error statuses and handler exceptions into
 // problem+json: no exception text in headers, and no Range applied to any answer.
 #pragma once
@@ -17,6 +18,7 @@
 #include <cstddef>
 #include <optional>
 
+#include "server/auth.hpp"
 #include "server/problem.hpp"
 #include "server/reply.hpp"
 
@@ -29,6 +31,8 @@ std::optional<Problem> guard(const httplib::Request& req, std::size_t body_limit
 Problem problem_for_status(int status, std::size_t body_limit);
 
 // The pre-routing and Expect: 100-continue checks, the error handler and the exception handler.
-void install_guards(httplib::Server& svr, const Reply& reply, std::size_t body_limit);
+// `auth` (may be nullptr: none) answers 401 after the checks above (server/auth.hpp).
+void install_guards(httplib::Server& svr, const Reply& reply, std::size_t body_limit,
+                    const Auth* auth = nullptr);
 
 }  // namespace swatchd::server

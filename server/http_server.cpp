@@ -46,7 +46,7 @@ struct HttpServer::Impl {
         results(result_cache, renderer_version(service.device_info()), service.config()) {
     const std::size_t body_limit = service.config().limits.max_body_bytes;
     svr.set_payload_max_length(body_limit);
-    install_guards(svr, reply, body_limit);
+    install_guards(svr, reply, body_limit, config.auth);
     install_routes(svr, RouteContext{service, runner, ready, reply, &results});
   }
 

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "server/auth.hpp"
 #include "server/render_runner.hpp"
 #include "server/result_cache.hpp"
 #include "server/swatch_service.hpp"
@@ -35,6 +36,8 @@ struct HttpConfig {
                                                     // the accept loop waits (kernel backlog)
   std::chrono::milliseconds stop_grace{0};          // stop(): time /readyz answers 503 before
                                                     // the listener closes
+  // Bearer tokens (server/auth.hpp); nullptr: none. Not owned; outlives the server.
+  const Auth* auth = nullptr;
 };
 
 class HttpServer {
