@@ -106,6 +106,13 @@ paths:
             `required_extension_ignored`, `dispersion_without_volume`, `texture_missing`,
             `image_missing`) into a 422 `strict_warning` naming their codes.
           schema: {type: string, enum: ["true", "false"], default: "false"}
+        - name: timeout_ms
+          in: query
+          description: |
+            Milliseconds this request may wait in the render queue and render, counted once the
+            body has been read; capped by (and by default) the server's `--render-deadline-ms`.
+            Past it: 503 `deadline_exceeded` with Retry-After.
+          schema: {type: integer, minimum: 1, maximum: 3600000}
         - name: quality
           in: query
           description: "Preset of the speed/accuracy ladder (fastest first); GET /v1/info lists their parameters; docs/quality.md their measured cost and error."

@@ -321,6 +321,10 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_choice(option(name), value);
       if (!v) return v.error();
       o.strict = option(name).choices[*v] == "true";
+    } else if (name == "timeout_ms") {
+      auto v = parse_ranged(name, value);
+      if (!v) return v.error();
+      o.timeout_ms = *v;
     } else if (name == "quality") {
       auto q = quality_preset(value);
       if (!q) return q.error();

@@ -52,7 +52,8 @@ struct SwatchOptions {
   Layout layout = default_choice<Layout>("layout");
   Model model = default_choice<Model>("model");
   bool strict = option("strict").default_value == "true";
-  Quality quality;  // quality= preset, then any explicit knob (samples=, aa=, ...)
+  int timeout_ms = 0;  // the request's deadline, queue + render; 0 = the server's maximum
+  Quality quality;     // quality= preset, then any explicit knob (samples=, aa=, ...)
 };
 
 using Params = std::vector<std::pair<std::string, std::string>>;

@@ -3,6 +3,7 @@
 // private to compute/; server/ and the CLI only see this header.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -107,6 +108,12 @@ class Renderer {
   virtual ~Renderer() = default;
   // Thread-safe; batches are rendered one at a time on the device.
   virtual api::Expected<RenderResult> render(const RenderBatch& batch) = 0;
+  // With a deadline: a renderer that can end a render early (the scheduler, the worker pool)
+  // answers deadline_exceeded by then; an in-process one ignores it.
+  virtual api::Expected<RenderResult> render(const RenderBatch& batch,
+                                             std::chrono::steady_clock::time_point /*deadline*/) {
+    return render(batch);
+  }
   virtual DeviceInfo device_info() const = 0;
   virtual std::vector<std::string> builtin_environments() const = 0;
 };

@@ -3,7 +3,7 @@
 # Used by the README commands, by .ci/run and by the container image (deploy/Containerfile).
 #   install-deps.sh             the build set and the runtime set (the default)
 #   install-deps.sh --runtime   only what the built binary needs to run (the image's last stage)
-#   --bench      also what the benchmark reports need (the quality plot)
+#   --bench      also what the benchmark reports need (the quality plot; wrk for bench_load.sh)
 #   --browser    also what tests/browser/run.sh needs: Debian's chromium (playwright-core drives
 #                it), and Node.js with npm unless the machine has them already
 #   --fuzz       also clang-14 and its libFuzzer/sanitizer runtimes (tests/fuzz/)
@@ -47,7 +47,7 @@ node_and_npm() { command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm); }
 for flag in "$@"; do
   case "$flag" in
     --runtime) ;;
-    --bench) PACKAGES+=(python3-matplotlib) ;;
+    --bench) PACKAGES+=(python3-matplotlib wrk) ;;
     --browser) PACKAGES+=(chromium); node_and_npm ;;
     --fuzz) PACKAGES+=(clang-14 libclang-rt-14-dev) ;;
     --lint) PACKAGES+=(clang-format-14 clang-tidy-14) ;;

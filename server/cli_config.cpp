@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <type_traits>
 
 #include "api/option_table.hpp"
 #include "server/cli_help.hpp"
@@ -81,6 +82,34 @@ bool set_count(int& field, const std::string& text, int at_least) {
   return true;
 }
 
+// A whole number into a std::chrono duration or an unsigned field (capped at 2^40).
+template <class T>
+bool set_amount(T& field, const std::string& text) {
+  unsigned long long n = 0;
+  if (!parse_count(text, n)) return false;
+  n = std::min<unsigned long long>(n, 1ull << 40);
+  if constexpr (std::is_integral_v<T>)
+    field = static_cast<T>(n);
+  else
+    field = T(static_cast<typename T::rep>(n));
+  return true;
+}
+
+template <class T>
+std::string show_amount(const T& field) {
+  if constexpr (std::is_integral_v<T>)
+    return std::to_string(field);
+  else
+    return std::to_string(field.count());
+}
+
+// A row of serve_settings() for a whole-number field of ServeConfig (`at`: where it is).
+#define SWATCHD_AMOUNT_ROW(flag, env, help, at)                                                   \
+  ServeSetting {                                                                                  \
+    flag, env, "N", help, [](ServeConfig& c, const std::string& v) { return set_amount(at, v); }, \
+        [](const ServeConfig& c) { return show_amount(at); }                                      \
+  }
+
 }  // namespace
 
 compute::RendererConfig renderer_from_environment(const EnvLookup& env) {
@@ -132,7 +161,7 @@ const std::vector<ServeSetting>& serve_settings() {
        },
        [](const ServeConfig& c) { return std::string(c.auth.protect_metrics ? "true" : "false"); }},
       {"max-concurrent", "SWATCHD_MAX_CONCURRENT", "N",
-       "renders at once (without it, sized from the CPU quota when there is one)",
+       "HTTP threads = this + max-queued + 4 (renders at once: --workers)",
        [](ServeConfig& c, const std::string& v) {
          return set_count(c.http.max_concurrent_renders, v, 1);
        },
@@ -141,6 +170,31 @@ const std::vector<ServeSetting>& serve_settings() {
        "renders waiting for a slot, past it 503 busy (without it, sized from the CPU quota)",
        [](ServeConfig& c, const std::string& v) { return set_count(c.http.max_queued, v, 0); },
        [](const ServeConfig& c) { return std::to_string(c.http.max_queued); }},
+      {"workers", "SWATCHD_WORKERS", "N",
+       "render worker processes; each has its own Vulkan device and caches",
+       [](ServeConfig& c, const std::string& v) { return set_count(c.stack.workers, v, 1); },
+       [](const ServeConfig& c) {
+         return c.stack.workers > 0 ? std::to_string(c.stack.workers) : std::string();
+       },
+       "the CPUs (quota) clamped to 2..4; LP_NUM_THREADS per worker = CPUs / workers"},
+      SWATCHD_AMOUNT_ROW("worker-memory-mb", "SWATCHD_WORKER_MEMORY_MB",
+                         "resident MiB of one worker before it is killed and restarted (0 = none)",
+                         c.stack.worker_memory_mb),
+      SWATCHD_AMOUNT_ROW("render-deadline-ms", "SWATCHD_RENDER_DEADLINE_MS",
+                         "the longest a request may queue and render; caps `timeout_ms`",
+                         c.stack.render_deadline),
+      SWATCHD_AMOUNT_ROW("render-budget-ms", "SWATCHD_RENDER_BUDGET_MS",
+                         "estimated render time over which a request is refused with 422",
+                         c.stack.render_budget_ms),
+      SWATCHD_AMOUNT_ROW("batch-window-us", "SWATCHD_BATCH_WINDOW_US",
+                         "dynamic batching: the longest a preview waits for company",
+                         c.stack.batch_window),
+      {"max-batch", "SWATCHD_MAX_BATCH", "N", "dynamic batching: swatches per dispatch",
+       [](ServeConfig& c, const std::string& v) { return set_count(c.stack.max_batch, v, 1); },
+       [](const ServeConfig& c) { return std::to_string(c.stack.max_batch); }},
+      SWATCHD_AMOUNT_ROW("drain-grace-ms", "SWATCHD_DRAIN_GRACE_MS",
+                         "after SIGTERM: how long renders in flight may take before they are cut",
+                         c.drain_grace),
       {"", "SWATCHD_VK_DEVICE", "", "substring of the Vulkan device name",
        [](ServeConfig& c, const std::string& v) {
          c.renderer.device_substring = v;
@@ -151,6 +205,7 @@ const std::vector<ServeSetting>& serve_settings() {
   };
   return settings;
 }
+#undef SWATCHD_AMOUNT_ROW
 
 const std::vector<RenderFlag>& render_flags() {
   static const std::vector<RenderFlag> flags = {

@@ -17,6 +17,7 @@
 #include "compute/renderer.hpp"
 #include "server/auth.hpp"
 #include "server/http_server.hpp"
+#include "server/render_stack.hpp"
 #include "server/swatch_service.hpp"
 
 namespace swatchd::cli {
@@ -37,6 +38,8 @@ struct ServeConfig {
   server::HttpConfig http;
   server::AuthConfig auth;
   compute::RendererConfig renderer;
+  server::RenderStackConfig stack;               // worker processes and the scheduler
+  std::chrono::milliseconds drain_grace{30000};  // SIGTERM: renders in flight get this long
 };
 
 struct RenderConfig {

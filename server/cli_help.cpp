@@ -79,6 +79,8 @@ std::string option_summary(const api::OptionSpec& o, bool markdown, bool words_s
 }
 
 std::string option_default(const api::OptionSpec& o, bool markdown) {
+  if (o.default_value.empty() && o.kind == api::OptionKind::Integer && !o.knob)
+    return "the server's maximum";  // timeout_ms: --render-deadline-ms
   if (o.default_value.empty()) return o.knob ? "per preset" : "all";
   if (o.kind == api::OptionKind::Integer || !markdown) return std::string(o.default_value);
   return "`" + std::string(o.default_value) + "`";

@@ -2,11 +2,17 @@
 
 #include <pthread.h>
 
+#include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <thread>
+
+#include "server/render_stack.hpp"
 
 namespace swatchd::cli {
 namespace {
@@ -24,6 +30,7 @@ void reload_tokens(server::Auth* auth) {
 
 int run_serve(const ServeConfig& config) {
   // SIGINT/SIGTERM are taken by a thread with sigwait: a graceful stop, not async-signal code.
+  // Blocked before any thread starts, so every thread (and no handler) inherits the mask.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
@@ -31,13 +38,13 @@ int run_serve(const ServeConfig& config) {
   sigaddset(&signals, SIGHUP);  // re-reads the auth tokens file
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  auto renderer = compute::create_vulkan_renderer(config.renderer);
-  if (!renderer) {
-    print_error(std::cerr, renderer.error());
-    return 1;
-  }
-  const auto info = (*renderer)->device_info();
-  server::SwatchService service(**renderer, config.service);
+  // Renders run in worker processes behind the scheduler: this process creates no Vulkan device.
+  server::RenderStackConfig stack_config = config.stack;
+  stack_config.max_queued = config.http.max_queued;
+  server::RenderStack stack(stack_config);
+  const server::WorkerSizing sizing = stack.sizing();
+  server::SwatchService service(stack.renderer(), config.service);
+  server::StackRunner runner(service, stack);
   std::unique_ptr<server::Auth> auth;
   if (!config.auth.tokens_file.empty()) {
     auto a = server::Auth::create(config.auth);
@@ -47,25 +54,41 @@ int run_serve(const ServeConfig& config) {
     }
     auth = std::move(*a);
   }
-  server::HttpConfig http_config = config.http;
-  http_config.auth = auth.get();
-  server::HttpServer server(service, http_config);
-  const server::HttpConfig& http = config.http;
+  server::HttpConfig http = config.http;
+  http.auth = auth.get();
+  // HTTP threads: the requests that may wait in the scheduler or render, plus a few for probes.
+  http.max_concurrent_renders = std::max(http.max_concurrent_renders, sizing.workers);
+  server::HttpServer server(service, http, runner);
   if (!server.bind_to_port(http.host, http.port)) {
     std::cerr << "swatchd: cannot listen on " << http.host << ":" << http.port << "\n";
     return 1;
   }
+  std::atomic<bool> woken{false};
   std::thread waiter([&] {
     int sig = 0;
-    while (sigwait(&signals, &sig) == 0 && sig == SIGHUP) reload_tokens(auth.get());
-    std::fprintf(stderr, "swatchd: signal %d, stopping\n", sig);
-    server.stop();
+    while (sigwait(&signals, &sig) == 0 && sig == SIGHUP && !woken) reload_tokens(auth.get());
+    if (woken) return;
+    std::fprintf(stderr, "swatchd: signal %d, draining (grace %lld ms)\n", sig,
+                 static_cast<long long>(config.drain_grace.count()));
+    if (!server.drain_and_stop(config.drain_grace)) {
+      std::fprintf(stderr, "swatchd: drain grace over; cutting the renders still in flight\n");
+      stack.cut(
+          "the service stopped before this render finished (drain grace --drain-grace-ms / "
+          "SWATCHD_DRAIN_GRACE_MS = " +
+          std::to_string(config.drain_grace.count()) + " ms); retry on another instance");
+    }
   });
-  std::fprintf(stderr, "swatchd: listening on http://%s:%d (device: %s)\n", http.host.c_str(),
-               server.port(), info.device_name.c_str());
-  const bool ok = server.listen_after_bind();
+  const char* preset = std::getenv("LP_NUM_THREADS");  // then the workers inherit it
+  const std::string threads = preset ? preset : std::to_string(sizing.threads_per_worker);
+  std::fprintf(stderr,
+               "swatchd: listening on http://%s:%d (%d render workers, LP_NUM_THREADS=%s, each "
+               "starting)\n",
+               http.host.c_str(), server.port(), sizing.workers, threads.c_str());
+  const bool ok = server.listen_after_bind();  // returns once every request in flight is answered
+  woken = true;
   pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter if listen ended by itself
   waiter.join();
+  std::fprintf(stderr, "swatchd: stopped\n");
   return ok ? 0 : 1;
 }
 

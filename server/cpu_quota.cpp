@@ -121,30 +121,24 @@ CpuSizing size_for_cpus(const CpuQuota& quota, int online) {
   return s;
 }
 
-void apply_cpu_quota(HttpConfig& http) {
+int apply_cpu_quota(HttpConfig& http) {
   const CpuQuota quota = read_cpu_quota();
   cpu_set_t set;
   const int online = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
   if (!quota.error.empty())
     std::fprintf(stderr, "swatchd: ignoring CPU quota in %s: %s\n", quota.source.c_str(),
                  quota.error.c_str());
-  if (!quota.cpus) {
-    std::fprintf(stderr,
-                 "swatchd: no CPU quota (%d CPUs online); default renders at once %d, queued %d\n",
-                 online, http.max_concurrent_renders, http.max_queued);
-    return;
-  }
   const CpuSizing s = size_for_cpus(quota, online);
+  if (!quota.cpus) {
+    std::fprintf(stderr, "swatchd: no CPU quota (%d CPUs online); default queued %d\n", online,
+                 http.max_queued);
+    return s.cpus;
+  }
   http.max_concurrent_renders = s.max_concurrent;
   http.max_queued = s.max_queued;
-  const char* preset = std::getenv("LP_NUM_THREADS");
-  if (!preset) setenv("LP_NUM_THREADS", std::to_string(s.cpus).c_str(), 1);
-  std::fprintf(stderr,
-               "swatchd: CPU quota %.2f (%s) -> %d CPUs: LP_NUM_THREADS=%s%s, default renders at "
-               "once %d, queued %d\n",
-               *quota.cpus, quota.source.c_str(), s.cpus,
-               preset ? preset : std::to_string(s.cpus).c_str(), preset ? " (already set)" : "",
-               s.max_concurrent, s.max_queued);
+  std::fprintf(stderr, "swatchd: CPU quota %.2f (%s) -> plan for %d CPUs, default queued %d\n",
+               *quota.cpus, quota.source.c_str(), s.cpus, s.max_queued);
+  return s.cpus;
 }
 
 }  // namespace swatchd::server

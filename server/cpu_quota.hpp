@@ -1,7 +1,7 @@
 // The CPU quota a container runtime gives this process (cgroup v2 cpu.max, else cgroup v1 CFS
-// files), and what `swatchd serve` sizes from it: lavapipe's thread count (LP_NUM_THREADS), the
-// renders at once and the render queue. Parsing is pure; the cgroup root is a parameter so tests
-// can point it at a folder of their own.
+// files), and what `swatchd serve` sizes from it: the CPUs the workers plan for (so lavapipe's
+// thread count), the HTTP threads and the render queue. Parsing is pure; the cgroup root is a
+// parameter so tests can point it at a folder of their own.
 #pragma once
 
 #include <filesystem>
@@ -32,10 +32,11 @@ struct CpuSizing {
 // online: the CPUs this process may run on (sched_getaffinity), >= 1.
 CpuSizing size_for_cpus(const CpuQuota& quota, int online);
 
-// `swatchd serve` start-up, before the renderer exists: reads the quota; when there is one, sets
-// LP_NUM_THREADS (unless already set) and the default renders at once / queued (flags parsed
-// afterwards still override them); logs the choice on stderr.
+// `swatchd serve` start-up, before the workers exist: reads the quota; when there is one, sets
+// the default renders at once / queued (flags parsed afterwards still override them); logs the
+// choice on stderr. Returns the CPUs to plan for, from which server/render_stack sizes the
+// workers and each worker's LP_NUM_THREADS.
 struct HttpConfig;
-void apply_cpu_quota(HttpConfig& http);
+int apply_cpu_quota(HttpConfig& http);
 
 }  // namespace swatchd::server

@@ -36,11 +36,15 @@ ResultCacheConfig result_cache_config(const ServiceConfig& s) {
 }  // namespace
 
 struct HttpServer::Impl {
-  Impl(SwatchService& s, HttpConfig c)
+  Impl(SwatchService& s, HttpConfig c, RenderRunner* external)
       : service(s),
         config(std::move(c)),
         svr(connection_config(config)),
-        runner(service, config.max_concurrent_renders, config.max_queued, config.max_queue_wait),
+        own_runner(external
+                       ? nullptr
+                       : std::make_unique<GatedRunner>(service, config.max_concurrent_renders,
+                                                       config.max_queued, config.max_queue_wait)),
+        runner(external ? *external : *own_runner),
         reply(config.retry_after_seconds),
         result_cache(result_cache_config(service.config())),
         results(result_cache, renderer_version(service.device_info()), service.config()) {
@@ -53,7 +57,8 @@ struct HttpServer::Impl {
   SwatchService& service;
   HttpConfig config;
   OneShotServer svr;
-  GatedRunner runner;
+  std::unique_ptr<GatedRunner> own_runner;
+  RenderRunner& runner;
   Reply reply;
   ResultCache result_cache;
   CachedSwatches results;
@@ -63,7 +68,10 @@ struct HttpServer::Impl {
 };
 
 HttpServer::HttpServer(SwatchService& service, HttpConfig config)
-    : impl_(std::make_unique<Impl>(service, std::move(config))) {}
+    : impl_(std::make_unique<Impl>(service, std::move(config), nullptr)) {}
+
+HttpServer::HttpServer(SwatchService& service, HttpConfig config, RenderRunner& runner)
+    : impl_(std::make_unique<Impl>(service, std::move(config), &runner)) {}
 
 HttpServer::~HttpServer() {
   stop();
@@ -111,6 +119,20 @@ void HttpServer::stop() {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   i.svr.stop();
+}
+
+bool HttpServer::drain_and_stop(std::chrono::milliseconds grace) {
+  impl_->ready = false;
+  const auto end = std::chrono::steady_clock::now() + grace;
+  bool drained = false;
+  for (;;) {
+    const RenderLoad load = impl_->runner.load();
+    drained = load.active == 0 && load.waiting == 0;
+    if (drained || std::chrono::steady_clock::now() >= end) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stop();
+  return drained;
 }
 
 bool HttpServer::wait_until_ready(std::chrono::milliseconds timeout) const {

@@ -42,7 +42,10 @@ struct HttpConfig {
 
 class HttpServer {
  public:
+  // Renders through a RenderGate (max_concurrent_renders, max_queued) in front of service.
   HttpServer(SwatchService& service, HttpConfig config = {});
+  // Renders through `runner` (serve: the scheduler and worker pool), which outlives the server.
+  HttpServer(SwatchService& service, HttpConfig config, RenderRunner& runner);
   ~HttpServer();  // the thread running listen() must have been joined
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;
@@ -57,6 +60,9 @@ class HttpServer {
   // /readyz off (and new renders 503 not_ready), wait stop_grace, close the listener. In-flight
   // requests finish; listen() returns once they have. Safe from any thread, any time, repeatedly.
   void stop();
+  // Graceful shutdown: /readyz off and new renders 503 at once; waits until no render runs or
+  // waits (or `grace` passed), then stop(). True when every render finished within the grace.
+  bool drain_and_stop(std::chrono::milliseconds grace);
 
   // True once the accept loop runs (tests: start listen() in a thread, then wait here).
   bool wait_until_ready(std::chrono::milliseconds timeout = std::chrono::seconds(5)) const;

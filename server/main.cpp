@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   if (cmd == "serve") {
     cli::ServeConfig defaults;
-    server::apply_cpu_quota(defaults.http);  // LP_NUM_THREADS and default render slots
+    defaults.stack.cpus = server::apply_cpu_quota(defaults.http);  // workers, queue sizes
     const auto parse = [&](const std::vector<std::string>& args, const cli::EnvLookup& env) {
       return cli::parse_serve(args, env, defaults);  // variables and flags override the quota
     };

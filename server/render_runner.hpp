@@ -1,7 +1,7 @@
 // The seam between the routes and whatever runs renders. The routes hand over a parsed request
 // and get the response or an error (503 busy when there is no room); they know nothing of
-// slots, queues or threads. Today: server/render_gate (a bounded gate in front of
-// SwatchService::handle, on the request's thread). A scheduler can take its place.
+// slots, queues or threads. Two runners: server/render_gate (a bounded gate in front of an
+// in-process renderer) and, in `serve`, server/render_stack (the scheduler and worker pool).
 #pragma once
 
 #include "api/error.hpp"
@@ -19,6 +19,10 @@ class RenderRunner {
   // The response, the service's own error, or Busy when the request found no room.
   virtual api::Expected<SwatchResponse> run(const SwatchRequest& request) = 0;
   virtual RenderLoad load() const = 0;
+  // /readyz asks this too: false while no renderer can take work (no worker is up yet).
+  virtual bool ready() const { return true; }
+  // Retry-After of a 503 that has no figure of its own (stopping): seconds; 0 = the default.
+  virtual int retry_after_s() const { return 0; }
 };
 
 }  // namespace swatchd::server

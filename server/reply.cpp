@@ -17,6 +17,10 @@ void Reply::problem(httplib::Response& res, const Problem& p) const {
 
 void Reply::error(httplib::Response& res, const api::ApiError& e) const {
   problem(res, problem_from_error(e));
+  if (res.status == 503 && e.retry_after_s > 0) {  // e.g. the scheduler's drain estimate
+    res.headers.erase("Retry-After");              // a multimap: set_header adds
+    res.set_header("Retry-After", std::to_string(e.retry_after_s));
+  }
 }
 
 void Reply::json(httplib::Response& res, int status, const nlohmann::json& j) const {

@@ -1,5 +1,6 @@
 // Writing answers into an httplib::Response: problem+json for every error (with Retry-After on a
-// 503) and JSON for the small GET routes. Nothing from the request is copied into a header.
+// 503: the error's own retry_after_s when it has one, else the server's default) and JSON for the
+// small GET routes. Nothing from the request is copied into a header.
 #pragma once
 
 #include <httplib.h>

@@ -84,6 +84,12 @@ void handle_swatches(const RouteContext& c, const Request& req, Response& res,
                                        "the service is stopping; retry on another instance"));
     return;
   }
+  if (!c.runner.ready()) {
+    auto e = api::make_error(ErrorCode::NotReady, "no render worker is ready yet; retry shortly");
+    e.retry_after_s = c.runner.retry_after_s();
+    c.reply.error(res, e);
+    return;
+  }
   auto params = parse_query(req.target);
   if (!params) {
     c.reply.error(res, params.error());
@@ -146,10 +152,12 @@ void install_routes(httplib::Server& svr, const RouteContext& context) {
     c.reply.json(res, 200, {{"status", "ok"}});
   });
   svr.Get("/readyz", [c](const Request&, Response& res) {
-    if (c.ready.load()) {
-      c.reply.json(res, 200, {{"status", "ready"}});
-    } else {
+    if (!c.ready.load()) {
       c.reply.error(res, api::make_error(ErrorCode::NotReady, "the service is stopping"));
+    } else if (!c.runner.ready()) {
+      c.reply.error(res, api::make_error(ErrorCode::NotReady, "no render worker is ready yet"));
+    } else {
+      c.reply.json(res, 200, {{"status", "ready"}});
     }
   });
   svr.Get("/v1/info",

@@ -3,6 +3,7 @@
 //                       multipart/form-data (server/multipart.hpp); query -> api::Params
 //   GET  /healthz       200 {"status":"ok"} while the process serves requests
 //   GET  /readyz        200 {"status":"ready"}, or 503 not_ready while the server is stopping
+//                       or no renderer is ready (RenderRunner::ready: no worker up yet)
 //   GET  /v1/info       SwatchService::info()
 //   GET  /              the upload page, and its files (server/static_page.hpp)
 // find_route is the one lookup: the guards answer 404 and 405 (+ Allow) from it.

@@ -99,6 +99,7 @@ struct Scheduler::Job {
   Clock::time_point enqueued, deadline;
   std::optional<api::Expected<compute::RenderResult>> result;  // set once, under the mutex
   bool taken = false;                                          // a runner has it
+  Clock::time_point started;                                   // when a runner took it
   bool released = false;  // the runner no longer reads *batch (a merged copy is rendering)
 };
 
@@ -146,7 +147,9 @@ api::Expected<compute::RenderResult> Scheduler::render(const compute::RenderBatc
         "quality");
   }
   if (stopping_) return api::make_error(api::ErrorCode::NotReady, "the scheduler is stopping");
-  if (int(short_queue_.size() + long_queue_.size()) >= config_.max_queued) {
+  // max_queued counts requests that wait for a worker: those an idle runner takes at once do not.
+  const int idle_runners = std::max(0, workers_ - running_short_ - running_long_);
+  if (int(short_queue_.size() + long_queue_.size()) >= config_.max_queued + idle_runners) {
     ++stats_.refused_full;
     auto e = api::make_error(api::ErrorCode::Busy,
                              "the render queue is full (" + std::to_string(config_.max_queued) +
@@ -214,6 +217,7 @@ std::vector<std::shared_ptr<Scheduler::Job>> Scheduler::take_work(
       auto job = long_queue_.front();
       long_queue_.pop_front();
       job->taken = true;
+      job->started = Clock::now();
       running_ms_ += job->estimate_ms;
       ++running_long_;
       return {job};
@@ -240,6 +244,7 @@ std::vector<std::shared_ptr<Scheduler::Job>> Scheduler::take_work(
       for (const auto& j : group) {
         short_queue_.erase(std::find(short_queue_.begin(), short_queue_.end(), j));
         j->taken = true;
+        j->started = Clock::now();
         running_ms_ += j->estimate_ms;
       }
       ++running_short_;
@@ -253,6 +258,7 @@ void Scheduler::dispatch(const std::vector<std::shared_ptr<Job>>& group) {
   Clock::time_point deadline = group.front()->deadline;
   for (const auto& j : group) deadline = std::max(deadline, j->deadline);
   std::optional<api::Expected<compute::RenderResult>> result;
+  const auto render_start = Clock::now();
   if (group.size() == 1) {
     result = backend_.render(*group.front()->batch, deadline);
   } else {
@@ -265,6 +271,12 @@ void Scheduler::dispatch(const std::vector<std::shared_ptr<Job>>& group) {
     }
     cv_.notify_all();
     result = backend_.render(merged, deadline);
+  }
+  if (config_.observer) {
+    const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
+    for (const auto& j : group)
+      config_.observer({ms(j->started - j->enqueued), ms(Clock::now() - render_start),
+                        int(group.size()), result->ok()});
   }
   std::lock_guard lock(mutex_);
   ++stats_.dispatches;
@@ -291,6 +303,23 @@ double Scheduler::drain_ms() const {
   for (const auto& j : short_queue_) ms += j->estimate_ms;
   for (const auto& j : long_queue_) ms += j->estimate_ms;
   return ms / workers_;
+}
+
+void Scheduler::cancel_queued(const std::string& reason) {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    for (auto* q : {&short_queue_, &long_queue_}) {
+      for (const auto& j : *q) j->result = api::make_error(api::ErrorCode::NotReady, reason);
+      q->clear();
+    }
+  }
+  cv_.notify_all();
+}
+
+double Scheduler::drain_estimate_ms() const {
+  std::lock_guard lock(mutex_);
+  return drain_ms();
 }
 
 Scheduler::Stats Scheduler::stats() const {

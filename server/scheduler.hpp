@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -29,14 +30,24 @@ class RenderBackend {
   virtual int workers() const = 0;
 };
 
+// What the scheduler reports about each request it answered (for server/metrics: queue depth,
+// queue wait and render histograms). Called on a runner thread, outside the scheduler's lock.
+struct DispatchReport {
+  double queue_ms = 0;   // admitted -> taken by a runner (or expired, or cancelled)
+  double render_ms = 0;  // the backend's render of the dispatch it shared
+  int requests = 1;      // requests that shared the dispatch (dynamic batching)
+  bool ok = true;
+};
+
 struct SchedulerConfig {
-  double budget_ms = 600000;                       // estimates over it: 422 limit_exceeded
-  std::chrono::milliseconds max_deadline{120000};  // queue + render, for any request
-  int max_queued = 8;                              // waiting requests; more: 503 busy
-  double short_ms = 250;                           // estimates at or under it: the short lane
-  int reserved_short_workers = 1;                  // never taken by long renders (if >= 2)
-  std::chrono::microseconds batch_window{2000};    // dynamic batching: longest extra wait
-  int max_batch_jobs = 64;                         // dynamic batching: swatches per dispatch
+  double budget_ms = 600000;                            // estimates over it: 422 limit_exceeded
+  std::chrono::milliseconds max_deadline{120000};       // queue + render, for any request
+  int max_queued = 8;                                   // waiting requests; more: 503 busy
+  double short_ms = 250;                                // estimates at or under it: the short lane
+  int reserved_short_workers = 1;                       // never taken by long renders (if >= 2)
+  std::chrono::microseconds batch_window{2000};         // dynamic batching: longest extra wait
+  int max_batch_jobs = 64;                              // dynamic batching: swatches per dispatch
+  std::function<void(const DispatchReport&)> observer;  // each dispatched request; may be empty
 };
 
 class Scheduler final : public compute::Renderer {
@@ -50,7 +61,7 @@ class Scheduler final : public compute::Renderer {
   api::Expected<compute::RenderResult> render(const compute::RenderBatch& batch) override;
   // deadline is capped at now + max_deadline.
   api::Expected<compute::RenderResult> render(const compute::RenderBatch& batch,
-                                              Clock::time_point deadline);
+                                              Clock::time_point deadline) override;
   compute::DeviceInfo device_info() const override { return info_.device_info(); }
   std::vector<std::string> builtin_environments() const override {
     return info_.builtin_environments();
@@ -62,6 +73,11 @@ class Scheduler final : public compute::Renderer {
     int queued = 0, running = 0;
   };
   Stats stats() const;
+  // Answers every queued request 503 not_ready with `reason` and refuses new ones (what runs
+  // is not touched: the backend ends it). For the end of a shutdown's grace period.
+  void cancel_queued(const std::string& reason);
+  // What runs and waits, estimated, over the workers: the time until the queue is empty.
+  double drain_estimate_ms() const;
   const SchedulerConfig& config() const { return config_; }
 
  private:

@@ -193,7 +193,10 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   }
   r.timings.parse_ms = ms_since(t0);
 
-  auto images = renderer_.render(batch);
+  // timeout_ms counts from here, once the body has been read; the scheduler caps it.
+  auto images = r.options.timeout_ms > 0
+                    ? renderer_.render(batch, t0 + std::chrono::milliseconds(r.options.timeout_ms))
+                    : renderer_.render(batch);
   if (!images) return images.error();
   r.images = std::move(*images);
   r.timings.render_ms = r.images.prepare_ms + r.images.render_ms;

@@ -1,6 +1,7 @@
 #include "server/worker_pool.hpp"
 
 #include <sched.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +33,7 @@ struct WorkerPoolRenderer::Slot {
   State state = State::Starting;
   WorkerProcess process;
   std::thread thread;
+  std::string cut;  // set by cut_busy: why the render was ended
 };
 
 WorkerPoolRenderer::WorkerPoolRenderer(WorkerPoolConfig config) : config_(std::move(config)) {
@@ -126,6 +128,7 @@ bool WorkerPoolRenderer::start(Slot& slot, std::unique_lock<std::mutex>& lock) {
   }
   slot.process = *process;
   slot.state = Slot::State::Idle;
+  std::fprintf(stderr, "swatchd: render worker %d ready\n", int(process->pid));
   if (device_.device_name.empty()) {
     device_ = hello.device;
     environments_ = hello.environments;
@@ -168,6 +171,7 @@ api::Expected<compute::RenderResult> WorkerPoolRenderer::render(const compute::R
                              "no render worker became free before the render deadline");
     }
     slot->state = Slot::State::Busy;
+    slot->cut.clear();
   }
   return exchange(*slot, batch, deadline);
 }
@@ -222,6 +226,7 @@ api::Expected<compute::RenderResult> WorkerPoolRenderer::exchange(Slot& slot,
   const std::string how = end_worker(slot);
   std::lock_guard lock(mutex_);
   retire(slot);
+  if (!slot.cut.empty()) return api::make_error(api::ErrorCode::NotReady, slot.cut);
   const std::string restarted = "; the worker was stopped and is being restarted";
   if (io.status == IoStatus::Timeout) {
     ++stats_.deadline_kills;
@@ -256,6 +261,18 @@ void WorkerPoolRenderer::retire(Slot& slot) {
   slot.process = {};
   slot.state = Slot::State::Dead;
   cv_.notify_all();
+}
+
+int WorkerPoolRenderer::cut_busy(const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  int n = 0;
+  for (auto& s : slots_) {
+    if (s->state != Slot::State::Busy || s->process.pid <= 0) continue;
+    s->cut = reason;
+    ::kill(s->process.pid, SIGKILL);  // exchange() sees the socket close, reaps and answers
+    ++n;
+  }
+  return n;
 }
 
 compute::DeviceInfo WorkerPoolRenderer::device_info() const {

@@ -65,6 +65,10 @@ class WorkerPoolRenderer final : public compute::Renderer, public RenderBackend 
   bool wait_ready(std::chrono::milliseconds timeout) const;
   const WorkerPoolConfig& config() const { return config_; }
 
+  // Ends every worker that is rendering now (SIGKILL); their requests are answered 503
+  // not_ready. For the end of a shutdown's grace period. Returns how many were ended.
+  int cut_busy(const std::string& reason);
+
   struct Stats {
     int spawned = 0, crashed = 0, deadline_kills = 0, memory_kills = 0, start_failures = 0;
     int ready = 0, busy = 0;

@@ -53,6 +53,27 @@ TEST(CliServe, RenderGateFlagsSetTheHttpConfig) {
   EXPECT_EQ(c.http.max_queued, 3);
 }
 
+TEST(CliServe, RenderStackFlagsAndVariablesSetWorkersDeadlinesAndTheDrainGrace) {
+  auto r = cli::parse_serve({"--workers", "3", "--render-deadline-ms", "5000", "--drain-grace-ms",
+                             "250", "--batch-window-us", "0"},
+                            fake_env({{"SWATCHD_WORKERS", "9"},
+                                      {"SWATCHD_WORKER_MEMORY_MB", "512"},
+                                      {"SWATCHD_RENDER_BUDGET_MS", "70000"},
+                                      {"SWATCHD_MAX_BATCH", "16"}}));
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(r));
+  const auto& c = std::get<cli::ServeConfig>(r);
+  EXPECT_EQ(c.stack.workers, 3);  // the flag wins over SWATCHD_WORKERS
+  EXPECT_EQ(c.stack.worker_memory_mb, 512u);
+  EXPECT_EQ(c.stack.render_deadline.count(), 5000);
+  EXPECT_EQ(c.stack.render_budget_ms, 70000u);
+  EXPECT_EQ(c.stack.batch_window.count(), 0);
+  EXPECT_EQ(c.stack.max_batch, 16);
+  EXPECT_EQ(c.drain_grace.count(), 250);
+  const cli::Exit e = exit_of(cli::parse_serve({}, fake_env({{"SWATCHD_DRAIN_GRACE_MS", "30s"}})));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("SWATCHD_DRAIN_GRACE_MS=30s"), std::string::npos) << e.err;
+}
+
 TEST(CliServe, FlagsOverrideTheDefaultsTheCpuQuotaChose) {
   cli::ServeConfig quota;
   quota.http.max_concurrent_renders = 3;

@@ -192,6 +192,10 @@ TEST(ResultCacheKey, EveryOptionOfTheTableChangesTheKey) {
   const std::string base = key(request_with({}));
   std::set<std::string> seen{base};
   for (const auto& o : swatchd::api::kOptionTable) {
+    if (o.name == "timeout_ms") {  // a deadline, not part of the image: the same key
+      EXPECT_EQ(key(request_with({{"timeout_ms", "5000"}})), base);
+      continue;
+    }
     const auto other = kOtherValue.find(std::string(o.name));
     ASSERT_NE(other, kOtherValue.end()) << "no other value listed for option " << o.name;
     const std::string k = key(request_with({{std::string(o.name), other->second}}));

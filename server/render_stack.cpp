@@ -1,0 +1,67 @@
+#include "server/render_stack.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+namespace swatchd::server {
+
+WorkerSizing size_workers(int cpus, int workers_flag) {
+  cpus = std::max(1, cpus);
+  WorkerSizing s;
+  s.workers = workers_flag > 0 ? workers_flag : std::clamp(cpus, 2, 4);
+  s.threads_per_worker = std::max(1, cpus / s.workers);
+  return s;
+}
+
+namespace {
+
+WorkerPoolConfig pool_config(const RenderStackConfig& c, const WorkerSizing& sizing) {
+  WorkerPoolConfig p;
+  p.workers = sizing.workers;
+  p.render_deadline = c.render_deadline;
+  p.memory_limit_bytes = c.worker_memory_mb << 20;
+  p.environment = c.worker_environment;
+  if (std::getenv("LP_NUM_THREADS") == nullptr)
+    p.environment.emplace_back("LP_NUM_THREADS", std::to_string(sizing.threads_per_worker));
+  return p;
+}
+
+SchedulerConfig scheduler_config(const RenderStackConfig& c) {
+  SchedulerConfig s;
+  s.budget_ms = double(c.render_budget_ms);
+  s.max_deadline = c.render_deadline;
+  s.max_queued = c.max_queued;
+  s.batch_window = c.batch_window;
+  s.max_batch_jobs = std::max(1, c.max_batch);
+  return s;
+}
+
+}  // namespace
+
+RenderStack::RenderStack(const RenderStackConfig& config)
+    : sizing_(size_workers(config.cpus > 0 ? config.cpus : default_worker_count(), config.workers)),
+      pool_(std::make_unique<WorkerPoolRenderer>(pool_config(config, sizing_))),
+      scheduler_(std::make_unique<Scheduler>(*pool_, *pool_, scheduler_config(config))) {}
+
+RenderStack::~RenderStack() {
+  scheduler_.reset();  // before the pool it renders on
+  pool_.reset();
+}
+
+void RenderStack::cut(const std::string& reason) {
+  scheduler_->cancel_queued(reason);
+  pool_->cut_busy(reason);
+}
+
+RenderLoad StackRunner::load() const {
+  const Scheduler::Stats s = stack_.scheduler().stats();
+  return {s.running, s.queued};
+}
+
+int StackRunner::retry_after_s() const {
+  return std::max(1, int(std::ceil(stack_.scheduler().drain_estimate_ms() / 1000)));
+}
+
+}  // namespace swatchd::server
