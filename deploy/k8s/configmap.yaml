@@ -22,3 +22,6 @@ data:
   # On SIGTERM renders in flight get this long to finish; deployment.yaml's
   # terminationGracePeriodSeconds covers preStop + this + a margin (checked by tests/manifests).
   SWATCHD_DRAIN_GRACE_MS: "30000"
+  # Two render workers (2 CPUs): each is killed and restarted past this resident size, so that
+  # together with the HTTP process they stay inside the 2 GiB limit of deployment.yaml.
+  SWATCHD_WORKER_MEMORY_MB: "896"
