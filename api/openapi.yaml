@@ -87,6 +87,10 @@ paths:
           in: query
           description: "`png`: tone-mapped 8-bit sRGB. `exr`: linear scene-referred half-float RGBA, no tone mapping."
           schema: {type: string, enum: [png, exr], default: png}
+        - name: png_compression
+          in: query
+          description: "PNG only: the deflate effort, 0 (stored) to 12 (smallest); 1, the fastest, is the default. Lossless at every level."
+          schema: {type: integer, minimum: 0, maximum: 12, default: 1}
         - name: layout
           in: query
           description: |

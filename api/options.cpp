@@ -305,6 +305,10 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_enum<Tonemap>(name, value);
       if (!v) return v.error();
       o.tonemap = *v;
+    } else if (name == "png_compression") {
+      auto v = parse_ranged(name, value);
+      if (!v) return v.error();
+      o.png_compression = *v;
     } else if (name == "format") {
       auto v = parse_enum<Format>(name, value);
       if (!v) return v.error();

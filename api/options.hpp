@@ -49,6 +49,7 @@ struct SwatchOptions {
   Background background;
   Tonemap tonemap = default_choice<Tonemap>("tonemap");
   Format format = default_choice<Format>("format");
+  int png_compression = default_integer("png_compression");  // libdeflate level
   Layout layout = default_choice<Layout>("layout");
   Model model = default_choice<Model>("model");
   bool strict = option("strict").default_value == "true";

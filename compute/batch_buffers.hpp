@@ -28,7 +28,7 @@ struct BatchTables {
 // it writes besides `linear` and `display`.
 struct Chunk {
   ChunkSpan span;
-  std::unique_ptr<Buffer> linear;      // vec4 per pixel
+  std::unique_ptr<Buffer> linear;      // vec4 per pixel (none: split sum writes display only)
   std::unique_ptr<Buffer> display;     // RGBA8 per pixel, when the batch wants display images
   std::unique_ptr<Buffer> truncation;  // split sum
   std::unique_ptr<Buffer> accumulator, moments, batch_sum;  // Monte Carlo

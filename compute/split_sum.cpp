@@ -1,6 +1,9 @@
 #include "compute/split_sum.hpp"
 
 #include <algorithm>
+#include <array>
+
+#include "api/srgb.hpp"
 
 #include "compute/gpu_encoding.hpp"
 #include "compute/lookup_tables.hpp"
@@ -11,6 +14,8 @@ namespace {
 struct SwatchPush {
   std::int32_t size, job_base, background, aa_grid;
   std::int32_t transmission_samples, bounces, pad0, pad1;
+  std::array<float, 4> matte_color;  // OUTPUT_DISPLAY: as tonemap_pass.cpp sets them
+  std::int32_t tonemap, matte;
 };
 
 }  // namespace
@@ -29,14 +34,22 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
     c.truncation = std::move(*truncation);
     Defines defines = kernel_defines(s.model, c.span);
     if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
+    const bool display = !c.linear;  // the chunk wants display pixels only: write them here
+    if (display) defines["OUTPUT_DISPLAY"] = "1";
     auto kernel = device.kernel("swatch.comp", defines, spec);
     if (!kernel) return kernel.error();
     std::vector<BufferBinding> buffers = table_bindings(t);
-    buffers.push_back({Binding::Linear, c.linear.get()});
+    if (display)
+      buffers.push_back({Binding::Display, c.display.get()});
+    else
+      buffers.push_back({Binding::Linear, c.linear.get()});
     buffers.push_back({Binding::Truncation, c.truncation.get()});
-    pass.push_back({*kernel, std::move(buffers),
-                    push_bytes(SwatchPush{s.size, int(c.span.first), background_code(s.background),
-                                          aa, paths, bounces, 0, 0}),
+    SwatchPush push{
+        s.size, int(c.span.first),       background_code(s.background), aa, paths, bounces, 0, 0,
+        {},     tonemap_code(s.tonemap), matte_code(s.background)};
+    if (s.background.kind == api::Background::Kind::Color)
+      for (int i = 0; i < 3; ++i) push.matte_color[i] = api::srgb_decode(s.background.srgb[i]);
+    pass.push_back({*kernel, std::move(buffers), push_bytes(push),
                     groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
                     std::uint32_t(c.span.count)});
   }

@@ -1,5 +1,6 @@
 // The split-sum integrator (swatch.comp): one dispatch per chunk, writing each chunk's linear
-// pixels and, per pixel, the radiance a white furnace would lose to truncated interior bounces.
+// pixels (or, for a chunk without a linear buffer, its display pixels: no tone-map pass) and,
+// per pixel, the radiance a white furnace would lose to truncated interior bounces.
 #pragma once
 
 #include <vector>

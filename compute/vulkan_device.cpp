@@ -136,9 +136,28 @@ api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_
 api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) {
   bytes = std::max<std::size_t>(bytes, 16);
   if (auto fault = injected_fault(Fault::Alloc)) return *fault;  // tests: SWATCHD_FAULT=alloc
+  std::size_t capacity = 64;
+  while (capacity < bytes) capacity *= 2;
+  {
+    // An idle buffer of the same power-of-two capacity, the oldest first.
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    std::size_t best = idle_.size();
+    for (std::size_t i = 0; i < idle_.size(); ++i)
+      if (idle_[i]->capacity_ == capacity) {
+        best = i;
+        break;
+      }
+    if (best < idle_.size()) {
+      std::unique_ptr<Buffer> b = std::move(idle_[best]);
+      idle_.erase(idle_.begin() + std::ptrdiff_t(best));
+      idle_bytes_ -= b->capacity_;
+      b->size_ = bytes;
+      return b;
+    }
+  }
   try {
     vk::raii::Buffer buffer(device_,
-                            vk::BufferCreateInfo{.size = bytes,
+                            vk::BufferCreateInfo{.size = capacity,
                                                  .usage = vk::BufferUsageFlagBits::eStorageBuffer,
                                                  .sharingMode = vk::SharingMode::eExclusive});
     const auto req = buffer.getMemoryRequirements();
@@ -149,11 +168,31 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
         device_,
         vk::MemoryAllocateInfo{.allocationSize = req.size, .memoryTypeIndex = host_memory_type_});
     buffer.bindMemory(*memory, 0);
-    void* mapped = memory.mapMemory(0, bytes);
-    return std::unique_ptr<Buffer>(new Buffer(std::move(buffer), std::move(memory), mapped, bytes));
+    void* mapped = memory.mapMemory(0, capacity);
+    std::unique_ptr<Buffer> b(new Buffer(std::move(buffer), std::move(memory), mapped, capacity));
+    b->size_ = bytes;
+    return b;
   } catch (const std::exception& e) {
     return vulkan_error("allocating a " + std::to_string(bytes) + "-byte buffer", e);
   }
+}
+
+void Device::recycle(std::unique_ptr<Buffer> buffer) {
+  if (!buffer || buffer->capacity_ > kMaxIdleBufferBytes) return;
+  std::vector<std::unique_ptr<Buffer>> dropped;  // freed outside the lock
+  std::lock_guard<std::mutex> lock(pool_mutex_);
+  idle_bytes_ += buffer->capacity_;
+  idle_.push_back(std::move(buffer));
+  while (idle_bytes_ > kMaxIdleBufferBytes) {
+    idle_bytes_ -= idle_.front()->capacity_;
+    dropped.push_back(std::move(idle_.front()));
+    idle_.erase(idle_.begin());
+  }
+}
+
+std::size_t Device::idle_buffer_bytes() const {
+  std::lock_guard<std::mutex> lock(pool_mutex_);
+  return idle_bytes_;
 }
 
 namespace {
@@ -274,7 +313,7 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
       sets.push_back(std::move(allocated[0]));
       std::vector<vk::DescriptorBufferInfo> infos;
       for (const BufferBinding& b : d.buffers)
-        infos.push_back({.buffer = b.buffer->handle(), .offset = 0, .range = VK_WHOLE_SIZE});
+        infos.push_back({.buffer = b.buffer->handle(), .offset = 0, .range = b.buffer->size()});
       std::vector<vk::WriteDescriptorSet> writes;
       for (std::size_t i = 0; i < infos.size(); ++i)
         writes.push_back({.dstSet = *sets.back(),

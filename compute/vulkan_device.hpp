@@ -29,10 +29,13 @@ namespace swatchd::compute {
 
 // A storage buffer bound to host-visible, coherent memory, mapped for its whole life.
 // (lavapipe's memory is system RAM; a discrete GPU would want staging copies instead.)
+// Its memory may be larger than `size()` (a pooled buffer, Device::recycle); kernels see
+// `size()` bytes.
 class Buffer {
  public:
   vk::Buffer handle() const { return *buffer_; }
   std::size_t size() const { return size_; }
+  std::size_t capacity() const { return capacity_; }
   void* data() const { return mapped_; }
   template <class T>
   T* as() const {
@@ -42,11 +45,12 @@ class Buffer {
  private:
   friend class Device;
   Buffer(vk::raii::Buffer b, vk::raii::DeviceMemory m, void* p, std::size_t s)
-      : buffer_(std::move(b)), memory_(std::move(m)), mapped_(p), size_(s) {}
+      : buffer_(std::move(b)), memory_(std::move(m)), mapped_(p), size_(s), capacity_(s) {}
   vk::raii::Buffer buffer_;
   vk::raii::DeviceMemory memory_;
   void* mapped_;
   std::size_t size_;
+  std::size_t capacity_;
 };
 
 // Invocations per workgroup (the kernel's SPEC_WORKGROUP_X/Y constants); z is 1.
@@ -104,7 +108,15 @@ class Device {
  public:
   static api::Expected<std::unique_ptr<Device>> create(const std::string& device_substring);
 
+  // A buffer of `bytes` (contents undefined): a recycled one whose capacity fits, else a new
+  // one of the next power-of-two capacity. Thread-safe.
   api::Expected<std::unique_ptr<Buffer>> create_buffer(std::size_t bytes);
+  // Gives a buffer back for reuse by a later create_buffer: requests reuse their memory rather
+  // than allocate and fault in fresh pages. Idle buffers are bounded (kMaxIdleBufferBytes;
+  // the oldest go first). Thread-safe; null is ignored.
+  void recycle(std::unique_ptr<Buffer> buffer);
+  std::size_t idle_buffer_bytes() const;
+  static constexpr std::size_t kMaxIdleBufferBytes = std::size_t(384) << 20;
 
   // Compiles (once per variant and constants) and returns the kernel. Fails if the shader has a
   // specialization constant that `spec` does not set. Thread-safe.
@@ -131,6 +143,10 @@ class Device {
   std::uint32_t queue_family_ = 0;
   std::uint32_t host_memory_type_ = 0;
   DeviceInfo info_;
+
+  mutable std::mutex pool_mutex_;
+  std::vector<std::unique_ptr<Buffer>> idle_;  // oldest first
+  std::size_t idle_bytes_ = 0;
 
   mutable std::mutex kernels_mutex_;
   std::map<std::string, std::unique_ptr<Kernel>> kernels_;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <thread>
 
 #include "compute/batch_buffers.hpp"
 #include "compute/batch_plan.hpp"
@@ -34,10 +35,17 @@ class VulkanRenderer final : public Renderer {
     auto tables = LookupTables::create(*r->device_);
     if (!tables) return tables.error();
     r->tables_ = std::move(*tables);
-    // Warm the default environment so the first request does not pay for its prefilter.
-    if (auto e = r->environments_.get("studio", {}, prefilter_settings(api::Quality{})); !e)
-      return e.error();
+    // Prefilter the default environment in the background: the renderer is ready (and the
+    // server answers /readyz) without waiting for it; a first request waits on the cache's
+    // lock until it is done (about the time start-up saves). An error here is the first
+    // request's error.
+    VulkanRenderer* raw = r.get();
+    r->warm_ = std::thread(
+        [raw] { (void)raw->environments_.get("studio", {}, prefilter_settings(api::Quality{})); });
     return std::unique_ptr<Renderer>(std::move(r));
+  }
+  ~VulkanRenderer() override {
+    if (warm_.joinable()) warm_.join();
   }
 
   DeviceInfo device_info() const override { return device_->info(); }
@@ -73,7 +81,9 @@ class VulkanRenderer final : public Renderer {
     TextureBuffers textures;  // slots in the kernels' (sorted) job order
     if (auto st = upload_textures(build_texture_tables(batch, plan.order), textures); !st)
       return st.error();
-    auto chunks = allocate_chunks(plan, pixels, s.want_display);
+    // Split sum writes display pixels itself when the linear ones are not wanted.
+    const bool fused_display = s.want_display && !s.want_linear && !monte_carlo;
+    auto chunks = allocate_chunks(plan, pixels, !fused_display, s.want_display);
     if (!chunks) return chunks.error();
 
     RenderResult result;
@@ -94,9 +104,10 @@ class VulkanRenderer final : public Renderer {
     if (!status) return status.error();
     result.render_ms = ms_since(t_render);
     result.variants_compiled = int(device_->compiled_kernels() - kernels_before);
-    if (s.want_display)
+    if (s.want_display && !fused_display)
       if (auto st = run_tonemap(*device_, s, *chunks, result); !st) return st.error();
     read_back(s, plan.order, *chunks, result);
+    recycle(std::move(*materials), std::move(textures), std::move(*chunks));
     return result;
   }
 
@@ -133,16 +144,18 @@ class VulkanRenderer final : public Renderer {
     return upload(t.slots, out.slots);
   }
 
-  // Each chunk's linear and (when wanted) display buffers; the integrators add their own.
+  // Each chunk's linear and display buffers, as wanted; the integrators add their own.
   api::Expected<std::vector<Chunk>> allocate_chunks(const BatchPlan& plan, std::size_t pixels,
-                                                    bool want_display) {
+                                                    bool want_linear, bool want_display) {
     std::vector<Chunk> chunks;
     for (const ChunkSpan& span : plan.chunks) {
       Chunk c;
       c.span = span;
-      auto linear = device_->create_buffer(span.count * pixels * 16);
-      if (!linear) return linear.error();
-      c.linear = std::move(*linear);
+      if (want_linear) {
+        auto linear = device_->create_buffer(span.count * pixels * 16);
+        if (!linear) return linear.error();
+        c.linear = std::move(*linear);
+      }
       if (want_display) {
         auto display = device_->create_buffer(span.count * pixels * 4);
         if (!display) return display.error();
@@ -151,6 +164,19 @@ class VulkanRenderer final : public Renderer {
       chunks.push_back(std::move(c));
     }
     return chunks;
+  }
+
+  // The batch's buffers back to the device's pool, for the next request.
+  void recycle(std::unique_ptr<Buffer> materials, TextureBuffers textures,
+               std::vector<Chunk> chunks) {
+    device_->recycle(std::move(materials));
+    device_->recycle(std::move(textures.textures));
+    device_->recycle(std::move(textures.texels));
+    device_->recycle(std::move(textures.slots));
+    for (Chunk& c : chunks)
+      for (auto* b :
+           {&c.linear, &c.display, &c.truncation, &c.accumulator, &c.moments, &c.batch_sum})
+        device_->recycle(std::move(*b));
   }
 
   // The chunks' images and truncation estimates, back in job order.
@@ -186,6 +212,7 @@ class VulkanRenderer final : public Renderer {
   std::unique_ptr<Device> device_;
   std::unique_ptr<LookupTables> tables_;
   EnvironmentCache environments_;
+  std::thread warm_;  // the default environment's prefilter, joined before the rest goes
 };
 
 }  // namespace

@@ -15,43 +15,6 @@ namespace {
 using OIIO::Filesystem::IOMemReader;
 using OIIO::Filesystem::IOVecOutput;
 
-std::uint32_t crc32(const unsigned char* data, std::size_t n) {
-  static const auto table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) c = table[(c ^ data[i]) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
-bool has_chunk(const std::string& png, const char* type) {
-  std::size_t pos = 8;
-  while (pos + 8 <= png.size()) {
-    const auto* p = reinterpret_cast<const unsigned char*>(png.data() + pos);
-    const std::uint32_t len = (p[0] << 24) | (p[1] << 16) | (p[2] << 8) | p[3];
-    if (std::memcmp(p + 4, type, 4) == 0) return true;
-    pos += 12 + std::size_t(len);
-  }
-  return false;
-}
-
-// Inserts an sRGB chunk (rendering intent 0, perceptual) right after IHDR if the encoder did not
-// write one: the bytes are sRGB-encoded by the tone-mapping kernel, and the chunk says so.
-std::string with_srgb_chunk(std::string png) {
-  if (png.size() < 33 || has_chunk(png, "sRGB")) return png;
-  unsigned char chunk[13] = {0, 0, 0, 1, 's', 'R', 'G', 'B', 0};
-  const std::uint32_t crc = crc32(chunk + 4, 5);
-  chunk[9] = crc >> 24, chunk[10] = crc >> 16, chunk[11] = crc >> 8, chunk[12] = crc;
-  png.insert(33, reinterpret_cast<const char*>(chunk), sizeof chunk);  // 8 signature + 25 IHDR
-  return png;
-}
-
 api::Expected<std::string> encode(const char* fake_name, const OIIO::ImageSpec& spec,
                                   OIIO::TypeDesc data_type, const void* data) {
   std::vector<unsigned char> bytes;
@@ -106,16 +69,6 @@ std::optional<std::string> exr_header_problem(const std::string& b) {
 }
 
 }  // namespace
-
-api::Expected<std::string> encode_png(const std::uint8_t* rgba, int width, int height) {
-  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  spec.attribute("oiio:UnassociatedAlpha", 1);  // our alpha is straight: OIIO must not divide by it
-  spec.attribute("png:compressionLevel", 3);    // fast, still well compressed for swatches
-  auto png = encode("swatch.png", spec, OIIO::TypeDesc::UINT8, rgba);
-  if (!png) return png.error();
-  return with_srgb_chunk(std::move(*png));
-}
 
 api::Expected<std::string> encode_exr(const float* rgba, int width, int height) {
   OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::HALF);

@@ -1,5 +1,6 @@
-// Image encoding (PNG, EXR) and environment decoding (.hdr, .exr), in memory, with OIIO.
-// Formats are chosen by us from magic bytes, never auto-detected by OIIO (T7, docs/threats.md).
+// Image encoding (PNG with libdeflate, EXR with OIIO) and environment decoding (.hdr, .exr),
+// in memory. Formats are chosen by us from magic bytes, never auto-detected by OIIO (T7,
+// docs/threats.md).
 #pragma once
 
 #include <OpenImageIO/filesystem.h>
@@ -16,8 +17,19 @@
 
 namespace swatchd::server {
 
-// 8-bit RGBA (straight alpha, sRGB-encoded) -> PNG bytes with an sRGB chunk.
-api::Expected<std::string> encode_png(const std::uint8_t* rgba, int width, int height);
+// The PNG row filter (PNG 1.2, 6.2), one for every row; the values are the filter type bytes.
+enum class PngFilter : std::uint8_t { None = 0, Sub = 1, Up = 2, Paeth = 4 };
+
+// How hard the PNG encoder works: libdeflate's level (0 = stored .. 12 = smallest) and the row
+// filter. The default is what api's `png_compression` default maps to (docs/performance.md).
+struct PngSettings {
+  int level = 1;
+  PngFilter filter = PngFilter::Sub;
+};
+
+// 8-bit RGBA (straight alpha, sRGB-encoded) -> PNG bytes with an sRGB chunk (image_io_png.cpp).
+api::Expected<std::string> encode_png(const std::uint8_t* rgba, int width, int height,
+                                      const PngSettings& settings = {});
 // Linear float RGBA (premultiplied) -> OpenEXR bytes (half float, ZIP compression).
 api::Expected<std::string> encode_exr(const float* rgba, int width, int height);
 

@@ -82,8 +82,10 @@ std::string normalized_options(const api::SwatchOptions& o) {
                    : std::to_string(m.name.size()) + ":" + m.name + ",";
   out += "\nsize=" + std::to_string(o.size) + "\nenvironment=" + o.environment +
          "\nbackground=" + api::to_string(o.background) + "\ntonemap=" + api::to_string(o.tonemap) +
-         "\nformat=" + api::to_string(o.format) + "\nlayout=" + api::to_string(o.layout) +
-         "\nmodel=" + api::to_string(o.model) + "\nstrict=" + (o.strict ? "true" : "false") + "\n";
+         "\nformat=" + api::to_string(o.format) +
+         "\npng_compression=" + std::to_string(o.png_compression) +
+         "\nlayout=" + api::to_string(o.layout) + "\nmodel=" + api::to_string(o.model) +
+         "\nstrict=" + (o.strict ? "true" : "false") + "\n";
   return out + quality_line(o.quality);
 }
 

@@ -208,7 +208,8 @@ api::Expected<std::string> SwatchService::encode_swatch(const RenderedSwatches& 
                                                         std::size_t index) const {
   const int size = r.options.size;
   if (r.options.format == api::Format::Png)
-    return encode_png(r.images.display.at(index).rgba.data(), size, size);
+    return encode_png(r.images.display.at(index).rgba.data(), size, size,
+                      {r.options.png_compression});
   const auto px = linear_for_output(r.images.linear.at(index), r.options.background);
   return encode_exr(px.data(), size, size);
 }
@@ -234,7 +235,8 @@ api::Expected<std::string> SwatchService::encode_sheet(const RenderedSwatches& r
                     &sheetf[(std::size_t(s.row * size + y) * w + s.column * size) * 4]);
     }
   }
-  return png ? encode_png(sheet8.data(), w, h) : encode_exr(sheetf.data(), w, h);
+  return png ? encode_png(sheet8.data(), w, h, {r.options.png_compression})
+             : encode_exr(sheetf.data(), w, h);
 }
 
 api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request) {

@@ -1,7 +1,8 @@
 #version 460
 // Renders every swatch of a batch in one dispatch: x, y = pixel, z = swatch (job).
 // Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF,
-// LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), and the material's
+// LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), OUTPUT_DISPLAY (write
+// tone-mapped RGBA8, tonemap.glsl, instead of linear pixels: no second pass), and the material's
 // feature set (compute/features.cpp): FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
 // FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, TEXTURE_<slot>. Code for a feature the
 // batch's materials lack is not compiled in.
@@ -24,7 +25,12 @@
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
 layout(std430, binding = BINDING_MATERIALS) readonly buffer Materials { GpuMaterial materials[]; };
+#if defined(OUTPUT_DISPLAY)
+#include "tonemap.glsl"
+layout(std430, binding = BINDING_DISPLAY) writeonly buffer Display { uint display_pixels[]; };
+#else
 layout(std430, binding = BINDING_LINEAR) writeonly buffer Output { vec4 pixels[]; };
+#endif
 layout(std430, binding = BINDING_ENV_TEXELS) readonly buffer EnvTexels { vec4 env_texels[]; };
 layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
 layout(std430, binding = BINDING_LUT) readonly buffer Lut { vec4 lut[]; };
@@ -44,6 +50,9 @@ layout(push_constant) uniform Push {
   int transmission_samples;  // paths per shading point through a rough transmissive ball (2^k <= 64)
   int bounces;               // interior chords traced
   int pad0, pad1;
+  vec4 matte_color;  // OUTPUT_DISPLAY: display_pixel's arguments (tonemap.glsl)
+  int tonemap;
+  int matte;
 } pc;
 
 #include "environment.glsl"
@@ -219,5 +228,10 @@ void main() {
   truncated[int(id.z) * size * size + int(id.y) * size + int(id.x)] = g_truncated * covered;
   vec4 result = pc.background == BACKGROUND_MATTE ? vec4(sphere, covered)
                                                   : vec4(sphere + behind, 1.0);
+#if defined(OUTPUT_DISPLAY)
+  display_pixels[int(id.z) * size * size + int(id.y) * size + int(id.x)] =
+      display_pixel(result, pc.tonemap, pc.matte, pc.matte_color.rgb);
+#else
   pixels[int(id.z) * size * size + int(id.y) * size + int(id.x)] = result;
+#endif
 }

@@ -39,4 +39,37 @@ float srgb_encode(float x) {
 // NaN-safe 8-bit quantisation: NaN and negatives -> 0, > 1 -> 255.
 uint quantize8(float x) { return uint(safe_clamp(x, 1.0) * 255.0 + 0.5); }
 
+const int TONEMAP_PBR_NEUTRAL = 0;
+const int TONEMAP_ACES = 1;
+const int TONEMAP_NONE = 2;
+const int MATTE_NONE = 0;
+const int MATTE_TRANSPARENT = 1;
+const int MATTE_COLOR = 2;
+
+// Linear scene-referred RGBA (premultiplied) -> tone-mapped, sRGB-encoded RGBA8, packed r in the
+// low byte. A matte background (transparent, or `matte_color`, a linear display colour) is
+// composited here, in display space, so that `background=#rrggbb` comes out as exactly that
+// colour whatever the tone mapper. Used by tonemap.comp and by swatch.comp's OUTPUT_DISPLAY.
+uint display_pixel(vec4 p, int tonemap, int matte, vec3 matte_color) {
+  float alpha = matte == MATTE_NONE ? 1.0 : safe_clamp(p.a, 1.0);
+  // Unpremultiply, and make NaN, negative and infinite radiance finite before any arithmetic.
+  vec3 c = alpha > 0.0 ? p.rgb / alpha : vec3(0.0);
+  c = vec3(safe_clamp(c.r, 1e15), safe_clamp(c.g, 1e15), safe_clamp(c.b, 1e15));
+  vec3 t = tonemap == TONEMAP_PBR_NEUTRAL ? tonemap_pbr_neutral(c)
+         : tonemap == TONEMAP_ACES        ? tonemap_aces(c)
+                                          : clamp(c, 0.0, 1.0);
+  float out_alpha = alpha;
+  if (matte == MATTE_COLOR) {
+    t = t * alpha + matte_color * (1.0 - alpha);
+    out_alpha = 1.0;
+  } else if (matte == MATTE_NONE) {
+    out_alpha = 1.0;
+  }
+  uint r = quantize8(srgb_encode(safe_clamp(t.r, 1.0)));
+  uint g = quantize8(srgb_encode(safe_clamp(t.g, 1.0)));
+  uint b = quantize8(srgb_encode(safe_clamp(t.b, 1.0)));
+  uint a = quantize8(out_alpha);
+  return r | (g << 8) | (b << 16) | (a << 24);
+}
+
 #endif

@@ -1,137 +1,235 @@
-// Benchmark (not a test): end-to-end request latency and batch throughput of swatchd at
-// 256 x 256, default quality, over HTTP on loopback against an in-process server.
-//   build/tests/bench/bench_swatches [--runs N] [--size N]
-// Prints a Markdown table of medians; docs/benchmarks.md quotes it with the machine it ran on.
-#include <httplib.h>
-
+// Benchmark (not a test): the targets of docs/performance.md, for this build and a baseline
+// binary side by side in the same run, each a `swatchd serve` child on loopback (so both pay
+// the same machine load), 256 x 256, default quality (`preview`):
+//   - exec to the first /readyz 200;
+//   - a batch of 64 swatches (8 materials x 8 IORs) per request, ms per swatch end to end;
+//   - one swatch per request, p50 and p99 over sequential requests;
+//   - a first request needing 6 new shader variants (a fresh server, Mesa's shader cache off);
+//   - the roofline: lavapipe's FMA rate (fma_probe.comp) against the split-sum kernel's FLOPs.
+//   build/tests/bench/bench_swatches --server build/swatchd [--baseline OTHER/swatchd]
+//                                    [--runs N] [--single N] [--starts N]
+// Prints Markdown tables of medians; tests/bench/performance_report.sh writes them into
+// docs/performance.md.
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
 #include <cstring>
-#include <map>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "compute/renderer.hpp"
-#include "server/http_server.hpp"
-#include "server/swatch_service.hpp"
+#include "bench_process.hpp"
+#include "bench_roofline.hpp"
 
-using namespace swatchd;
+using bench::ServerProcess;
 
 namespace {
 
-std::string materials_gltf(int count) {
-  nlohmann::json doc = {{"asset", {{"version", "2.0"}}}, {"materials", nlohmann::json::array()}};
-  for (int i = 0; i < count; ++i) {
-    const float t = count > 1 ? float(i) / float(count - 1) : 0.5f;
-    doc["materials"].push_back({{"name", "m" + std::to_string(i)},
-                                {"pbrMetallicRoughness",
-                                 {{"baseColorFactor", {0.8, 0.3 + 0.5 * t, 0.2, 1.0}},
-                                  {"metallicFactor", i % 2 ? 1.0 : 0.0},
-                                  {"roughnessFactor", t}}},
-                                {"extensions", {{"KHR_materials_ior", {{"ior", 1.2 + t}}}}}});
+nlohmann::json material(int i, int count, const std::vector<std::string>& features = {}) {
+  const float t = count > 1 ? float(i) / float(count - 1) : 0.5f;
+  nlohmann::json m = {{"name", "m" + std::to_string(i)},
+                      {"pbrMetallicRoughness",
+                       {{"baseColorFactor", {0.8, 0.3 + 0.5 * t, 0.2, 1.0}},
+                        {"metallicFactor", i % 2 ? 1.0 : 0.0},
+                        {"roughnessFactor", t}}},
+                      {"extensions", {{"KHR_materials_ior", {{"ior", 1.2 + t}}}}}};
+  for (const std::string& f : features) {
+    if (f == "clearcoat") m["extensions"]["KHR_materials_clearcoat"] = {{"clearcoatFactor", 1.0}};
+    if (f == "sheen")
+      m["extensions"]["KHR_materials_sheen"] = {{"sheenColorFactor", {0.5, 0.5, 0.5}}};
+    if (f == "iridescence")
+      m["extensions"]["KHR_materials_iridescence"] = {{"iridescenceFactor", 1.0}};
   }
+  return m;
+}
+
+std::string gltf(const std::vector<nlohmann::json>& materials) {
+  nlohmann::json doc = {{"asset", {{"version", "2.0"}}}, {"materials", materials}};
   return doc.dump();
 }
 
-// Server-Timing "parse;dur=1.00, render;dur=2.00, ..." -> {parse: 1, render: 2, ...}
-std::map<std::string, double> parse_server_timing(const std::string& h) {
-  std::map<std::string, double> out;
-  std::size_t pos = 0;
-  while (pos < h.size()) {
-    const auto end = h.find(',', pos);
-    const std::string item =
-        h.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
-    const auto semi = item.find(";dur=");
-    if (semi != std::string::npos) {
-      std::string name = item.substr(0, semi);
-      name.erase(0, name.find_first_not_of(' '));
-      out[name] = std::atof(item.c_str() + semi + 5);
-    }
-    if (end == std::string::npos) break;
-    pos = end + 1;
-  }
-  return out;
+std::string plain_materials(int count) {
+  std::vector<nlohmann::json> ms;
+  for (int i = 0; i < count; ++i) ms.push_back(material(i, count));
+  return gltf(ms);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
+// Six materials, each its own shader variant (the feature sets of bench_variants).
+std::string six_variant_materials() {
+  const std::vector<std::vector<std::string>> sets = {{"clearcoat"},
+                                                      {"sheen"},
+                                                      {"iridescence"},
+                                                      {"clearcoat", "sheen"},
+                                                      {"sheen", "iridescence"},
+                                                      {"clearcoat", "iridescence"}};
+  std::vector<nlohmann::json> ms;
+  for (std::size_t i = 0; i < sets.size(); ++i) ms.push_back(material(int(i), 6, sets[i]));
+  return gltf(ms);
+}
+
+struct Sample {
+  double wall = 0;
+  std::map<std::string, double> timing;
+  int swatches = 0;
+};
+
+bool post(ServerProcess& s, const std::string& path, const std::string& body, Sample& out) {
+  const auto t0 = bench::Clock::now();
+  auto res = s.client().Post(path.c_str(), body, "model/gltf+json");
+  out.wall = bench::ms_since(t0);
+  if (!res || res->status != 200) {
+    std::fprintf(stderr, "request failed: %d %s\n", res ? res->status : -1,
+                 res ? res->body.substr(0, 300).c_str() : "");
+    return false;
+  }
+  out.timing = bench::parse_server_timing(res->get_header_value("Server-Timing"));
+  out.swatches = std::atoi(res->get_header_value("Swatch-Grid-Rows").c_str()) *
+                 std::atoi(res->get_header_value("Swatch-Grid-Columns").c_str());
+  return true;
+}
+
+// Per build: the figures of the table.
+struct Figures {
+  std::vector<double> ready, batch_wall, single_wall, variants6;
+  std::map<std::string, std::vector<double>> batch_stage, single_stage;
+};
+
+double per_swatch(double ms) {
+  return ms / 64.0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int runs = 9, size = 256;
+  std::vector<std::string> binaries;
+  std::vector<std::string> names;
+  int runs = 9, single = 200, starts = 3;
   for (int i = 1; i + 1 < argc; ++i) {
-    if (!std::strcmp(argv[i], "--runs"))
+    if (!std::strcmp(argv[i], "--server")) {
+      binaries.insert(binaries.begin(), argv[++i]);
+      names.insert(names.begin(), "this build");
+    } else if (!std::strcmp(argv[i], "--baseline")) {
+      binaries.push_back(argv[++i]);
+      names.push_back("baseline");
+    } else if (!std::strcmp(argv[i], "--runs")) {
       runs = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--size"))
-      size = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--single")) {
+      single = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--starts")) {
+      starts = std::atoi(argv[++i]);
+    }
   }
-  auto renderer = compute::create_vulkan_renderer({});
-  if (!renderer) {
-    std::fprintf(stderr, "no renderer: %s\n", renderer.error().detail.c_str());
-    return 1;
+  if (binaries.empty()) {
+    std::fprintf(stderr, "usage: bench_swatches --server PATH [--baseline PATH] [--runs N]\n");
+    return 2;
   }
-  server::SwatchService service(**renderer, {});
-  server::HttpConfig cfg;
-  cfg.port = 0;
-  server::HttpServer http(service, cfg);
-  if (!http.bind_to_port("127.0.0.1", 0)) return 1;
-  std::thread t([&] { http.listen_after_bind(); });
-  http.wait_until_ready();
-  httplib::Client client("127.0.0.1", http.port());
-  client.set_read_timeout(600, 0);
+  std::vector<Figures> fig(binaries.size());
+  const std::vector<std::string> cached_env = {"MESA_SHADER_CACHE_DISABLE=true"};
 
-  struct Case {
-    const char* name;
-    int materials;
-    std::string iors;
-  };
-  const std::vector<Case> cases = {
-      {"single swatch (1 material x 1 IOR)", 1, "1.5"},
-      {"batch of 64 (8 materials x 8 IORs)", 8, "1.0,1.2,1.33,1.5,1.76,2.0,2.42,0"},
-  };
-  std::printf(
-      "| request | swatches | end to end (ms) | render (ms) | tone map (ms) | PNG encode (ms) | "
-      "parse (ms) | swatches/s |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
-  for (const auto& c : cases) {
-    const std::string body = materials_gltf(c.materials);
-    const std::string path = "/v1/swatches?size=" + std::to_string(size) + "&ior=" + c.iors;
-    std::vector<double> wall, render, tonemap, encode, parse;
-    int swatches = 0;
-    for (int r = 0; r < runs + 1; ++r) {  // the first run warms the pipeline cache
-      const auto t0 = std::chrono::steady_clock::now();
-      auto res = client.Post(path.c_str(), body, "model/gltf+json");
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      if (!res || res->status != 200) {
-        std::fprintf(stderr, "request failed: %d %s\n", res ? res->status : -1,
-                     res ? res->body.c_str() : "");
+  // Start-up and the 6-variant first request: fresh servers, alternating builds.
+  const std::string six = six_variant_materials();
+  for (int r = 0; r < starts; ++r)
+    for (std::size_t b = 0; b < binaries.size(); ++b) {
+      ServerProcess s(binaries[b], cached_env);
+      if (!s.ready()) {
+        std::fprintf(stderr, "%s did not become ready\n", binaries[b].c_str());
         return 1;
       }
-      swatches = std::atoi(res->get_header_value("Swatch-Grid-Rows").c_str()) *
-                 std::atoi(res->get_header_value("Swatch-Grid-Columns").c_str());
-      if (r == 0) continue;
-      auto st = parse_server_timing(res->get_header_value("Server-Timing"));
-      wall.push_back(ms);
-      render.push_back(st["render"]);
-      tonemap.push_back(st["tonemap"]);
-      encode.push_back(st["encode"]);
-      parse.push_back(st["parse"]);
+      fig[b].ready.push_back(s.ready_ms());
+      Sample x;
+      if (!post(s, "/v1/swatches?ior=1.5", six, x)) return 1;
+      fig[b].variants6.push_back(x.wall);
     }
-    std::printf("| %s | %d | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f |\n", c.name, swatches,
-                median(wall), median(render), median(tonemap), median(encode), median(parse),
-                swatches / (median(wall) / 1000.0));
+
+  // Warm servers: the batch of 64 and the single swatch, requests alternating between builds.
+  std::vector<std::unique_ptr<ServerProcess>> servers;
+  for (const std::string& bin : binaries)
+    servers.push_back(std::make_unique<ServerProcess>(bin, cached_env));
+  const std::string batch_body = plain_materials(8), single_body = plain_materials(1);
+  const std::string batch_path = "/v1/swatches?ior=1.0,1.2,1.33,1.5,1.76,2.0,2.42,0";
+  const std::string single_path = "/v1/swatches?ior=1.5";
+  for (auto& s : servers) {  // warm-up: pipelines, pools
+    Sample x;
+    if (!post(*s, batch_path, batch_body, x) || !post(*s, single_path, single_body, x)) return 1;
   }
-  std::printf("\nmedians of %d runs after one warm-up, %dx%d swatches, device: %s\n", runs, size,
-              size, (*renderer)->device_info().device_name.c_str());
-  http.stop();
-  t.join();
+  for (int r = 0; r < runs; ++r)
+    for (std::size_t b = 0; b < servers.size(); ++b) {
+      Sample x;
+      if (!post(*servers[b], batch_path, batch_body, x)) return 1;
+      fig[b].batch_wall.push_back(x.wall);
+      for (const auto& [k, v] : x.timing) fig[b].batch_stage[k].push_back(v);
+    }
+  for (int r = 0; r < single; r += 10)
+    for (std::size_t b = 0; b < servers.size(); ++b)
+      for (int k = 0; k < 10; ++k) {
+        Sample x;
+        if (!post(*servers[b], single_path, single_body, x)) return 1;
+        fig[b].single_wall.push_back(x.wall);
+        for (const auto& [key, v] : x.timing) fig[b].single_stage[key].push_back(v);
+      }
+  servers.clear();
+
+  std::printf("| figure | target |");
+  for (const auto& n : names) std::printf(" %s |", n.c_str());
+  if (names.size() == 2) std::printf(" baseline / this build |");
+  std::printf("\n|---|---|");
+  for (std::size_t i = 0; i < names.size(); ++i) std::printf("---|");
+  if (names.size() == 2) std::printf("---|");
+  std::printf("\n");
+  auto row = [&](const char* what, const char* target, auto value) {
+    std::printf("| %s | %s |", what, target);
+    std::vector<double> v;
+    for (const Figures& f : fig) {
+      v.push_back(value(f));
+      std::printf(" %.1f |", v.back());
+    }
+    if (v.size() == 2) std::printf(" %.2fx |", v[0] > 0 ? v[1] / v[0] : 0.0);
+    std::printf("\n");
+  };
+  row("exec to /readyz 200 (ms)", "<= 1000",
+      [](const Figures& f) { return bench::median(f.ready); });
+  row("first request needing 6 new variants (ms)", "<= 1000",
+      [](const Figures& f) { return bench::median(f.variants6); });
+  row("batch of 64: end to end per swatch (ms)", "<= 4.8",
+      [](const Figures& f) { return per_swatch(bench::median(f.batch_wall)); });
+  for (const char* stage : {"parse", "render", "tonemap", "encode"}) {
+    const std::string label = std::string("&nbsp;&nbsp;batch of 64: ") + stage + " per swatch (ms)";
+    row(label.c_str(), "", [&](const Figures& f) {
+      auto it = f.batch_stage.find(stage);
+      return it == f.batch_stage.end() ? 0.0 : per_swatch(bench::median(it->second));
+    });
+  }
+  row("one swatch per request: p50 (ms)", "<= 8",
+      [](const Figures& f) { return bench::percentile(f.single_wall, 0.5); });
+  row("one swatch per request: p99 (ms)", "<= 20",
+      [](const Figures& f) { return bench::percentile(f.single_wall, 0.99); });
+  for (const char* stage : {"parse", "render", "tonemap", "encode"}) {
+    const std::string label = std::string("&nbsp;&nbsp;one swatch: ") + stage + " (ms, p50)";
+    row(label.c_str(), "", [&](const Figures& f) {
+      auto it = f.single_stage.find(stage);
+      return it == f.single_stage.end() ? 0.0 : bench::median(it->second);
+    });
+  }
+  std::printf(
+      "\nmedians; %d start(s) per build, %d batch requests, %d single requests per build, "
+      "alternating between builds; 256 x 256, quality preview; servers run with "
+      "MESA_SHADER_CACHE_DISABLE=true\n\n",
+      starts, runs, (single + 9) / 10 * 10);
+
+  // The roofline, in this process once the servers are gone.
+  const auto roof = bench::measure_roofline();
+  if (!roof) {
+    std::fprintf(stderr, "roofline: %s\n", roof.error().detail.c_str());
+    return 1;
+  }
+  const double single_render = bench::median(fig[0].single_stage["render"]);
+  std::printf("| roofline (this build) | value |\n|---|---|\n");
+  std::printf("| lavapipe FMA rate, fma_probe.comp (GFLOP/s) | %.1f |\n", roof->gflops);
+  std::printf(
+      "| split-sum kernel, plain variant: FLOPs per shaded pixel (static SPIR-V count) | %.0f |\n",
+      roof->flops_per_pixel);
+  std::printf("| FLOPs per 256 x 256 swatch | %.2fe6 |\n", roof->flops_per_swatch / 1e6);
+  std::printf("| roofline time per swatch (ms) | %.2f |\n", roof->roofline_ms);
+  std::printf("| measured render of one swatch, p50 (ms) | %.2f |\n", single_render);
+  std::printf("| measured / roofline | %.1fx |\n", single_render / roof->roofline_ms);
   return 0;
 }

@@ -71,9 +71,32 @@ cat > "$work/panel.gltf" <<JSON
 JSON
 
 # sha256 of a file; for EXR the capDate header value (the time of writing, which OIIO adds
-# unless the spec sets it) is blanked first, so only what was rendered is compared.
+# unless the spec sets it) is blanked first, and a PNG is hashed by its header and unfiltered
+# pixels (its row filters and deflate level are the encoder's choice, png_compression), so only
+# what was rendered is compared.
 digest() {
   case "$1" in
+    *.png) python3 -c 'import struct,sys,zlib,hashlib
+d=open(sys.argv[1],"rb").read(); pos=8; ihdr=b""; idat=b""
+while pos < len(d):
+    n,t=struct.unpack(">I4s",d[pos:pos+8]); body=d[pos+8:pos+8+n]; pos+=12+n
+    if t==b"IHDR": ihdr=body
+    elif t==b"IDAT": idat+=body
+w,h,depth,ctype=struct.unpack(">IIBB",ihdr[:10])
+bpp={6:4,2:3,0:1,4:2}[ctype]*depth//8; stride=w*bpp; raw=zlib.decompress(idat)
+prev=bytearray(stride); out=bytearray()
+for y in range(h):
+    f=raw[y*(stride+1)]; r=bytearray(raw[y*(stride+1)+1:(y+1)*(stride+1)])
+    for i in range(stride):
+        a=r[i-bpp] if i>=bpp else 0; b=prev[i]; c=prev[i-bpp] if i>=bpp else 0
+        if f==1: r[i]=(r[i]+a)&255
+        elif f==2: r[i]=(r[i]+b)&255
+        elif f==3: r[i]=(r[i]+(a+b)//2)&255
+        elif f==4:
+            p=a+b-c; pa,pb,pc=abs(p-a),abs(p-b),abs(p-c)
+            r[i]=(r[i]+(a if pa<=pb and pa<=pc else b if pb<=pc else c))&255
+    out+=r; prev=r
+print(hashlib.sha256(ihdr[:10]+bytes(out)).hexdigest())' "$1" ;;
     *.exr) python3 -c 'import re,sys,hashlib
 d=open(sys.argv[1],"rb").read()
 d=re.sub(rb"(capDate\x00string\x00....)[0-9: ]{19}",lambda m:m.group(1)+b"\x00"*19,d,flags=re.S)

@@ -1,0 +1,121 @@
+// Benchmark helpers (not a test): a `swatchd serve` child process on a loopback port, timed from
+// exec to its first /readyz 200, and the Server-Timing header parsed. bench_swatches.cpp runs
+// two of them side by side (this build and a baseline) so both see the same machine load.
+#pragma once
+
+#include <httplib.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace bench {
+
+using Clock = std::chrono::steady_clock;
+
+inline double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+inline double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5));
+  return v[i];
+}
+inline double median(std::vector<double> v) {
+  return percentile(std::move(v), 0.5);
+}
+
+// Server-Timing "parse;dur=1.00, render;dur=2.00, ..." -> {parse: 1, render: 2, ...}
+inline std::map<std::string, double> parse_server_timing(const std::string& h) {
+  std::map<std::string, double> out;
+  std::size_t pos = 0;
+  while (pos < h.size()) {
+    const auto end = h.find(',', pos);
+    const std::string item =
+        h.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+    const auto semi = item.find(";dur=");
+    if (semi != std::string::npos) {
+      std::string name = item.substr(0, semi);
+      name.erase(0, name.find_first_not_of(' '));
+      out[name] = std::atof(item.c_str() + semi + 5);
+    }
+    if (end == std::string::npos) break;
+    pos = end + 1;
+  }
+  return out;
+}
+
+// A free loopback port (bound, read and released: another process could take it in between,
+// which a benchmark may accept).
+inline int free_port() {
+  httplib::Server probe;
+  const int port = probe.bind_to_any_port("127.0.0.1");
+  probe.stop();
+  return port;
+}
+
+// `binary serve` on a free port, with `env` added to the environment.
+class ServerProcess {
+ public:
+  ServerProcess(const std::string& binary, const std::vector<std::string>& env) {
+    port_ = free_port();
+    const auto t0 = Clock::now();
+    pid_ = fork();
+    if (pid_ == 0) {
+      for (const std::string& e : env) putenv(const_cast<char*>(e.c_str()));
+      const std::string port = std::to_string(port_);
+      execl(binary.c_str(), binary.c_str(), "serve", "--host", "127.0.0.1", "--port", port.c_str(),
+            static_cast<char*>(nullptr));
+      std::perror("exec");
+      _exit(127);
+    }
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
+    client_->set_connection_timeout(0, 50000);
+    client_->set_read_timeout(600, 0);
+    for (int i = 0; i < 6000; ++i) {  // up to 60 s
+      auto res = client_->Get("/readyz");
+      if (res && res->status == 200) {
+        ready_ms_ = ms_since(t0);
+        break;
+      }
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  ~ServerProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      int status = 0;
+      waitpid(pid_, &status, 0);
+    }
+  }
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  bool ready() const { return ready_ms_ > 0; }
+  double ready_ms() const { return ready_ms_; }  // exec to the first /readyz 200
+  httplib::Client& client() { return *client_; }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  double ready_ms_ = 0;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+}  // namespace bench
