@@ -12,25 +12,38 @@ PrefilterSettings prefilter_settings(const api::Quality& q) {
 }
 
 api::Expected<std::shared_ptr<const PrefilteredEnvironment>> EnvironmentCache::get(
-    const std::string& name, const std::shared_ptr<const EnvironmentImage>& custom,
-    const PrefilterSettings& settings) {
-  const std::string key = (custom ? custom->key : "builtin:" + name) + "|" + settings.key();
+    const RenderSettings& s, const PrefilterSettings& settings) {
+  const std::string key = environment_key(s) + "|" + settings.key();
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto it = prefiltered_.begin(); it != prefiltered_.end(); ++it)
     if (it->first == key) {
       prefiltered_.splice(prefiltered_.begin(), prefiltered_, it);
       return prefiltered_.front().second;
     }
-  const std::shared_ptr<const EnvironmentImage> image = custom ? custom : builtin(name);
-  if (!image)
-    return api::make_error(api::ErrorCode::InvalidOption,
-                           "environment: '" + name + "' is not a built-in environment",
-                           "environment");
-  auto pre = prefilter_environment(device_, *image, settings);
+  auto image = source(s);
+  if (!image) return image.error();
+  auto pre = prefilter_environment(device_, **image, settings);
   if (!pre) return pre.error();
   prefiltered_.emplace_front(key, std::make_shared<const PrefilteredEnvironment>(std::move(*pre)));
   if (prefiltered_.size() > max_prefiltered_) prefiltered_.pop_back();
   return prefiltered_.front().second;
+}
+
+// The decoded map behind a miss. An --env-dir map is not kept decoded: it is read again only for
+// prefilter settings not yet cached.
+api::Expected<std::shared_ptr<const EnvironmentImage>> EnvironmentCache::source(
+    const RenderSettings& s) {
+  if (s.custom_environment) return s.custom_environment;
+  if (s.environment_file) {
+    if (!load_file_)
+      return api::make_error(api::ErrorCode::Internal,
+                             "this renderer was created without an environment file loader");
+    return load_file_(*s.environment_file);
+  }
+  if (auto image = builtin(s.environment)) return image;
+  return api::make_error(api::ErrorCode::InvalidOption,
+                         "environment: '" + s.environment + "' is not a built-in environment",
+                         "environment");
 }
 
 // Built-in maps are baked once (on the CPU) and kept: other prefilter settings reuse them.

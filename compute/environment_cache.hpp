@@ -1,8 +1,8 @@
-// The renderer's environment cache: prefiltered environments by source key and prefilter
-// settings (least recently used out), and the built-in maps, baked once. A user map arrives
-// decoded in RenderSettings::custom_environment (server/ decodes it, and keeps decoded map
-// files: the decoded image must cross to a worker process, docs/architecture.md), so only its
-// prefiltered form, device memory that only compute/ can hold, is kept here.
+// The one environment cache: prefiltered environments by source key (environment_key) and
+// prefilter settings, least recently used out, and the built-in maps, baked once. A source is
+// read only on a miss: an uploaded map arrives decoded in RenderSettings::custom_environment, an
+// --env-dir map is read through the renderer's EnvironmentFileLoader, so a cached map costs a
+// request nothing but a stat() in server/ (server/environment_files).
 #pragma once
 
 #include <cstddef>
@@ -11,10 +11,12 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 
 #include "api/error.hpp"
 #include "api/quality.hpp"
 #include "compute/environment.hpp"
+#include "compute/renderer.hpp"
 
 namespace swatchd::compute {
 
@@ -22,19 +24,20 @@ PrefilterSettings prefilter_settings(const api::Quality& quality);
 
 class EnvironmentCache {
  public:
-  explicit EnvironmentCache(Device& device, std::size_t max_prefiltered = 8)
-      : device_(device), max_prefiltered_(max_prefiltered) {}
+  EnvironmentCache(Device& device, EnvironmentFileLoader load_file, std::size_t max_prefiltered = 8)
+      : device_(device), load_file_(std::move(load_file)), max_prefiltered_(max_prefiltered) {}
 
-  // The prefiltered form of `custom` when it is set, else of the built-in map `name`.
-  // Thread-safe; a miss prefilters under the cache's lock.
-  api::Expected<std::shared_ptr<const PrefilteredEnvironment>> get(
-      const std::string& name, const std::shared_ptr<const EnvironmentImage>& custom,
-      const PrefilterSettings& settings);
+  // The lighting of `s` (see RenderSettings::environment), prefiltered with `p`. Thread-safe; a
+  // miss reads and prefilters under the cache's lock.
+  api::Expected<std::shared_ptr<const PrefilteredEnvironment>> get(const RenderSettings& s,
+                                                                   const PrefilterSettings& p);
 
  private:
+  api::Expected<std::shared_ptr<const EnvironmentImage>> source(const RenderSettings& s);
   std::shared_ptr<const EnvironmentImage> builtin(const std::string& name);
 
   Device& device_;
+  const EnvironmentFileLoader load_file_;
   const std::size_t max_prefiltered_;
   std::mutex mutex_;
   // Most recently used first.

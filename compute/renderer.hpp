@@ -5,7 +5,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,16 @@ struct EnvironmentImage {
   std::vector<float> rgb;  // width * height * 3
   std::string key;         // identifies the content for the prefilter cache (e.g. a hash)
 };
+
+// A map the renderer reads itself, and only on a miss of its environment cache: a map of
+// --env-dir. `key` names the file's content (name, size, modification time), so a request whose
+// map is cached reads nothing. Decoding is server/'s (RendererConfig::load_environment_file).
+struct EnvironmentFile {
+  std::string path, key;
+  int max_side = 0;  // decode limit, api::Limits::max_environment_side
+};
+using EnvironmentFileLoader =
+    std::function<api::Expected<std::shared_ptr<const EnvironmentImage>>(const EnvironmentFile&)>;
 
 // A decoded texture for the swatch shaders: 8-bit RGBA as stored in the image (sRGB-encoded or
 // linear data: the slot that samples it decides, api::texture_slot_is_srgb), level 0 only; the
@@ -48,10 +60,13 @@ struct RenderSettings {
   api::Model model = api::Model::Physical;
   api::Background background;
   api::Tonemap tonemap = api::Tonemap::PbrNeutral;
-  bool want_display = true;            // produce the tone-mapped 8-bit sRGB images
-  bool want_linear = true;             // return the linear float images (EXR output, tests)
-  std::string environment = "studio";  // a built-in name, or the key of `custom_environment`
-  std::shared_ptr<const EnvironmentImage> custom_environment;  // set for user maps
+  bool want_display = true;  // produce the tone-mapped 8-bit sRGB images
+  bool want_linear = true;   // return the linear float images (EXR output, tests)
+  // The lighting: a built-in map by name, else an uploaded map (decoded), else an --env-dir map
+  // (read by the renderer on a cache miss). environment_key() names it.
+  std::string environment = "studio";
+  std::shared_ptr<const EnvironmentImage> custom_environment;
+  std::optional<EnvironmentFile> environment_file;
   api::Quality quality;          // integrator, samples, anti-aliasing, environment, precision
   bool want_truncation = false;  // split sum: return RenderResult::truncation per pixel
   // Benchmarks only: render every job with the all-features kernel (an "ubershader", what the
@@ -118,8 +133,16 @@ class Renderer {
   virtual std::vector<std::string> builtin_environments() const = 0;
 };
 
+// What identifies a batch's lighting: the environment cache's key, and what batches share.
+inline std::string environment_key(const RenderSettings& s) {
+  if (s.custom_environment) return s.custom_environment->key;
+  if (s.environment_file) return s.environment_file->key;
+  return "builtin:" + s.environment;
+}
+
 struct RendererConfig {
   std::string device_substring;  // SWATCHD_VK_DEVICE: choose the device whose name contains it
+  EnvironmentFileLoader load_environment_file;  // reads RenderSettings::environment_file
 };
 
 api::Expected<std::unique_ptr<Renderer>> create_vulkan_renderer(const RendererConfig& config);

@@ -31,7 +31,8 @@ class VulkanRenderer final : public Renderer {
   static api::Expected<std::unique_ptr<Renderer>> create(const RendererConfig& config) {
     auto device = Device::create(config.device_substring);
     if (!device) return device.error();
-    std::unique_ptr<VulkanRenderer> r(new VulkanRenderer(std::move(*device)));
+    std::unique_ptr<VulkanRenderer> r(
+        new VulkanRenderer(std::move(*device), config.load_environment_file));
     auto tables = LookupTables::create(*r->device_);
     if (!tables) return tables.error();
     r->tables_ = std::move(*tables);
@@ -40,8 +41,10 @@ class VulkanRenderer final : public Renderer {
     // lock until it is done (about the time start-up saves). An error here is the first
     // request's error.
     VulkanRenderer* raw = r.get();
-    r->warm_ = std::thread(
-        [raw] { (void)raw->environments_.get("studio", {}, prefilter_settings(api::Quality{})); });
+    r->warm_ = std::thread([raw] {
+      const RenderSettings defaults;
+      (void)raw->environments_.get(defaults, prefilter_settings(defaults.quality));
+    });
     return std::unique_ptr<Renderer>(std::move(r));
   }
   ~VulkanRenderer() override {
@@ -57,8 +60,7 @@ class VulkanRenderer final : public Renderer {
     const auto t_prepare = std::chrono::steady_clock::now();
     const RenderSettings& s = batch.settings;
     if (auto st = check(batch); !st) return st.error();
-    auto env =
-        environments_.get(s.environment, s.custom_environment, prefilter_settings(s.quality));
+    auto env = environments_.get(s, prefilter_settings(s.quality));
     if (!env) return env.error();
 
     const std::size_t n = batch.jobs.size();
@@ -112,8 +114,8 @@ class VulkanRenderer final : public Renderer {
   }
 
  private:
-  explicit VulkanRenderer(std::unique_ptr<Device> device)
-      : device_(std::move(device)), environments_(*device_) {}
+  VulkanRenderer(std::unique_ptr<Device> device, EnvironmentFileLoader load_environment_file)
+      : device_(std::move(device)), environments_(*device_, std::move(load_environment_file)) {}
 
   api::Status check(const RenderBatch& batch) const {
     const RenderSettings& s = batch.settings;

@@ -113,7 +113,7 @@ std::string show_amount(const T& field) {
 }  // namespace
 
 compute::RendererConfig renderer_from_environment(const EnvLookup& env) {
-  compute::RendererConfig rc;
+  compute::RendererConfig rc{{}, server::load_environment_file};
   if (const char* dev = env("SWATCHD_VK_DEVICE")) rc.device_substring = dev;
   return rc;
 }

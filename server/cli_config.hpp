@@ -16,6 +16,7 @@
 #include "api/options.hpp"
 #include "compute/renderer.hpp"
 #include "server/auth.hpp"
+#include "server/environment_files.hpp"
 #include "server/http_server.hpp"
 #include "server/render_stack.hpp"
 #include "server/swatch_service.hpp"
@@ -37,14 +38,14 @@ struct ServeConfig {
   server::ServiceConfig service;
   server::HttpConfig http;
   server::AuthConfig auth;
-  compute::RendererConfig renderer;
+  compute::RendererConfig renderer{{}, server::load_environment_file};
   server::RenderStackConfig stack;               // worker processes and the scheduler
   std::chrono::milliseconds drain_grace{30000};  // SIGTERM: renders in flight get this long
 };
 
 struct RenderConfig {
   server::ServiceConfig service;
-  compute::RendererConfig renderer;
+  compute::RendererConfig renderer{{}, server::load_environment_file};
   std::vector<std::string> files;
   api::Params params;  // the request options, as the query string would carry them
   std::filesystem::path out_dir = ".";

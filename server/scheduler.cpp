@@ -81,13 +81,10 @@ bool batches_compatible(const compute::RenderBatch& a, const compute::RenderBatc
   if (!batch_coalescible(a) || !batch_coalescible(b)) return false;
   const auto& x = a.settings;
   const auto& y = b.settings;
-  const auto env_key = [](const compute::RenderSettings& s) {
-    return s.custom_environment ? s.custom_environment->key : std::string();
-  };
   return x.size == y.size && x.model == y.model && x.background.kind == y.background.kind &&
          x.background.srgb == y.background.srgb && x.tonemap == y.tonemap &&
          x.want_display == y.want_display && x.want_linear == y.want_linear &&
-         x.environment == y.environment && env_key(x) == env_key(y) &&
+         compute::environment_key(x) == compute::environment_key(y) &&
          same_quality(x.quality, y.quality) && x.want_truncation == y.want_truncation &&
          x.all_features == y.all_features;
 }

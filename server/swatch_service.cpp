@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <set>
 
 #include "api/base64.hpp"
 #include "api/srgb.hpp"
+#include "server/environment_files.hpp"
 #include "server/image_io.hpp"
 #include "server/texture_decode.hpp"
 
@@ -76,74 +76,38 @@ std::string server_timing(const Timings& t) {
 SwatchService::SwatchService(compute::Renderer& renderer, ServiceConfig config)
     : renderer_(renderer), config_(std::move(config)) {}
 
-api::Expected<std::shared_ptr<const compute::EnvironmentImage>> SwatchService::resolve_environment(
-    const api::SwatchOptions& options, const SwatchRequest& request) {
-  const bool named_upload = options.environment == "upload";
+api::Status SwatchService::resolve_environment(const api::SwatchOptions& options,
+                                               const SwatchRequest& request,
+                                               compute::RenderSettings& settings) const {
+  settings.environment = options.environment;
   if (request.environment_bytes) {
     auto img = decode_environment(*request.environment_bytes, config_.limits,
                                   "upload:" + content_hash(*request.environment_bytes));
     if (!img) return img.error();
-    return std::shared_ptr<const compute::EnvironmentImage>(*img);
+    settings.custom_environment = std::move(*img);
+    return api::ok_status();
   }
-  if (named_upload)
+  if (options.environment == "upload")
     return api::make_error(api::ErrorCode::InvalidOption,
                            "environment: 'upload' needs a multipart part named 'environment' "
                            "holding a .hdr or .exr file",
                            "environment");
   const auto builtins = renderer_.builtin_environments();
   if (std::find(builtins.begin(), builtins.end(), options.environment) != builtins.end())
-    return std::shared_ptr<const compute::EnvironmentImage>();  // the renderer knows it
-  if (!config_.environment_dir.empty()) {
-    // The name was validated to [A-Za-z0-9_-]{1,64}: it cannot leave the directory.
-    for (const char* ext : {".hdr", ".exr"}) {
-      const std::filesystem::path p =
-          std::filesystem::path(config_.environment_dir) / (options.environment + ext);
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(p, ec)) continue;
-      const auto size = std::filesystem::file_size(p, ec);
-      const auto mtime = std::filesystem::last_write_time(p, ec).time_since_epoch().count();
-      const std::string key = "dir:" + options.environment + ext + ":" + std::to_string(size) +
-                              ":" + std::to_string(mtime);
-      std::lock_guard<std::mutex> lock(env_mutex_);
-      if (auto it = env_files_.find(key); it != env_files_.end()) return it->second;
-      std::string bytes;
-      {
-        std::FILE* f = std::fopen(p.c_str(), "rb");
-        if (!f) break;
-        bytes.resize(size);
-        bytes.resize(std::fread(bytes.data(), 1, size, f));
-        std::fclose(f);
-      }
-      api::Limits file_limits = config_.limits;
-      file_limits.max_environment_bytes =
-          std::max<std::size_t>(file_limits.max_environment_bytes, 1u << 30);
-      auto img = decode_environment(bytes, file_limits, key);
-      if (!img) return img.error();
-      if (env_files_.size() >= 16) env_files_.clear();
-      env_files_[key] = *img;
-      return std::shared_ptr<const compute::EnvironmentImage>(*img);
-    }
+    return api::ok_status();  // the renderer knows it
+  if (auto file =
+          find_environment_file(config_.environment_dir, options.environment, config_.limits)) {
+    settings.environment_file = std::move(*file);
+    return api::ok_status();
   }
   std::string known;
   for (const auto& b : builtins) known += (known.empty() ? "" : ", ") + b;
-  for (const auto& f : environment_files()) known += ", " + f;
+  for (const auto& f : environment_file_names(config_.environment_dir)) known += ", " + f;
   return api::make_error(api::ErrorCode::InvalidOption,
                          "environment: '" + options.environment +
                              "' is not a known environment; known: " + known +
                              " (or 'upload' with a multipart part named 'environment')",
                          "environment");
-}
-
-std::vector<std::string> SwatchService::environment_files() const {
-  std::vector<std::string> out;
-  if (config_.environment_dir.empty()) return out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(config_.environment_dir, ec)) {
-    const auto ext = e.path().extension().string();
-    if (ext == ".hdr" || ext == ".exr") out.push_back(e.path().stem().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& request) {
@@ -158,18 +122,14 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   auto plan = api::plan_swatches(r.asset, r.options, config_.limits);
   if (!plan) return plan.error();
   r.plan = std::move(*plan);
-  auto env = resolve_environment(r.options, request);
-  if (!env) return env.error();
-
   compute::RenderBatch batch;
+  if (auto env = resolve_environment(r.options, request, batch.settings); !env) return env.error();
   batch.settings.size = r.options.size;
   batch.settings.model = r.options.model;
   batch.settings.background = r.options.background;
   batch.settings.tonemap = r.options.tonemap;
   batch.settings.want_display = r.options.format == api::Format::Png;
   batch.settings.want_linear = r.options.format == api::Format::Exr;
-  batch.settings.environment = r.options.environment;
-  batch.settings.custom_environment = *env;
   batch.settings.quality = r.options.quality;
   for (const auto& s : r.plan.swatches)
     batch.jobs.push_back({r.asset.materials[s.material], s.ior});
@@ -342,7 +302,7 @@ nlohmann::json limits_json(const api::Limits& l) {
 nlohmann::json SwatchService::info() const {
   const auto d = renderer_.device_info();
   nlohmann::json envs = renderer_.builtin_environments();
-  for (const auto& f : environment_files()) envs.push_back(f);
+  for (const auto& f : environment_file_names(config_.environment_dir)) envs.push_back(f);
   nlohmann::json backgrounds = words(api::option("background"));
   backgrounds.push_back("#rrggbb");
   nlohmann::json presets = nlohmann::json::array();

@@ -2,9 +2,7 @@
 // (the HTTP server and `swatchd render`) call this; neither touches Vulkan.
 #pragma once
 
-#include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -73,15 +71,12 @@ class SwatchService {
   compute::DeviceInfo device_info() const { return renderer_.device_info(); }
 
  private:
-  api::Expected<std::shared_ptr<const compute::EnvironmentImage>> resolve_environment(
-      const api::SwatchOptions& options, const SwatchRequest& request);
-
-  std::vector<std::string> environment_files() const;  // stems of .hdr/.exr in environment_dir
+  // Sets the lighting of `settings` (compute::RenderSettings::environment) from the options.
+  api::Status resolve_environment(const api::SwatchOptions& options, const SwatchRequest& request,
+                                  compute::RenderSettings& settings) const;
 
   compute::Renderer& renderer_;
   ServiceConfig config_;
-  std::mutex env_mutex_;
-  std::map<std::string, std::shared_ptr<const compute::EnvironmentImage>> env_files_;
 };
 
 // Server-Timing header value (W3C): "parse;dur=1.2, render;dur=3.4, ...".

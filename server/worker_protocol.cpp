@@ -24,7 +24,7 @@ SWATCHD_SERIALISED(api::Background, 16);
 SWATCHD_SERIALISED(compute::EnvironmentImage, 64);
 SWATCHD_SERIALISED(compute::TextureImage, 56);
 SWATCHD_SERIALISED(compute::SwatchJob, 888);
-SWATCHD_SERIALISED(compute::RenderSettings, 184);
+SWATCHD_SERIALISED(compute::RenderSettings, 264);
 SWATCHD_SERIALISED(compute::RenderResult, 200);
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
 SWATCHD_SERIALISED(api::ApiError, 112);
@@ -259,6 +259,12 @@ void put(Writer& w, const compute::RenderSettings& s) {
     w.pod_vector(s.custom_environment->rgb);
     w.str(s.custom_environment->key);
   }
+  w.boolean(s.environment_file.has_value());
+  if (s.environment_file) {
+    w.str(s.environment_file->path);
+    w.str(s.environment_file->key);
+    w.i32(s.environment_file->max_side);
+  }
   put(w, s.quality);
   w.boolean(s.want_truncation);
   w.boolean(s.all_features);
@@ -284,6 +290,17 @@ void get(Reader& r, compute::RenderSettings& s) {
     s.custom_environment = std::move(env);
   } else {
     s.custom_environment.reset();
+  }
+  bool file = false;
+  r.boolean(file);
+  if (file) {
+    compute::EnvironmentFile f;
+    r.str(f.path);
+    r.str(f.key);
+    r.i32(f.max_side);
+    s.environment_file = std::move(f);
+  } else {
+    s.environment_file.reset();
   }
   get(r, s.quality);
   r.boolean(s.want_truncation);

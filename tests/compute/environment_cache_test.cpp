@@ -1,6 +1,6 @@
 // compute/environment_cache: a hit returns the same prefiltered environment, other settings
-// prefilter again, the limit evicts the least recently used entry, and an unknown built-in
-// name is an invalid option.
+// prefilter again, the limit evicts the least recently used entry, a map file is read only on a
+// miss, and an unknown built-in name is an invalid option.
 #include "compute/environment_cache.hpp"
 
 #include <gtest/gtest.h>
@@ -29,50 +29,90 @@ std::shared_ptr<const EnvironmentImage> uniform_map(const std::string& key) {
   return img;
 }
 
+RenderSettings uploaded(std::shared_ptr<const EnvironmentImage> map) {
+  RenderSettings s;
+  s.custom_environment = std::move(map);
+  return s;
+}
+
+RenderSettings builtin(const std::string& name) {
+  RenderSettings s;
+  s.environment = name;
+  return s;
+}
+
 TEST(EnvironmentCache, ASecondRequestForTheSameMapAndSettingsIsAHit) {
-  EnvironmentCache cache(probe_device());
+  EnvironmentCache cache(probe_device(), {});
   const auto map = uniform_map("test:a");
-  auto first = cache.get("", map, small());
+  auto first = cache.get(uploaded(map), small());
   ASSERT_TRUE(first) << first.error().detail;
-  auto second = cache.get("", map, small());
+  auto second = cache.get(uploaded(map), small());
   ASSERT_TRUE(second) << second.error().detail;
   EXPECT_EQ(first->get(), second->get());
-  auto builtin = cache.get("white", nullptr, small());
-  ASSERT_TRUE(builtin) << builtin.error().detail;
-  EXPECT_EQ(builtin->get(), cache.get("white", nullptr, small())->get());
-  EXPECT_NE(builtin->get(), first->get());
+  auto white = cache.get(builtin("white"), small());
+  ASSERT_TRUE(white) << white.error().detail;
+  EXPECT_EQ(white->get(), cache.get(builtin("white"), small())->get());
+  EXPECT_NE(white->get(), first->get());
 }
 
 TEST(EnvironmentCache, OtherPrefilterSettingsAreAnotherEntry) {
-  EnvironmentCache cache(probe_device());
+  EnvironmentCache cache(probe_device(), {});
   const auto map = uniform_map("test:b");
-  auto a = cache.get("", map, small(4));
-  auto b = cache.get("", map, small(8));
+  auto a = cache.get(uploaded(map), small(4));
+  auto b = cache.get(uploaded(map), small(8));
   ASSERT_TRUE(a && b);
   EXPECT_NE(a->get(), b->get());
 }
 
 TEST(EnvironmentCache, EvictsTheLeastRecentlyUsedEntry) {
-  EnvironmentCache cache(probe_device(), /*max_prefiltered=*/2);
+  EnvironmentCache cache(probe_device(), {}, /*max_prefiltered=*/2);
   const auto a = uniform_map("test:lru-a"), b = uniform_map("test:lru-b"),
              c = uniform_map("test:lru-c");
   std::weak_ptr<const PrefilteredEnvironment> a_entry, b_entry;
   {
-    auto pa = cache.get("", a, small());
-    auto pb = cache.get("", b, small());
+    auto pa = cache.get(uploaded(a), small());
+    auto pb = cache.get(uploaded(b), small());
     ASSERT_TRUE(pa && pb);
     a_entry = *pa;
     b_entry = *pb;
   }
-  ASSERT_TRUE(cache.get("", a, small()));  // a is now the most recent
-  ASSERT_TRUE(cache.get("", c, small()));  // evicts b
+  ASSERT_TRUE(cache.get(uploaded(a), small()));  // a is now the most recent
+  ASSERT_TRUE(cache.get(uploaded(c), small()));  // evicts b
   EXPECT_FALSE(a_entry.expired());
   EXPECT_TRUE(b_entry.expired());
 }
 
+TEST(EnvironmentCache, AMapFileIsReadOnlyOnAMiss) {
+  int reads = 0;
+  EnvironmentCache cache(probe_device(), [&](const EnvironmentFile& f) {
+    ++reads;
+    return api::Expected<std::shared_ptr<const EnvironmentImage>>(uniform_map(f.key));
+  });
+  RenderSettings s;
+  s.environment = "hall";
+  s.environment_file = EnvironmentFile{"/maps/hall.hdr", "dir:hall.hdr:1:1", 64};
+  ASSERT_TRUE(cache.get(s, small()));
+  ASSERT_TRUE(cache.get(s, small()));
+  EXPECT_EQ(reads, 1);
+  ASSERT_TRUE(cache.get(s, small(8)));  // other settings: read again to prefilter again
+  EXPECT_EQ(reads, 2);
+  s.environment_file->key = "dir:hall.hdr:2:2";  // the file changed
+  ASSERT_TRUE(cache.get(s, small()));
+  EXPECT_EQ(reads, 3);
+}
+
+TEST(EnvironmentCache, AMapFileWithoutALoaderIsAnInternalError) {
+  EnvironmentCache cache(probe_device(), {});
+  RenderSettings s;
+  s.environment_file = EnvironmentFile{"/maps/hall.hdr", "dir:hall.hdr:1:1", 64};
+  auto r = cache.get(s, small());
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, api::ErrorCode::Internal);
+}
+
 TEST(EnvironmentCache, AnUnknownBuiltInNameIsAnInvalidOption) {
-  EnvironmentCache cache(probe_device());
-  auto r = cache.get("no-such-map", nullptr, small());
+  EnvironmentCache cache(probe_device(), {});
+  auto r = cache.get(builtin("no-such-map"), small());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, api::ErrorCode::InvalidOption);
   EXPECT_EQ(r.error().field, "environment");

@@ -70,6 +70,7 @@ compute::RenderBatch full_batch() {
   env->rgb = {1, 2, 3, 4, 5, std::numeric_limits<float>::infinity()};
   env->key = "upload:abc";
   s.custom_environment = env;
+  s.environment_file = compute::EnvironmentFile{"/maps/hall.hdr", "dir:hall.hdr:9:7", 4096};
   s.quality.preset = "reference";
   s.quality.integrator = api::Integrator::MonteCarlo;
   s.quality.lighting = api::Lighting::Draft;
@@ -182,6 +183,10 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.custom_environment->width, 2);
   EXPECT_EQ(s.custom_environment->rgb, in.settings.custom_environment->rgb);
   EXPECT_EQ(s.custom_environment->key, "upload:abc");
+  ASSERT_TRUE(s.environment_file);
+  EXPECT_EQ(s.environment_file->path, "/maps/hall.hdr");
+  EXPECT_EQ(s.environment_file->key, "dir:hall.hdr:9:7");
+  EXPECT_EQ(s.environment_file->max_side, 4096);
   EXPECT_EQ(s.quality.preset, "reference");
   EXPECT_EQ(s.quality.integrator, api::Integrator::MonteCarlo);
   EXPECT_EQ(s.quality.lighting, api::Lighting::Draft);
