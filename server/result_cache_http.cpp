@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "server/environment_files.hpp"
 #include "server/result_cache_key.hpp"
 
 namespace swatchd::server {
@@ -43,10 +44,11 @@ CachedSwatches::CachedSwatches(ResultCache& cache, std::string renderer_version,
 std::optional<ResultProbe> CachedSwatches::probe(const SwatchRequest& request) const {
   auto options = api::parse_options(request.params, service_.limits);
   if (!options) return std::nullopt;
-  const std::string env_identity =
-      request.environment_bytes
-          ? ""
-          : environment_file_identity(service_.environment_dir, options->environment);
+  std::string env_identity;
+  if (!request.environment_bytes)
+    if (auto file =
+            find_environment_file(service_.environment_dir, options->environment, service_.limits))
+      env_identity = file->key;
   ResultProbe p;
   p.key = result_key(request, *options, renderer_version_, env_identity);
   p.etag = "\"" + p.key + "\"";

@@ -3,7 +3,6 @@
 #include <openssl/evp.h>
 
 #include <charconv>
-#include <filesystem>
 #include <fstream>
 #include <vector>
 
@@ -93,19 +92,6 @@ std::string renderer_version(const compute::DeviceInfo& device) {
   static const std::string build = executable_hash();
   return std::string("swatchd ") + SWATCHD_VERSION + "; " + device.device_name + "; " +
          device.driver_name + " " + device.driver_info + "; build " + build;
-}
-
-std::string environment_file_identity(const std::string& env_dir, const std::string& name) {
-  if (env_dir.empty()) return "";
-  for (const char* ext : {".hdr", ".exr"}) {
-    const std::filesystem::path p = std::filesystem::path(env_dir) / (name + ext);
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) continue;
-    const auto size = std::filesystem::file_size(p, ec);
-    const auto mtime = std::filesystem::last_write_time(p, ec).time_since_epoch().count();
-    return name + ext + ":" + std::to_string(size) + ":" + std::to_string(mtime);
-  }
-  return "";
 }
 
 std::string result_key(const SwatchRequest& request, const api::SwatchOptions& options,

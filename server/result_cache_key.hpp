@@ -36,10 +36,8 @@ std::string normalized_options(const api::SwatchOptions& options);
 // "swatchd <version>; <device>; <driver>; build <SHA-256 of the running executable>".
 std::string renderer_version(const compute::DeviceInfo& device);
 
-// What names a file of --env-dir the options select: its name, size and modification time;
-// empty when the environment is not such a file (a built-in one, or an upload, which is hashed).
-std::string environment_file_identity(const std::string& env_dir, const std::string& name);
-
+// `environment_identity` names an --env-dir map the options select (its EnvironmentFile::key,
+// server/environment_files.hpp), empty for a built-in one or an upload (whose bytes are hashed).
 std::string result_key(const SwatchRequest& request, const api::SwatchOptions& options,
                        std::string_view renderer_version, std::string_view environment_identity);
 
