@@ -38,3 +38,6 @@ target_link_libraries(swatchd_fake_worker PRIVATE swatchd_server swatchd_warning
 add_dependencies(test_server swatchd swatchd_fake_worker)
 target_compile_definitions(test_server PRIVATE SWATCHD_BINARY="$<TARGET_FILE:swatchd>"
   SWATCHD_FAKE_WORKER="$<TARGET_FILE:swatchd_fake_worker>")
+
+# docs/architecture.md's file map is generated from the files' own header comments.
+add_test(NAME docs_file_map COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/file_map.sh --check)
