@@ -23,6 +23,7 @@ summary() {
       if (line ~ /^(pragma|version|extension|include|define)/) { if (text != "") exit; next }
       text = text (text == "" ? "" : " ") line
       if (match(text, /[.!?]( |$)/)) { print substr(text, 1, RSTART); found = 1; exit }
+      if (line ~ /:$/) { print text; found = 1; exit }  # a list follows
       next
     }
     { if (text != "") exit }
