@@ -22,7 +22,7 @@ summary() {
       line = $0; sub(/^[[:space:]]*(\/\/|#)[[:space:]]?/, "", line)
       if (line ~ /^(pragma|version|extension|include|define)/) { if (text != "") exit; next }
       text = text (text == "" ? "" : " ") line
-      if (match(text, /[.!?]( |$)/)) { print substr(text, 1, RSTART); found = 1; exit }
+      if (match(text, /[.!?]( [A-Z`]|$)/)) { print substr(text, 1, RSTART); found = 1; exit }
       if (line ~ /:$/) { print text; found = 1; exit }  # a list follows
       next
     }
