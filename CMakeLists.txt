@@ -56,6 +56,9 @@ find_package(OpenSSL REQUIRED)  # libcrypto: SHA-256 of the result cache's keys
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# prometheus-cpp's core (registry, metric types, text serializer) only: GET /metrics is served by
+# our own HTTP server, so neither its civetweb exposer nor its push client is linked.
+pkg_check_modules(PROMETHEUS REQUIRED IMPORTED_TARGET prometheus-cpp-core)
 
 # ---- api/: the public contract (no HTTP, no Vulkan) -------------------------------------------
 file(GLOB SWATCHD_API_SOURCES CONFIGURE_DEPENDS api/*.cpp)
@@ -98,7 +101,7 @@ add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES} ${SWATCHD_EMBEDDED_S
 target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swatchd_server
   PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
-  PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE swatchd_warnings)
+  PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE PkgConfig::PROMETHEUS swatchd_warnings)
 target_compile_definitions(swatchd_server PRIVATE SWATCHD_VERSION="${PROJECT_VERSION}")
 
 add_executable(swatchd server/main.cpp)

@@ -247,6 +247,13 @@ paths:
       responses:
         "200": {description: info, content: {application/json: {schema: {type: object}}}}
         "401": {$ref: "#/components/responses/Unauthorized"}
+  /metrics:
+    get:
+      summary: Prometheus metrics, text format 0.0.4 (docs/observability.md)
+      operationId: metrics
+      responses:
+        "200": {description: metrics, content: {text/plain: {schema: {type: string}}}}
+        "401": {$ref: "#/components/responses/Unauthorized"}
 security:
   - {}
   - bearer: []
@@ -296,6 +303,7 @@ components:
         detail: {type: string, description: "names the field, the value and the rule"}
         field: {type: string, description: the query parameter or multipart part}
         pointer: {type: string, description: RFC 6901 JSON pointer into the uploaded glTF}
+        request_id: {type: string, description: "the X-Request-Id of the answer (the client's when sane, else made by the server)"}
       example:
         type: https://swatchd.dev/problems/invalid_option
         title: Invalid option

@@ -22,6 +22,7 @@ RUNTIME=(
   libdeflate0                                      # PNG encode (deflate; server/image_io_png.cpp)
   libcpp-httplib0.11                               # HTTP server and `swatchd health`'s client
   libssl3                                          # libcrypto: SHA-256 (result cache keys)
+  libprometheus-cpp-core1.0                        # GET /metrics (registry, text format)
   libstdc++6
 )
 BUILD=(
@@ -33,6 +34,7 @@ BUILD=(
   libglm-dev nlohmann-json3-dev
   libcpp-httplib-dev                               # HTTP server (guarded: docs/threats.md, T8-T12)
   libssl-dev                                       # SHA-256 of the result cache's keys
+  prometheus-cpp-dev                               # GET /metrics: only its core library is linked
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )

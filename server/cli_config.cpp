@@ -195,6 +195,14 @@ const std::vector<ServeSetting>& serve_settings() {
       SWATCHD_AMOUNT_ROW("drain-grace-ms", "SWATCHD_DRAIN_GRACE_MS",
                          "after SIGTERM: how long renders in flight may take before they are cut",
                          c.drain_grace),
+      {"access-log", "SWATCHD_ACCESS_LOG", "on|off",
+       "one JSON line per request on stderr (`on` or `off`)",
+       [](ServeConfig& c, const std::string& v) {
+         if (v != "on" && v != "off") return false;
+         c.http.access_log = v == "on";
+         return true;
+       },
+       [](const ServeConfig& c) { return std::string(c.http.access_log ? "on" : "off"); }},
       {"", "SWATCHD_VK_DEVICE", "", "substring of the Vulkan device name",
        [](ServeConfig& c, const std::string& v) {
          c.renderer.device_substring = v;

@@ -131,8 +131,8 @@ class DeadlineStream final : public httplib::Stream {
       if (!wait_for(fd_, POLLIN, read_budget())) return -1;
       // Large reads (bodies) go straight to the caller; small ones (httplib reads the request
       // line and headers a byte at a time) are served from the buffer.
-      if (size >= sizeof buffer_) return recv_some(ptr, size);
-      const ssize_t n = recv_some(buffer_, sizeof buffer_);
+      if (size >= sizeof buffer_) return count_in(recv_some(ptr, size));
+      const ssize_t n = count_in(recv_some(buffer_, sizeof buffer_));
       if (n <= 0) return n;
       pos_ = 0;
       end_ = static_cast<std::size_t>(n);
@@ -153,6 +153,7 @@ class DeadlineStream final : public httplib::Stream {
         return -1;
       }
       done += static_cast<std::size_t>(n);
+      bytes_out_ += static_cast<std::size_t>(n);
     }
     return static_cast<ssize_t>(done);
   }
@@ -165,7 +166,14 @@ class DeadlineStream final : public httplib::Stream {
   }
   socket_t socket() const override { return fd_; }
 
+  std::size_t bytes_in() const { return bytes_in_; }
+  std::size_t bytes_out() const { return bytes_out_; }
+
  private:
+  ssize_t count_in(ssize_t n) {
+    if (n > 0) bytes_in_ += static_cast<std::size_t>(n);
+    return n;
+  }
   Millis read_budget() const {
     const auto left = std::chrono::duration_cast<Millis>(deadline_ - Clock::now());
     return std::min(read_timeout_, left);
@@ -183,6 +191,7 @@ class DeadlineStream final : public httplib::Stream {
   const Clock::time_point deadline_;
   char buffer_[4096];
   std::size_t pos_ = 0, end_ = 0;
+  std::size_t bytes_in_ = 0, bytes_out_ = 0;
 };
 
 std::pair<time_t, time_t> seconds_and_micros(Millis ms) {
@@ -211,10 +220,12 @@ bool OneShotServer::process_and_close_socket(socket_t sock) {
     DeadlineStream stream(sock, config_.read_timeout, config_.write_timeout,
                           Clock::now() + config_.request_read_deadline);
     bool connection_closed = false;
+    if (config_.observer != nullptr) config_.observer->begin();
     // Ranges are never served (the guards refuse them); dropping them here keeps httplib from
     // slicing or multiplying any body it writes (threat T10).
     ok = process_request(stream, /*close_connection=*/true, connection_closed,
                          [](httplib::Request& req) { req.ranges.clear(); });
+    if (config_.observer != nullptr) config_.observer->end(stream.bytes_in(), stream.bytes_out());
   } catch (...) {
     ok = false;  // never let an exception end the worker thread
   }

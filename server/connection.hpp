@@ -16,6 +16,15 @@
 
 namespace swatchd::server {
 
+// Told of each connection's request on the connection's thread: before its first byte is read,
+// and once it has been answered, with the bytes read and written (server/observer.hpp).
+class ConnectionObserver {
+ public:
+  virtual ~ConnectionObserver() = default;
+  virtual void begin() = 0;
+  virtual void end(std::size_t bytes_in, std::size_t bytes_out) = 0;
+};
+
 struct ConnectionConfig {
   std::chrono::milliseconds read_timeout{5000};            // per recv
   std::chrono::milliseconds write_timeout{5000};           // per send
@@ -23,6 +32,7 @@ struct ConnectionConfig {
   std::chrono::milliseconds linger_timeout{1000};          // drain after the answer
   std::size_t worker_threads = 1;
   std::size_t max_pending_connections = 64;
+  ConnectionObserver* observer = nullptr;  // outlives the server when set
 };
 
 // httplib::Server with the connection handling above. Routes and handlers are set as usual.

@@ -7,6 +7,8 @@
 
 #include "server/connection.hpp"
 #include "server/guards.hpp"
+#include "server/metrics.hpp"
+#include "server/observer.hpp"
 #include "server/render_gate.hpp"
 #include "server/reply.hpp"
 #include "server/result_cache_key.hpp"
@@ -15,8 +17,9 @@
 namespace swatchd::server {
 namespace {
 
-ConnectionConfig connection_config(const HttpConfig& c) {
+ConnectionConfig connection_config(const HttpConfig& c, ConnectionObserver& observer) {
   ConnectionConfig cc;
+  cc.observer = &observer;
   cc.read_timeout = c.read_timeout;
   cc.write_timeout = c.write_timeout;
   cc.request_read_deadline = c.request_read_deadline;
@@ -39,7 +42,9 @@ struct HttpServer::Impl {
   Impl(SwatchService& s, HttpConfig c, RenderRunner* external)
       : service(s),
         config(std::move(c)),
-        svr(connection_config(config)),
+        access_log(config.access_log_sink),
+        observer(metrics, config.access_log ? &access_log : nullptr),
+        svr(connection_config(config, observer)),
         own_runner(external
                        ? nullptr
                        : std::make_unique<GatedRunner>(service, config.max_concurrent_renders,
@@ -51,11 +56,15 @@ struct HttpServer::Impl {
     const std::size_t body_limit = service.config().limits.max_body_bytes;
     svr.set_payload_max_length(body_limit);
     install_guards(svr, reply, body_limit, config.auth);
-    install_routes(svr, RouteContext{service, runner, ready, reply, &results});
+    install_routes(svr, RouteContext{service, runner, ready, reply, metrics, &results});
+    observer.install(svr);
   }
 
   SwatchService& service;
   HttpConfig config;
+  Metrics metrics;
+  AccessLog access_log;
+  RequestObserver observer;
   OneShotServer svr;
   std::unique_ptr<GatedRunner> own_runner;
   RenderRunner& runner;

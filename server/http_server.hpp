@@ -4,6 +4,7 @@
 //   server/guards       what is refused before routing (411, 415, 416, 404, 405, 413, ...)
 //   server/routes       the routes and their handlers
 //   server/render_gate  admission of renders (behind server/render_runner.hpp)
+//   server/observer     request ids, the access log and the metrics (GET /metrics)
 // Every non-2xx answer is application/problem+json (server/problem.hpp).
 #pragma once
 
@@ -11,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "server/access_log.hpp"
 #include "server/auth.hpp"
 #include "server/render_runner.hpp"
 #include "server/result_cache.hpp"
@@ -38,6 +40,8 @@ struct HttpConfig {
                                                     // the listener closes
   // Bearer tokens (server/auth.hpp); nullptr: none. Not owned; outlives the server.
   const Auth* auth = nullptr;
+  bool access_log = true;           // one JSON line per request
+  AccessLog::Sink access_log_sink;  // where the lines go; empty: stderr
 };
 
 class HttpServer {

@@ -59,12 +59,16 @@ int RenderGate::waiting() const {
 }
 
 api::Expected<SwatchResponse> GatedRunner::run(const SwatchRequest& request) {
+  const auto t0 = std::chrono::steady_clock::now();
   RenderGate::Ticket ticket = gate_.acquire();
   if (!ticket) {
     return api::make_error(api::ErrorCode::Busy,
                            "the render queue is full; retry after Retry-After seconds");
   }
-  return service_.handle(request);  // the ticket is released when the render is done
+  const std::chrono::duration<double, std::milli> waited = std::chrono::steady_clock::now() - t0;
+  auto response = service_.handle(request);  // the ticket is released when the render is done
+  if (response) response->timings.queue_ms += waited.count();
+  return response;
 }
 
 }  // namespace swatchd::server

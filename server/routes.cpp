@@ -5,6 +5,7 @@
 
 #include "server/guards.hpp"
 #include "server/multipart.hpp"
+#include "server/observer.hpp"
 #include "server/query.hpp"
 #include "server/static_page.hpp"
 
@@ -108,6 +109,7 @@ void handle_swatches(const RouteContext& c, const Request& req, Response& res,
     c.reply.error(res, response.error());
     return;
   }
+  record_render(*response);
   res.status = 200;
   for (const auto& [name, value] : response->headers) res.set_header(name, value);
   res.set_header("Server-Timing", server_timing(response->timings));
@@ -162,6 +164,12 @@ void install_routes(httplib::Server& svr, const RouteContext& context) {
   });
   svr.Get("/v1/info",
           [c](const Request&, Response& res) { c.reply.json(res, 200, c.service.info()); });
+  svr.Get("/metrics", [c](const Request&, Response& res) {
+    const RenderLoad load = c.runner.load();
+    res.status = 200;
+    res.set_content(c.metrics.scrape({load.active, load.waiting}), kMetricsContentType);
+    res.set_header("Cache-Control", "no-store");
+  });
   add_static_routes(svr);  // GET / and the files of the upload page
 }
 

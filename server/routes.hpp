@@ -5,6 +5,7 @@
 //   GET  /readyz        200 {"status":"ready"}, or 503 not_ready while the server is stopping
 //                       or no renderer is ready (RenderRunner::ready: no worker up yet)
 //   GET  /v1/info       SwatchService::info()
+//   GET  /metrics       Prometheus text format (server/metrics.hpp)
 //   GET  /              the upload page, and its files (server/static_page.hpp)
 // find_route is the one lookup: the guards answer 404 and 405 (+ Allow) from it.
 #pragma once
@@ -15,6 +16,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/metrics.hpp"
 #include "server/render_runner.hpp"
 #include "server/reply.hpp"
 #include "server/result_cache_http.hpp"
@@ -33,6 +35,7 @@ inline constexpr Route kRoutes[] = {
     {"/healthz", "GET, HEAD", false},
     {"/readyz", "GET, HEAD", false},
     {"/v1/info", "GET, HEAD", false},
+    {"/metrics", "GET, HEAD", false},  // Prometheus text format
     {"/", "GET, HEAD", false, "the upload page"},
 };
 
@@ -47,6 +50,7 @@ struct RouteContext {
   RenderRunner& runner;
   const std::atomic<bool>& ready;  // false: /readyz and new renders answer 503 not_ready
   const Reply& reply;
+  Metrics& metrics;
   CachedSwatches* results = nullptr;  // the result cache and ETags; nullptr: none
 };
 

@@ -251,6 +251,9 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
   }
   resp.timings = r.timings;
   resp.timings.encode_ms = ms_since(t_encode);
+  resp.stats.swatches = static_cast<int>(r.plan.swatches.size());
+  resp.stats.preset = r.options.quality.preset;
+  resp.stats.variants_compiled = r.images.variants_compiled;
 
   // Headers carry only values computed here (numbers, indices, stable codes).
   std::string iors, materials;

@@ -33,7 +33,17 @@ struct SwatchRequest {
 };
 
 struct Timings {
+  double queue_ms = 0;  // waiting for the device (the render gate or the scheduler's queue)
   double parse_ms = 0, render_ms = 0, tonemap_ms = 0, encode_ms = 0;
+};
+
+// What a render counted, for the access log and /metrics (server/observer.hpp).
+struct RenderStats {
+  int swatches = 0;
+  std::string preset;  // the quality preset the options started from
+  int variants_compiled = 0;
+  double compile_ms = 0;
+  int environment_hits = 0, environment_misses = 0;  // the renderer's prefiltered environments
 };
 
 // Everything rendered for a request, before the response is assembled.
@@ -53,6 +63,7 @@ struct SwatchResponse {
   std::vector<std::pair<std::string, std::string>> headers;
   api::Warnings warnings;
   Timings timings;
+  RenderStats stats;
 };
 
 class SwatchService {

@@ -2,7 +2,8 @@
 # draining), liveness on /healthz. Shutdown: preStop sleeps while endpoints drop the pod, then
 # SIGTERM starts the drain (SWATCHD_DRAIN_GRACE_MS in configmap.yaml), all inside
 # terminationGracePeriodSeconds. CPU request = limit: lavapipe's threads and the render queue
-# follow the CPU quota (LP_NUM_THREADS, see docs/deploy.md).
+# follow the CPU quota (LP_NUM_THREADS, see docs/deploy.md). Prometheus finds /metrics through
+# the pod annotations.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -24,6 +25,11 @@ spec:
     metadata:
       labels:
         app.kubernetes.io/name: swatchd
+      # GET /metrics on the http port (docs/observability.md), for Prometheus' pod discovery.
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "8080"
+        prometheus.io/path: /metrics
     spec:
       automountServiceAccountToken: false
       terminationGracePeriodSeconds: 45

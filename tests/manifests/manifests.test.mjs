@@ -74,6 +74,14 @@ test("the container port and user are the image's (deploy/Containerfile EXPOSE a
   assert.equal(pod.containers[0].securityContext.allowPrivilegeEscalation, false);
 });
 
+test("the Prometheus annotations name /metrics at the container port", () => {
+  const template = one("Deployment").spec.template;
+  const a = template.metadata.annotations ?? {};
+  assert.equal(a["prometheus.io/scrape"], "true");
+  assert.equal(a["prometheus.io/path"], "/metrics");
+  assert.equal(Number(a["prometheus.io/port"]), template.spec.containers[0].ports[0].containerPort);
+});
+
 test("terminationGracePeriodSeconds covers preStop, the drain grace and a margin", () => {
   const pod = one("Deployment").spec.template.spec;
   const preStop = pod.containers[0].lifecycle.preStop.exec.command;

@@ -130,6 +130,24 @@ TEST(CliServe, SettingVariableThatDoesNotParseExits2NamingIt) {
   EXPECT_NE(e.err.find("SWATCHD_PORT=eighty"), std::string::npos) << e.err;
 }
 
+TEST(CliServe, AccessLogIsOnByDefaultAndTakesOnlyOnOrOff) {
+  auto on = cli::parse_serve({}, kNoEnv);
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(on));
+  EXPECT_TRUE(std::get<cli::ServeConfig>(on).http.access_log);
+  auto off = cli::parse_serve({}, fake_env({{"SWATCHD_ACCESS_LOG", "off"}}));
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(off));
+  EXPECT_FALSE(std::get<cli::ServeConfig>(off).http.access_log);
+  auto flag = cli::parse_serve({"--access-log", "on"}, fake_env({{"SWATCHD_ACCESS_LOG", "off"}}));
+  ASSERT_TRUE(std::holds_alternative<cli::ServeConfig>(flag));
+  EXPECT_TRUE(std::get<cli::ServeConfig>(flag).http.access_log);
+  const cli::Exit e = exit_of(cli::parse_serve({}, fake_env({{"SWATCHD_ACCESS_LOG", "yes"}})));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("SWATCHD_ACCESS_LOG=yes"), std::string::npos) << e.err;
+  const cli::Exit f = exit_of(cli::parse_serve({"--access-log", "1"}, kNoEnv));
+  EXPECT_EQ(f.code, 2);
+  EXPECT_NE(f.err.find("--access-log 1"), std::string::npos) << f.err;
+}
+
 TEST(CliRender, EveryTableOptionIsAFlagWithItsDefaultInTheHelp) {
   const std::string help = cli::render_help();
   for (const auto& o : api::kOptionTable) {

@@ -43,9 +43,9 @@ TEST(Guards, UnknownPathIs404ListingEveryRoute) {
   ASSERT_TRUE(p);
   EXPECT_EQ(p->status, 404);
   for (const auto& r : server::kRoutes) EXPECT_NE(p->detail.find(r.path), std::string::npos);
-  EXPECT_EQ(
-      server::route_list(),
-      "POST /v1/swatches, GET /healthz, GET /readyz, GET /v1/info and GET / (the upload page)");
+  EXPECT_EQ(server::route_list(),
+            "POST /v1/swatches, GET /healthz, GET /readyz, GET /v1/info, GET /metrics and GET / "
+            "(the upload page)");
 }
 
 TEST(Guards, WrongMethodIs405NamingTheAllowedOnes) {

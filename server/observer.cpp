@@ -1,0 +1,107 @@
+#include "server/observer.hpp"
+
+#include <chrono>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "server/problem.hpp"
+#include "server/request_id.hpp"
+#include "server/routes.hpp"
+
+namespace swatchd::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Active {
+  RequestRecord record;
+  Clock::time_point start;
+};
+// One request per connection and one connection per thread at a time (server/connection).
+thread_local std::optional<Active> t_active;
+
+void set_header(httplib::Response& res, const char* name, const std::string& value) {
+  res.headers.erase(name);
+  res.set_header(name, value);
+}
+
+// "request_id" into a problem+json body, and a Content-Length that matches it again.
+void add_request_id(httplib::Response& res, const std::string& id) {
+  if (res.get_header_value("Content-Type") != kProblemContentType) return;
+  nlohmann::json body = nlohmann::json::parse(res.body, nullptr, false);
+  if (!body.is_object()) return;
+  body["request_id"] = id;
+  res.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (res.has_header("Content-Length"))
+    set_header(res, "Content-Length", std::to_string(res.body.size()));
+}
+
+double seconds(double ms) {
+  return ms / 1000.0;
+}
+
+}  // namespace
+
+const char* route_label(std::string_view path) {
+  const Route* r = find_route(path);
+  if (r == nullptr) return "none";
+  return *r->path == '\0' ? "static" : r->path;
+}
+
+void record_render(const SwatchResponse& response) {
+  if (!t_active) return;
+  RequestRecord& r = t_active->record;
+  r.rendered = true;
+  r.timings = response.timings;
+  r.stats = response.stats;
+  r.warnings.clear();
+  for (const auto& w : response.warnings) r.warnings.push_back(w.code);
+}
+
+void RequestObserver::install(httplib::Server& svr) {
+  // Runs for every answer httplib writes, its own errors included, after the error handler.
+  svr.set_post_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    const std::string id = request_id_for(req);
+    set_header(res, kRequestIdHeader, id);
+    add_request_id(res, id);
+    if (t_active) t_active->record.id = id;
+  });
+  svr.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+    if (!t_active) return;
+    RequestRecord& r = t_active->record;
+    r.status = res.status;
+    r.method = req.method;
+    r.route = route_label(req.path);
+  });
+}
+
+void RequestObserver::begin() {
+  t_active.emplace();
+  t_active->record.time = std::chrono::system_clock::now();
+  t_active->start = Clock::now();
+}
+
+void RequestObserver::end(std::size_t bytes_in, std::size_t bytes_out) {
+  if (!t_active) return;
+  RequestRecord r = std::move(t_active->record);
+  const Clock::time_point start = t_active->start;
+  t_active.reset();
+  if (r.status == 0) return;  // the connection closed before a request arrived
+  r.bytes_in = bytes_in;
+  r.bytes_out = bytes_out;
+  r.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  metrics_.request(r.route, r.status, seconds(r.total_ms), bytes_in, bytes_out);
+  if (r.rendered) {
+    const Timings& t = r.timings;
+    metrics_.stage(Metrics::Stage::QueueWait, seconds(t.queue_ms));
+    metrics_.stage(Metrics::Stage::Render, seconds(t.render_ms + t.tonemap_ms));
+    metrics_.stage(Metrics::Stage::Encode, seconds(t.encode_ms));
+    metrics_.swatches(r.stats.preset, r.stats.swatches);
+    metrics_.variant_compiles(r.stats.variants_compiled, seconds(r.stats.compile_ms));
+    metrics_.environment_cache(r.stats.environment_hits, r.stats.environment_misses);
+  }
+  if (log_ != nullptr) log_->write(r);
+}
+
+}  // namespace swatchd::server
