@@ -186,6 +186,7 @@ const std::map<std::string, std::string> kOtherValue = {
     {"lighting", "draft"},
     {"bounces", "5"},
     {"transmission_samples", "2"},
+    {"png_compression", "9"},
 };
 
 TEST(ResultCacheKey, EveryOptionOfTheTableChangesTheKey) {
