@@ -14,7 +14,9 @@ export const swatchdBinary = resolve(process.env.SWATCHD_BIN || join(here, '..',
 
 // ---- swatchd ------------------------------------------------------------------------------
 
-// Starts `swatchd serve --port 0` and resolves once it listens and /readyz answers 200.
+// Starts `swatchd serve --port 0` and resolves once it listens and /readyz answers 200 (it
+// answers 503 until a render worker is up). On failure the child is killed, so that a failed
+// start cannot keep the test runner alive.
 export async function startSwatchd({ timeoutMs = 120000 } = {}) {
   const child = spawn(swatchdBinary, ['serve', '--host', '127.0.0.1', '--port', '0'], {
     stdio: ['ignore', 'ignore', 'pipe'],
@@ -41,8 +43,14 @@ export async function startSwatchd({ timeoutMs = 120000 } = {}) {
     });
   });
   const base = `http://127.0.0.1:${port}`;
-  const ready = await fetch(`${base}/readyz`);
-  if (ready.status !== 200) throw new Error(`/readyz answered ${ready.status}`);
+  const deadline = Date.now() + timeoutMs;
+  let status = 0;
+  while ((status = (await fetch(`${base}/readyz`)).status) !== 200 && Date.now() < deadline)
+    await new Promise((r) => setTimeout(r, 100));
+  if (status !== 200) {
+    child.kill('SIGKILL');
+    throw new Error(`/readyz still answered ${status} after ${timeoutMs} ms:\n${log}`);
+  }
   return {
     base,
     log: () => log,
