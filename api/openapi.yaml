@@ -65,6 +65,14 @@ paths:
             `sky` (the shared peer-comparison scene), the file stem of a .hdr/.exr in the
             server's --env-dir, or `upload` with a multipart part named `environment`.
           schema: {type: string, pattern: "^[A-Za-z0-9_-]{1,64}$", default: studio}
+        - name: environment_rotation
+          in: query
+          description: |
+            Degrees the environment turns about +Y, like three.js's `scene.environmentRotation.y`:
+            90 takes a light at +Z (towards the camera) to +X; 0 and 360 render the same, 180
+            moves a light from left to right. Maps are read in the Khronos sample viewer's
+            convention (u = 0.5 looks along +X). A finite number; NaN or infinity is a 422.
+          schema: {type: number, minimum: -360, maximum: 360, default: 0}
         - name: background
           in: query
           description: |

@@ -19,6 +19,7 @@ enum class OptionKind {
   Integer,  // a decimal integer within `range`
   List,     // a comma list (ior, material); its rules are in `values`
   Name,     // a name of letters, digits, '_' and '-' (environment)
+  Number,   // a finite decimal number within `range` (inclusive)
 };
 
 // How `swatchd render` takes the option: --name VALUE, --name alone (= "true"), or not at all.
@@ -32,7 +33,7 @@ struct OptionSpec {
   std::string_view name;
   OptionKind kind;
   std::span<const std::string_view> choices;  // Choice: the words, in the C++ enum's order
-  IntRange range;                             // Integer
+  IntRange range;                             // Integer, Number
   std::string_view default_value;  // "" = none: the quality preset decides, or (material) all
   std::string_view values;         // what the values column says beyond the choices or the range
   std::string_view help;           // one line; for an Integer also the rule its range error names
@@ -82,6 +83,14 @@ inline constexpr OptionSpec kOptionTable[] = {
      "`studio`, `white` (uniform 1: the furnace), `sky` (the peers' shared scene), a stem in "
      "`--env-dir`, or `upload` (the multipart part `environment`)",
      "the light"},
+    {"environment_rotation",
+     OptionKind::Number,
+     {},
+     {-360, 360},
+     "0",
+     "",
+     "degrees the environment turns about +Y (90 takes a light at +Z to +X; 0 and 360 are the "
+     "same)"},
     {"background",
      OptionKind::Choice,
      option_words::kBackground,

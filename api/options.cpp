@@ -210,6 +210,23 @@ Expected<int> parse_ranged(const std::string& name, const std::string& text) {
   return *v;
 }
 
+// A Number option: finite and within its range (a non-finite value is a 422, like a range).
+Expected<double> parse_ranged_number(const std::string& name, const std::string& text) {
+  const OptionSpec& spec = option(name);
+  std::string word;
+  for (char c : trim(text)) word += char(std::tolower(static_cast<unsigned char>(c)));
+  if (!word.empty() && (word[0] == '-' || word[0] == '+')) word.erase(0, 1);
+  if (word == "nan" || word == "inf" || word == "infinity")
+    return invalid(name, quote(text) + " is not finite; give a finite number of degrees");
+  auto v = parse_number(name, text);
+  if (!v) return v.error();
+  if (*v < double(spec.range.min) || *v > double(spec.range.max))
+    return invalid(name, quote(text) + " is out of range: " + std::string(spec.help) + ", " +
+                             std::to_string(spec.range.min) + " to " +
+                             std::to_string(spec.range.max));
+  return *v;
+}
+
 // Sets one quality knob (applied over the preset, after every other option).
 Status apply_knob(Quality& q, const std::string& name, const std::string& value) {
   if (name == "integrator" || name == "lighting" || name == "precision") {
@@ -297,6 +314,10 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
         return invalid(
             name, quote(value) + " is not an environment name (1-64 letters, digits, '_' or '-')");
       o.environment = value;
+    } else if (name == "environment_rotation") {
+      auto v = parse_ranged_number(name, value);
+      if (!v) return v.error();
+      o.environment_rotation = *v == 0 ? 0.0 : *v;  // -0 is 0
     } else if (name == "background") {
       auto v = parse_background(value);
       if (!v) return v.error();

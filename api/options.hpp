@@ -46,6 +46,7 @@ struct SwatchOptions {
   std::vector<MaterialSelector> materials;   // empty = all, in glTF order
   int size = default_integer("size");
   std::string environment{option("environment").default_value};
+  double environment_rotation = 0;  // degrees about +Y, finite, -360..360
   Background background;
   Tonemap tonemap = default_choice<Tonemap>("tonemap");
   Format format = default_choice<Format>("format");

@@ -56,6 +56,25 @@ GpuMaterial to_gpu(const SwatchJob& job) {
   return g;
 }
 
+std::array<float, 4> environment_frame(const RenderSettings& s) {
+  const bool from_file = s.custom_environment != nullptr || s.environment_file.has_value();
+  // In degrees, reduced to [0, 360) exactly (fmod is exact), so that a quarter turn is exact.
+  double turn = std::fmod((from_file ? 90.0 : 0.0) - s.environment_rotation, 360.0);
+  if (turn < 0) turn += 360.0;
+  if (turn >= 360.0) turn = 0.0;
+  static constexpr double kQuarter[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  double c = 0, sn = 0;
+  if (std::fmod(turn, 90.0) == 0.0) {
+    c = kQuarter[int(turn / 90.0)][0];
+    sn = kQuarter[int(turn / 90.0)][1];
+  } else {
+    const double r = turn * (3.14159265358979323846 / 180.0);
+    c = std::cos(r);
+    sn = std::sin(r);
+  }
+  return {float(c), float(sn), 0.0f, 0.0f};
+}
+
 std::int32_t background_code(const api::Background& b) {
   switch (b.kind) {
     case api::Background::Kind::Checker:

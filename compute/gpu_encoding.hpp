@@ -3,6 +3,7 @@
 // tone-map codes of the push constants.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "compute/gpu_types.hpp"
@@ -19,5 +20,12 @@ std::int32_t background_code(const api::Background& background);
 // tonemap.comp's codes.
 std::int32_t tonemap_code(api::Tonemap tonemap);
 std::int32_t matte_code(const api::Background& background);
+
+// The turn about +Y from world directions to the stored map's frame, as (cos, sin, 0, 0) for
+// environment.glsl's env_frame(): minus environment_rotation, plus 90 degrees for a map read
+// from a file (uploaded or --env-dir), whose texels are in the Khronos sample viewer's
+// convention, a quarter turn from the built-ins' (compute/shaders/equirect.glsl). Multiples of
+// 90 degrees are exact (0 and 360 give (1, 0): the built-ins' lookups are unchanged).
+std::array<float, 4> environment_frame(const RenderSettings& settings);
 
 }  // namespace swatchd::compute

@@ -19,6 +19,7 @@ struct MonteCarloPush {
   std::int32_t size, job_base, background;
   std::uint32_t seed, first_sample, sample_count, batch;
   std::int32_t bounces;
+  std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
 // The accumulation buffers of every chunk, zeroed.
@@ -118,12 +119,12 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
       buffers.push_back({Binding::Accumulator, c.accumulator.get()});
       buffers.push_back({Binding::Moments, c.moments.get()});
       buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
-      round.push_back(
-          {kernels[k], std::move(buffers),
-           push_bytes(MonteCarloPush{s.size, int(c.span.first), background_code(s.background),
-                                     s.quality.seed, done, step, schedule.batch, bounces}),
-           groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
-           std::uint32_t(c.span.count)});
+      round.push_back({kernels[k], std::move(buffers),
+                       push_bytes(MonteCarloPush{
+                           s.size, int(c.span.first), background_code(s.background), s.quality.seed,
+                           done, step, schedule.batch, bounces, environment_frame(s)}),
+                       groups_for(s.size, kSwatchWorkgroup.x),
+                       groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(c.span.count)});
     }
     if (auto st = device.run(round); !st) return st;
     result.dispatches += int(round.size());

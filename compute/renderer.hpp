@@ -18,7 +18,9 @@
 
 namespace swatchd::compute {
 
-// An equirectangular, linear RGB radiance map (+Y up; u = 0.5 looks down -Z, see README).
+// An equirectangular, linear RGB radiance map, row 0 up. A map given as custom_environment or
+// environment_file is read in the Khronos sample viewer's convention (u = 0.5 + atan2(z, x) / 2pi:
+// u = 0.5 looks along +X); the built-ins are baked in equirect.glsl's own (docs/rendering.md).
 struct EnvironmentImage {
   int width = 0, height = 0;
   std::vector<float> rgb;  // width * height * 3
@@ -67,6 +69,8 @@ struct RenderSettings {
   std::string environment = "studio";
   std::shared_ptr<const EnvironmentImage> custom_environment;
   std::optional<EnvironmentFile> environment_file;
+  // Degrees about +Y the environment is turned by (a light at +Z goes to +X at 90), finite.
+  double environment_rotation = 0;
   api::Quality quality;          // integrator, samples, anti-aliasing, environment, precision
   bool want_truncation = false;  // split sum: return RenderResult::truncation per pixel
   // Benchmarks only: render every job with the all-features kernel (an "ubershader", what the

@@ -15,7 +15,8 @@ struct SwatchPush {
   std::int32_t size, job_base, background, aa_grid;
   std::int32_t transmission_samples, bounces, pad0, pad1;
   std::array<float, 4> matte_color;  // OUTPUT_DISPLAY: as tonemap_pass.cpp sets them
-  std::int32_t tonemap, matte;
+  std::int32_t tonemap, matte, pad2, pad3;
+  std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
 }  // namespace
@@ -47,6 +48,7 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
     SwatchPush push{
         s.size, int(c.span.first),       background_code(s.background), aa, paths, bounces, 0, 0,
         {},     tonemap_code(s.tonemap), matte_code(s.background)};
+    push.env_frame = environment_frame(s);
     if (s.background.kind == api::Background::Kind::Color)
       for (int i = 0; i < 3; ++i) push.matte_color[i] = api::srgb_decode(s.background.srgb[i]);
     pass.push_back({*kernel, std::move(buffers), push_bytes(push),

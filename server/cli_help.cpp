@@ -26,6 +26,8 @@ std::string value_name(const api::OptionSpec& o) {
       return "LIST";
     case api::OptionKind::Name:
       return "NAME";
+    case api::OptionKind::Number:
+      return "X";
   }
   return "X";
 }
@@ -62,6 +64,7 @@ std::string option_values(const api::OptionSpec& o, bool markdown) {
       if (!o.values.empty()) out += (markdown ? ", " : "|") + std::string(o.values);
       break;
     case api::OptionKind::Integer:
+    case api::OptionKind::Number:
       out = std::to_string(o.range.min) + ".." + std::to_string(o.range.max);
       break;
     case api::OptionKind::List:
@@ -82,7 +85,8 @@ std::string option_default(const api::OptionSpec& o, bool markdown) {
   if (o.default_value.empty() && o.kind == api::OptionKind::Integer && !o.knob)
     return "the server's maximum";  // timeout_ms: --render-deadline-ms
   if (o.default_value.empty()) return o.knob ? "per preset" : "all";
-  if (o.kind == api::OptionKind::Integer || !markdown) return std::string(o.default_value);
+  if (o.kind == api::OptionKind::Integer || o.kind == api::OptionKind::Number || !markdown)
+    return std::string(o.default_value);
   return "`" + std::string(o.default_value) + "`";
 }
 

@@ -80,6 +80,7 @@ std::string normalized_options(const api::SwatchOptions& o) {
     out += m.index ? "#" + std::to_string(*m.index) + ","
                    : std::to_string(m.name.size()) + ":" + m.name + ",";
   out += "\nsize=" + std::to_string(o.size) + "\nenvironment=" + o.environment +
+         "\nenvironment_rotation=" + number(o.environment_rotation) +
          "\nbackground=" + api::to_string(o.background) + "\ntonemap=" + api::to_string(o.tonemap) +
          "\nformat=" + api::to_string(o.format) +
          "\npng_compression=" + std::to_string(o.png_compression) +

@@ -126,6 +126,7 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   if (auto env = resolve_environment(r.options, request, batch.settings); !env) return env.error();
   batch.settings.size = r.options.size;
   batch.settings.model = r.options.model;
+  batch.settings.environment_rotation = r.options.environment_rotation;
   batch.settings.background = r.options.background;
   batch.settings.tonemap = r.options.tonemap;
   batch.settings.want_display = r.options.format == api::Format::Png;
@@ -222,6 +223,7 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
     manifest["quality"]["std_error_rms"] = r.images.std_error_rms;
     manifest["options"] = {{"model", api::to_string(r.options.model)},
                            {"environment", r.options.environment},
+                           {"environment_rotation", r.options.environment_rotation},
                            {"background", api::to_string(r.options.background)},
                            {"tonemap", api::to_string(r.options.tonemap)},
                            {"format", api::to_string(r.options.format)}};

@@ -24,7 +24,7 @@ SWATCHD_SERIALISED(api::Background, 16);
 SWATCHD_SERIALISED(compute::EnvironmentImage, 64);
 SWATCHD_SERIALISED(compute::TextureImage, 56);
 SWATCHD_SERIALISED(compute::SwatchJob, 888);
-SWATCHD_SERIALISED(compute::RenderSettings, 264);
+SWATCHD_SERIALISED(compute::RenderSettings, 272);
 SWATCHD_SERIALISED(compute::RenderResult, 200);
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
 SWATCHD_SERIALISED(api::ApiError, 112);
@@ -265,6 +265,7 @@ void put(Writer& w, const compute::RenderSettings& s) {
     w.str(s.environment_file->key);
     w.i32(s.environment_file->max_side);
   }
+  w.f64(s.environment_rotation);
   put(w, s.quality);
   w.boolean(s.want_truncation);
   w.boolean(s.all_features);
@@ -302,6 +303,7 @@ void get(Reader& r, compute::RenderSettings& s) {
   } else {
     s.environment_file.reset();
   }
+  r.f64(s.environment_rotation);
   get(r, s.quality);
   r.boolean(s.want_truncation);
   r.boolean(s.all_features);

@@ -1,8 +1,26 @@
-// Lookups in a prefiltered environment (see compute/environment.cpp for how it is built).
-// The including kernel declares env_texels (see equirect.glsl) and `EnvLayout env_layout`.
+// Lookups in a prefiltered environment (see compute/environment.cpp for how it is built), by
+// world direction. The including kernel declares env_texels (see equirect.glsl), `EnvLayout
+// env_layout` and, in its push constants, `vec4 env_frame` = (cos a, sin a, 0, 0): the turn a
+// about +Y from world directions to the map's own frame (compute/gpu_encoding.hpp,
+// environment_frame: environment_rotation, and the file convention). The maps are prefiltered
+// in their own frame, so a rotation is one turn of each lookup direction, never a new prefilter.
 #ifndef SWATCHD_ENVIRONMENT_GLSL
 #define SWATCHD_ENVIRONMENT_GLSL
 #include "equirect.glsl"
+
+// World -> the map's frame, and back. (1, 0) is exactly the identity.
+vec3 env_frame(vec3 d) {
+  vec2 cs = pc.env_frame.xy;
+  return vec3(cs.x * d.x + cs.y * d.z, d.y, cs.x * d.z - cs.y * d.x);
+}
+vec3 env_unframe(vec3 d) {
+  vec2 cs = pc.env_frame.xy;
+  return vec3(cs.x * d.x - cs.y * d.z, d.y, cs.x * d.z + cs.y * d.x);
+}
+
+// The map coordinates of a world direction, and the world direction of map coordinates.
+vec2 env_uv(vec3 world) { return direction_to_equirect(env_frame(world)); }
+vec3 env_direction(vec2 uv) { return env_unframe(equirect_to_direction(uv)); }
 
 // Prefiltered radiance for GGX roughness r in [0, 1]: linear between the two nearest levels.
 vec3 env_specular(vec3 dir, float roughness) {
@@ -10,18 +28,19 @@ vec3 env_specular(vec3 dir, float roughness) {
   float lod = clamp(roughness, 0.0, 1.0) * float(n - 1);
   int i0 = min(int(floor(lod)), n - 1);
   int i1 = min(i0 + 1, n - 1);
-  vec2 uv = direction_to_equirect(dir);  // once for both levels
+  vec2 uv = env_uv(dir);  // once for both levels
   vec3 a = env_bilinear_uv(env_layout.spec[i0], uv);
   if (i1 == i0) return a;
   return mix(a, env_bilinear_uv(env_layout.spec[i1], uv), lod - float(i0));
 }
 
 // Cosine-weighted mean radiance around the normal: irradiance / pi.
-vec3 env_irradiance(vec3 n) { return env_bilinear(env_layout.irradiance, n); }
+vec3 env_irradiance(vec3 n) { return env_bilinear_uv(env_layout.irradiance, env_uv(n)); }
 
 // The same from 9 spherical harmonics (the draft rung): a polynomial in n, clamped at 0 (a
 // band-limited fit of a very bright, tiny source can ring below 0).
-vec3 env_irradiance_sh(vec3 n) {
+vec3 env_irradiance_sh(vec3 world) {
+  vec3 n = env_frame(world);
   vec3 c = env_layout.sh[0].rgb * 0.282095 + env_layout.sh[1].rgb * (0.488603 * n.y) +
            env_layout.sh[2].rgb * (0.488603 * n.z) + env_layout.sh[3].rgb * (0.488603 * n.x) +
            env_layout.sh[4].rgb * (1.092548 * n.x * n.y) + env_layout.sh[5].rgb * (1.092548 * n.y * n.z) +
@@ -35,10 +54,10 @@ vec3 env_irradiance_sh(vec3 n) {
 vec3 env_specular_nearest(vec3 dir, float roughness) {
   int n = env_layout.counts.x;
   int i = clamp(int(roughness * float(n - 1) + 0.5), 0, n - 1);
-  return env_bilinear(env_layout.spec[i], dir);
+  return env_bilinear_uv(env_layout.spec[i], env_uv(dir));
 }
 
 // Unfiltered radiance seen along a ray (the background and a perfect mirror).
-vec3 env_radiance(vec3 dir) { return env_bilinear(env_layout.spec[0], dir); }
+vec3 env_radiance(vec3 dir) { return env_bilinear_uv(env_layout.spec[0], env_uv(dir)); }
 
 #endif

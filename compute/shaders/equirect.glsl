@@ -1,5 +1,9 @@
-// Equirectangular environment lookups. Direction d maps to u = 0.5 + atan(d.x, -d.z) / 2pi
-// (u = 0.5 looks down -Z, away from the camera) and v = acos(d.y) / pi (v = 0 is +Y, up).
+// Equirectangular environment lookups, in a map's own frame. Direction d maps to
+// u = 0.5 + atan(d.x, -d.z) / 2pi (u = 0.5 looks down -Z, away from the camera) and
+// v = acos(d.y) / pi (v = 0 is +Y, up). The built-ins are baked in this frame. A map from a file
+// is in the Khronos sample viewer's (three.js's) convention, u = 0.5 + atan(d.z, d.x) / 2pi:
+// the same formula a quarter turn about +Y away, which environment.glsl's env_frame() applies to
+// every world direction before it looks up, with environment_rotation.
 // Every level is a plain array of vec4 texels in one storage buffer; filtering is done here
 // (bilinear, wrapping in u, clamped in v) so results are identical on every device.
 //

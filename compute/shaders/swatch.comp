@@ -53,6 +53,8 @@ layout(push_constant) uniform Push {
   vec4 matte_color;  // OUTPUT_DISPLAY: display_pixel's arguments (tonemap.glsl)
   int tonemap;
   int matte;
+  int pad2, pad3;
+  vec4 env_frame;  // world -> the environment map's frame (environment.glsl)
 } pc;
 
 #include "environment.glsl"

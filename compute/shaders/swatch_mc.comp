@@ -59,6 +59,7 @@ layout(push_constant) uniform Push {
   uint sample_count;  // this dispatch; <= 1024
   uint batch;         // samples per batch (a power of two)
   int bounces;        // interior chords traced through a transmissive ball
+  vec4 env_frame;     // world -> the environment map's frame (environment.glsl)
 } pc;
 
 #include "environment.glsl"
@@ -115,7 +116,7 @@ vec3 sample_environment(vec2 u, out float pdf) {
   vec2 uv = vec2((float(col) + du) / float(c.z), (float(row) + dv) / float(c.w));
   float sin_theta = max(sin(uv.y * PI), 1e-6);
   pdf = (r1 - r0) * (c1 - c0) * float(c.z * c.w) / (2.0 * PI * PI * sin_theta);
-  return equirect_to_direction(uv);
+  return env_direction(uv);
 }
 
 // ---- the BSDF -----------------------------------------------------------------------------
@@ -290,7 +291,7 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
     vec3 l = real(pick) < p_spec ? reflect(-v, sample_ggx_vndf(v, t.alpha, u)) : sample_cosine(u);
     if (l.z > 0.0) {
       vec3 lw = tx * l.x + ty * l.y + n * l.z;
-      vec2 uv = direction_to_equirect(lw);
+      vec2 uv = env_uv(lw);
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
       real pdf_e = real(env_pdf_uv(uv));
       if (pdf_b > 0.0)
@@ -336,7 +337,7 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
         if (l.z > 0.0) {
           vec3 lw = cx * l.x + cy * l.y + cn * l.z;
           real pdf_c = ggx_vndf_pdf(vc, l, real(cc_alpha));
-          real pdf_e = real(env_pdf_uv(direction_to_equirect(lw)));
+          real pdf_e = real(env_pdf_uv(env_uv(lw)));
           real f = coat_lobe(vc, l, cc, cc_alpha);
           if (pdf_c > 0.0) coat += f * real(l.z) * real3(env_radiance(lw)) * (mis_weight(pdf_c, pdf_e) / pdf_c);
         }

@@ -14,6 +14,7 @@ const OPTIONS = [
   { param: 'ior', value: () => $('ior').value.replace(/\s+/g, '') || 'material' },
   { param: 'quality', value: () => $('quality').value },
   { param: 'environment', value: () => $('environment').value },
+  { param: 'environment_rotation', value: () => $('environment-rotation').value.trim() || '0' },
   {
     param: 'background',
     value: () => ($('background').value === 'color' ? $('background-color').value : $('background').value),

@@ -84,8 +84,8 @@ TEST(OpenApi, EnumsRangesAndDefaultsAreTheTables) {
     } else {
       EXPECT_TRUE(enum_words(text).empty());
     }
-    if (o.kind == api::OptionKind::Integer) {
-      EXPECT_EQ(field(text, "type"), "integer");
+    if (o.kind == api::OptionKind::Integer || o.kind == api::OptionKind::Number) {
+      EXPECT_EQ(field(text, "type"), o.kind == api::OptionKind::Integer ? "integer" : "number");
       EXPECT_EQ(field(text, "minimum"), std::to_string(o.range.min));
       EXPECT_EQ(field(text, "maximum"), std::to_string(o.range.max));
     } else {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "api/options.hpp"
 
 namespace swatchd::api {
@@ -104,6 +106,25 @@ TEST(Options, EnvironmentNamesCannotNameAPath) {
   expect_error({{"environment", "../etc/passwd"}}, ErrorCode::InvalidOption, "environment",
                "not an environment name");
   EXPECT_TRUE(parse({{"environment", "empty_warehouse_01_1k"}}).ok());
+}
+
+TEST(Options, EnvironmentRotationIsFiniteDegreesFromMinus360To360) {
+  EXPECT_EQ(parse({})->environment_rotation, 0.0);
+  EXPECT_EQ(parse({{"environment_rotation", "90"}})->environment_rotation, 90.0);
+  EXPECT_EQ(parse({{"environment_rotation", "-37.25"}})->environment_rotation, -37.25);
+  EXPECT_EQ(parse({{"environment_rotation", "360"}})->environment_rotation, 360.0);
+  EXPECT_EQ(parse({{"environment_rotation", "-360"}})->environment_rotation, -360.0);
+  EXPECT_FALSE(std::signbit(parse({{"environment_rotation", "-0"}})->environment_rotation));
+  for (const char* v : {"nan", "NaN", "inf", "-inf", "Infinity", "-Infinity", "1e400"})
+    expect_error({{"environment_rotation", v}}, ErrorCode::InvalidOption, "environment_rotation",
+                 "finite");
+  for (const char* v : {"360.5", "-361", "1e9"})
+    expect_error({{"environment_rotation", v}}, ErrorCode::InvalidOption, "environment_rotation",
+                 "out of range");
+  expect_error({{"environment_rotation", "ninety"}}, ErrorCode::MalformedOption,
+               "environment_rotation", "not a number");
+  expect_error({{"environment_rotation", ""}}, ErrorCode::MalformedOption, "environment_rotation",
+               "empty");
 }
 
 TEST(Options, EnumsListTheirChoices) {

@@ -115,7 +115,7 @@ test('every control is reached with the Tab key', async () => {
     await page.keyboard.press('Tab');
     reached.add(await page.evaluate(() => document.activeElement && document.activeElement.id));
   }
-  for (const id of ['files', 'ior', 'quality', 'environment', 'environment-file', 'background', 'size', 'render']) {
+  for (const id of ['files', 'ior', 'quality', 'environment', 'environment-rotation', 'environment-file', 'background', 'size', 'render']) {
     assert.ok(reached.has(id), `Tab never reached #${id} (reached: ${[...reached].join(', ')})`);
   }
 });

@@ -55,6 +55,24 @@ TEST(EnvironmentCache, ASecondRequestForTheSameMapAndSettingsIsAHit) {
   EXPECT_NE(white->get(), first->get());
 }
 
+TEST(EnvironmentCache, ARotationIsTheSamePrefilteredEntry) {
+  EnvironmentCache cache(probe_device(), {});
+  RenderSettings s = uploaded(uniform_map("test:rotation"));
+  auto first = cache.get(s, small());
+  ASSERT_TRUE(first) << first.error().detail;
+  for (const double degrees : {90.0, -33.5, 360.0}) {
+    s.environment_rotation = degrees;
+    auto turned = cache.get(s, small());
+    ASSERT_TRUE(turned) << turned.error().detail;
+    EXPECT_EQ(turned->get(), first->get()) << degrees;  // the lookups turn, not the maps
+  }
+  RenderSettings sky = builtin("sky");
+  auto a = cache.get(sky, small());
+  sky.environment_rotation = 180;
+  ASSERT_TRUE(a) << a.error().detail;
+  EXPECT_EQ(cache.get(sky, small())->get(), a->get());
+}
+
 TEST(EnvironmentCache, OtherPrefilterSettingsAreAnotherEntry) {
   EnvironmentCache cache(probe_device(), {});
   const auto map = uniform_map("test:b");

@@ -216,8 +216,9 @@ std::shared_ptr<const compute::EnvironmentImage> sun_environment() {
     for (int x = 0; x < img->width; ++x) {
       const double u = (x + 0.5) / img->width, v = (y + 0.5) / img->height;
       const double phi = (u - 0.5) * 2 * M_PI, theta = v * M_PI;
-      const double dx = std::sin(theta) * std::sin(phi), dy = std::cos(theta),
-                   dz = -std::sin(theta) * std::cos(phi);
+      // The Khronos sample viewer's convention, as every map given to the renderer.
+      const double dx = std::sin(theta) * std::cos(phi), dy = std::cos(theta),
+                   dz = std::sin(theta) * std::sin(phi);
       if ((dx * sx + dy * sy + dz * sz) / sl >= cos_radius) {
         for (int c = 0; c < 3; ++c) img->rgb[(std::size_t(y) * img->width + x) * 3 + c] = 1e5f;
         ++lit;

@@ -168,6 +168,7 @@ const std::map<std::string, std::string> kOtherValue = {
     {"material", "0"},
     {"size", "64"},
     {"environment", "white"},
+    {"environment_rotation", "90"},
     {"background", "#102030"},
     {"tonemap", "aces"},
     {"format", "exr"},

@@ -71,6 +71,7 @@ compute::RenderBatch full_batch() {
   env->key = "upload:abc";
   s.custom_environment = env;
   s.environment_file = compute::EnvironmentFile{"/maps/hall.hdr", "dir:hall.hdr:9:7", 4096};
+  s.environment_rotation = -37.25;
   s.quality.preset = "reference";
   s.quality.integrator = api::Integrator::MonteCarlo;
   s.quality.lighting = api::Lighting::Draft;
@@ -187,6 +188,7 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.environment_file->path, "/maps/hall.hdr");
   EXPECT_EQ(s.environment_file->key, "dir:hall.hdr:9:7");
   EXPECT_EQ(s.environment_file->max_side, 4096);
+  EXPECT_EQ(s.environment_rotation, -37.25);
   EXPECT_EQ(s.quality.preset, "reference");
   EXPECT_EQ(s.quality.integrator, api::Integrator::MonteCarlo);
   EXPECT_EQ(s.quality.lighting, api::Lighting::Draft);
