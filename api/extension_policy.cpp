@@ -15,7 +15,7 @@ namespace {
 // extensionsRequired. Grow this list as the renderer grows.
 constexpr std::string_view kDrawnExtensions[] = {
     kIor,       kSpecular,    kUnlit, kEmissiveStrength, kTransmission, kVolume, kDispersion,
-    kClearcoat, kIridescence, kSheen, kTextureTransform,
+    kClearcoat, kIridescence, kSheen, kTextureTransform, kTextureWebp,
 };
 
 // Extensions that only concern what a sphere swatch never processes, each with the reason given

@@ -99,6 +99,13 @@ Err check_material_count(const json* materials, const Limits& limits) {
                     {}, "/materials");
 }
 
+// Does the extensionsRequired array name `name`?
+bool names_extension(const json* required, std::string_view name) {
+  for (std::size_t i = 0; i < count_of(required); ++i)
+    if ((*required)[i].is_string() && (*required)[i].get<std::string>() == name) return true;
+  return false;
+}
+
 Err read_materials(const json* materials, std::size_t texture_count, std::vector<Material>& out) {
   out.resize(count_of(materials));
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -126,7 +133,8 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
   std::vector<ImageInfo> img;
   SWATCHD_TRY(read_images(top.images, top.views, buf, img));
   SWATCHD_TRY(read_samplers(top.samplers, out.samplers));
-  SWATCHD_TRY(read_textures(top.textures, img.size(), count_of(top.samplers), out.textures));
+  SWATCHD_TRY(read_textures(top.textures, img.size(), count_of(top.samplers),
+                            names_extension(top.required, kTextureWebp), out.textures));
   SWATCHD_TRY(read_materials(top.materials, count_of(top.textures), out.materials));
   SWATCHD_TRY(resolve_buffer_bytes(upload, glb, buf, out.warnings));
 
@@ -134,6 +142,7 @@ Expected<Asset> load_impl(const Upload& upload, const Limits& limits) {
                                           out.textures.size(), img.size());
   if (!loaded) return loaded.error();
   SWATCHD_TRY(image_sources(upload, img, buf, *loaded, out.images, out.warnings));
+  use_fallback_images(out);
   drop_unavailable_textures(out);
   return out;
 }
@@ -144,7 +153,7 @@ std::string unavailable_because(const Asset& asset, std::size_t t) {
   const int image = asset.textures[t].image;
   if (image < 0) {
     return "texture " + std::to_string(t) + " (/textures/" + std::to_string(t) +
-           ") has no PNG or JPEG source image";
+           ") has no PNG, JPEG or WebP source image";
   }
   if (static_cast<std::size_t>(image) >= asset.images.size()) {
     return "texture " + std::to_string(t) + " names image " + std::to_string(image) +
@@ -157,6 +166,16 @@ std::string unavailable_because(const Asset& asset, std::size_t t) {
 }
 
 }  // namespace
+
+// EXT_texture_webp: a texture whose WebP image is unavailable samples its core source instead.
+void use_fallback_images(Asset& asset) {
+  for (TextureSource& t : asset.textures) {
+    if (t.fallback_image < 0 || t.image < 0) continue;
+    if (asset.images[static_cast<std::size_t>(t.image)].available) continue;
+    t.image = t.fallback_image;
+    t.fallback_image = -1;
+  }
+}
 
 void drop_unavailable_textures(Asset& asset) {
   for (Material& m : asset.materials) {

@@ -32,13 +32,16 @@ struct ImageSource {
   std::string mime_type;   // as declared ("image/png", "image/jpeg", or "")
   std::string bytes;       // encoded bytes, copied out of the buffer / data uri / resource
   bool available = false;  // false: referenced resource missing from the upload, or its bytes are
-                           // neither PNG nor JPEG by magic (bytes then empty; see Asset::warnings)
+                           // not PNG, JPEG or WebP by magic (bytes then empty; Asset::warnings)
   std::string pointer;     // "/images/3"
 };
 
 struct TextureSource {
-  int image = -1;    // index into Asset::images, -1 = none
+  int image = -1;    // index into Asset::images, -1 = none; EXT_texture_webp's source if given
   int sampler = -1;  // index into Asset::samplers, -1 = the default SamplerSpec{}
+  // The core `source` when EXT_texture_webp gave `image` and is not required: what is sampled
+  // when the WebP image is unavailable or cannot be decoded. -1 = none.
+  int fallback_image = -1;
 };
 
 struct Asset {
@@ -56,11 +59,15 @@ std::vector<std::string> rendered_extensions();
 std::vector<std::string> ignorable_required_extensions();
 
 // Parses, validates and extracts. Errors carry the JSON pointer of the offending field.
-// Ends with drop_unavailable_textures.
+// Ends with use_fallback_images and drop_unavailable_textures.
 Expected<Asset> load_gltf(const Upload& upload, const Limits& limits);
 
+// EXT_texture_webp: a texture whose WebP image is unavailable samples its fallback (the core
+// source, when the extension is not required) instead. Idempotent.
+void use_fallback_images(Asset& asset);
+
 // Every material texture slot whose texture has no available image (no source, image missing
-// from the upload, not PNG/JPEG, buffer missing) is cleared (texture = -1, the slot's factor
+// from the upload, not PNG/JPEG/WebP, buffer missing) is cleared (texture = -1, the slot's factor
 // alone applies) with a material warning "texture_missing" naming the slot and the image.
 // Idempotent; call it again after marking more images unavailable (e.g. failed decodes).
 void drop_unavailable_textures(Asset& asset);

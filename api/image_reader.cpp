@@ -13,6 +13,10 @@ bool is_png(std::string_view b) {
 bool is_jpeg(std::string_view b) {
   return b.size() >= 3 && b.substr(0, 3) == std::string_view("\xFF\xD8\xFF", 3);
 }
+// A RIFF container of form type WEBP (EXT_texture_webp).
+bool is_webp(std::string_view b) {
+  return b.size() >= 12 && b.substr(0, 4) == "RIFF" && b.substr(8, 4) == "WEBP";
+}
 
 // The image's bufferView: buffer index, offset and length, inside the buffer.
 Err read_image_view(const json& bv, const std::string& p, const json* views,
@@ -100,22 +104,30 @@ Err fetch_image_bytes(const Upload& upload, std::size_t i, const ImageInfo& info
   return std::nullopt;
 }
 
-// T7: only PNG and JPEG (by magic bytes, whatever mimeType says) go on to a decoder.
+// T7: only PNG, JPEG and WebP (by magic bytes, whatever mimeType says) go on to a decoder.
 void check_magic(std::size_t i, ImageSource& src, Warnings& warnings) {
-  const bool png = is_png(src.bytes), jpeg = is_jpeg(src.bytes);
-  if (!png && !jpeg) {
+  const bool png = is_png(src.bytes), jpeg = is_jpeg(src.bytes), webp = is_webp(src.bytes);
+  if (!png && !jpeg && !webp) {
     warnings.push_back(Warning{"image_format_unsupported",
                                "image " + std::to_string(i) +
-                                   " is neither PNG nor JPEG (by its magic bytes); it will not be "
-                                   "sampled",
+                                   " is not PNG, JPEG or WebP (by its magic bytes); it will not "
+                                   "be sampled",
                                src.pointer});
     src.bytes.clear();
     src.available = false;
-  } else if ((png && src.mime_type == "image/jpeg") || (jpeg && src.mime_type == "image/png")) {
+    return;
+  }
+  const char* actual = png ? "image/png" : jpeg ? "image/jpeg" : "image/webp";
+  const bool known = src.mime_type == "image/png" || src.mime_type == "image/jpeg" ||
+                     src.mime_type == "image/webp";
+  if (known && src.mime_type != actual) {
     warnings.push_back(Warning{"image_mime_mismatch",
                                "image " + std::to_string(i) + " is declared " +
                                    gltf_detail::sanitize_text(src.mime_type, 32) +
-                                   " but its bytes are " + (png ? "PNG" : "JPEG"),
+                                   " but its bytes are " +
+                                   (png    ? "PNG"
+                                    : jpeg ? "JPEG"
+                                           : "WebP"),
                                src.pointer});
   }
 }

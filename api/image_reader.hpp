@@ -1,6 +1,6 @@
 // Internal to the upload reader: /images. Structure and uri safety first, with each bufferView
 // range checked against its buffer (threat T4, docs/threats.md); later the encoded bytes, copied
-// and never decoded, with only PNG and JPEG by magic passed on (T6, T7).
+// and never decoded, with only PNG, JPEG and WebP by magic passed on (T6, T7).
 #pragma once
 
 #include <cstdint>
@@ -31,8 +31,8 @@ Err read_images(const json* images, const json* views, std::vector<BufferInfo>& 
                 std::vector<ImageInfo>& out);
 
 // One ImageSource per image: bufferView bytes as tinygltf loaded them, data: uris decoded,
-// parts looked up. Missing ones are warnings (image_missing), so are bytes that are neither
-// PNG nor JPEG (image_format_unsupported) and a mimeType that contradicts them.
+// parts looked up. Missing ones are warnings (image_missing), so are bytes that are not PNG,
+// JPEG or WebP (image_format_unsupported) and a mimeType that contradicts them.
 Err image_sources(const Upload& upload, const std::vector<ImageInfo>& img,
                   const std::vector<BufferInfo>& buf,
                   const std::vector<gltf_detail::TinyImage>& loaded, std::vector<ImageSource>& out,

@@ -4,6 +4,7 @@
 #include <span>
 #include <string>
 
+#include "api/extension_names.hpp"
 #include "api/sampler.hpp"
 
 namespace swatchd::api::upload {
@@ -45,6 +46,28 @@ Err read_sampler(const json& s, std::size_t index, SamplerSpec& out) {
   return read_enum(s, "wrapT", p, wrap_values(), out.wrap_t);
 }
 
+// EXT_texture_webp: {"source": image index}, an object; its source replaces the core one, which
+// stays as the fallback when the extension is not required.
+Err read_webp_source(const json& t, const std::string& p, std::size_t image_count,
+                     bool webp_required, TextureSource& ts) {
+  const json* ext = member(t, "extensions");
+  if (ext == nullptr) return std::nullopt;
+  const std::string ep = at(p, "extensions");
+  if (!ext->is_object()) return invalid(ep, "extensions = " + show(*ext) + " is not an object");
+  const json* webp = member(*ext, std::string(kTextureWebp).c_str());
+  if (webp == nullptr) return std::nullopt;
+  const std::string wp = at(ep, kTextureWebp);
+  if (!webp->is_object())
+    return invalid(wp, std::string(kTextureWebp) + " = " + show(*webp) + " is not an object");
+  const json* src = member(*webp, "source");
+  if (src == nullptr) return invalid(at(wp, "source"), "EXT_texture_webp.source is required");
+  int image = -1;
+  SWATCHD_TRY(as_index(*src, at(wp, "source"), "source", image_count, "image", image));
+  ts.fallback_image = webp_required ? -1 : ts.image;
+  ts.image = image;
+  return std::nullopt;
+}
+
 }  // namespace
 
 Err read_samplers(const json* samplers, std::vector<SamplerSpec>& out) {
@@ -56,7 +79,7 @@ Err read_samplers(const json* samplers, std::vector<SamplerSpec>& out) {
 }
 
 Err read_textures(const json* textures, std::size_t image_count, std::size_t sampler_count,
-                  std::vector<TextureSource>& out) {
+                  bool webp_required, std::vector<TextureSource>& out) {
   for (std::size_t i = 0; i < count_of(textures); ++i) {
     const json& t = (*textures)[i];
     const std::string p = at("/textures", i);
@@ -67,6 +90,7 @@ Err read_textures(const json* textures, std::size_t image_count, std::size_t sam
     if (const json* s = member(t, "sampler")) {
       SWATCHD_TRY(as_index(*s, at(p, "sampler"), "sampler", sampler_count, "sampler", ts.sampler));
     }
+    SWATCHD_TRY(read_webp_source(t, p, image_count, webp_required, ts));
     out.push_back(ts);
   }
   return std::nullopt;

@@ -57,6 +57,37 @@ struct ImageFailure {
   std::string code, reason;
 };
 
+std::uint32_t le(const std::string& s, std::size_t at, int bytes) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data() + at);
+  std::uint32_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+
+// The canvas size a WebP file declares, from its first chunk (RFC 9649): VP8X (extended: 24-bit
+// width - 1 and height - 1), VP8L (lossless: 14-bit fields after the 0x2f signature) or "VP8 "
+// (lossy: 14-bit fields after the 9d 01 2a start code). False with `why` when it has none.
+bool webp_declared_size(const std::string& b, long long& w, long long& h, std::string& why) {
+  if (b.size() < 30) return why = "WebP shorter than its first chunk header", false;
+  const std::string chunk = b.substr(12, 4);
+  if (chunk == "VP8X") {
+    w = le(b, 24, 3) + 1ll, h = le(b, 27, 3) + 1ll;
+  } else if (chunk == "VP8L") {
+    if (static_cast<unsigned char>(b[20]) != 0x2f)
+      return why = "WebP lossless chunk without its signature", false;
+    const std::uint32_t bits = le(b, 21, 4);
+    w = (bits & 0x3fffu) + 1ll, h = ((bits >> 14) & 0x3fffu) + 1ll;
+  } else if (chunk == "VP8 ") {
+    if (b.compare(23, 3, "\x9d\x01\x2a") != 0)
+      return why = "WebP lossy chunk without its start code", false;
+    w = le(b, 26, 2) & 0x3fffu, h = le(b, 28, 2) & 0x3fffu;
+    if (w == 0 || h == 0) return why = "WebP declares a zero size", false;
+  } else {
+    return why = "WebP whose first chunk is not VP8, VP8L or VP8X", false;
+  }
+  return true;
+}
+
 std::uint32_t be32(const std::string& s, std::size_t at) {
   const auto* p = reinterpret_cast<const unsigned char*>(s.data() + at);
   return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) |
@@ -216,7 +247,18 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
                                  std::to_string(max_side) + " per side";
   const bool png = bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
   const bool jpeg = bytes.size() >= 3 && std::memcmp(bytes.data(), "\xFF\xD8\xFF", 3) == 0;
-  if (!png && !jpeg) return fail("texture_undecodable", "neither PNG nor JPEG (by magic bytes)");
+  const bool webp = bytes.size() >= 12 && std::memcmp(bytes.data(), "RIFF", 4) == 0 &&
+                    std::memcmp(bytes.data() + 8, "WEBP", 4) == 0;
+  if (!png && !jpeg && !webp)
+    return fail("texture_undecodable", "not PNG, JPEG or WebP (by magic bytes)");
+  if (webp) {  // the declared size, before the decoder sees a byte
+    long long w = 0, h = 0;
+    std::string why;
+    if (!webp_declared_size(bytes, w, h, why)) return fail("texture_undecodable", why);
+    out.declared_width = int(w), out.declared_height = int(h);
+    if (over(w, h))
+      return fail("texture_too_large", "WebP declares " + size_text(w, h) + "; " + limit_text);
+  }
   if (png) {  // the declared size, before the decoder sees a byte
     if (bytes.size() < 24 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0)
       return fail("texture_undecodable", "PNG without an IHDR chunk");
@@ -227,7 +269,8 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
     if (over(w, h))
       return fail("texture_too_large", "PNG declares " + size_text(w, h) + "; " + limit_text);
   }
-  const char* name = png ? "texture.png" : "texture.jpg";
+  const char* name = png ? "texture.png" : jpeg ? "texture.jpg" : "texture.webp";
+  const char* format = png ? "PNG" : jpeg ? "JPEG" : "WebP";
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // straight alpha, as stored
   config.attribute("limits:channels", 8);
@@ -236,7 +279,7 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
   MemoryImageInput opened = open_image_in_memory(bytes, name, config);
   using Failure = MemoryImageInput::Failure;
   if (opened.failure == Failure::NoReader)
-    return fail("texture_undecodable", std::string("no ") + (png ? "PNG" : "JPEG") + " decoder");
+    return fail("texture_undecodable", std::string("no ") + format + " decoder");
   if (opened.failure == Failure::NoProxy)
     return fail("texture_undecodable", "the decoder takes no IOProxy");
   if (opened.failure == Failure::Open)
@@ -323,14 +366,14 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
       if (src.image < 0 || std::size_t(src.image) >= asset.images.size()) {
         clear_slot(j, s, "texture_missing",
                    "uses texture " + std::to_string(ref.texture) + " (" + tex_ptr +
-                       "), which has no PNG or JPEG source image");
+                       "), which has no PNG, JPEG or WebP source image");
         continue;
       }
       const api::ImageSource& img = asset.images[std::size_t(src.image)];
       if (!img.available) {
         clear_slot(j, s, "texture_missing",
                    "uses image " + img.pointer +
-                       ", which is unavailable (not in the upload, or neither PNG nor JPEG)");
+                       ", which is unavailable (not in the upload, or not PNG, JPEG or WebP)");
         continue;
       }
       UseKey key{src.image, sampler_codes(asset, src.sampler),
@@ -343,7 +386,7 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
   // 2. Decode each image once, then one TextureImage per (image, sampler, colour space).
   std::map<UseKey, int> stored;        // -> index into res.textures
   std::map<int, ImageFailure> failed;  // image -> why
-  for (const int image : image_order) {
+  const auto decode_image = [&](int image) {
     const api::ImageSource& img = asset.images[std::size_t(image)];
     const std::size_t remaining = limits.max_total_pixels > res.decoded_pixels
                                       ? limits.max_total_pixels - res.decoded_pixels
@@ -362,7 +405,7 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
                    std::to_string(limits.max_total_pixels) + " decoded pixels";
       }
       failed[image] = {d.code, d.reason};
-      continue;
+      return;
     }
     ++res.images_decoded;
     res.decoded_pixels += std::size_t(d.width) * std::size_t(d.height);
@@ -380,6 +423,26 @@ api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,
       stored[u.key] = int(res.textures.size());
       res.textures.push_back(std::move(t));
     }
+  };
+  for (const int image : image_order) decode_image(image);
+  // EXT_texture_webp: a texture whose WebP image failed samples its fallback (the core source,
+  // when the extension is not required), decoded now; the WebP failure is then not reported.
+  std::vector<int> fallbacks;
+  for (SlotUse& u : uses) {
+    if (!failed.count(u.key.image)) continue;
+    const int fallback = asset.textures[std::size_t(u.gltf_texture)].fallback_image;
+    if (fallback < 0 || std::size_t(fallback) >= asset.images.size() ||
+        !asset.images[std::size_t(fallback)].available)
+      continue;
+    u.key.image = fallback;
+    if (std::find(fallbacks.begin(), fallbacks.end(), fallback) == fallbacks.end())
+      fallbacks.push_back(fallback);
+  }
+  for (const int image : fallbacks) {  // decoded again only for a use not stored yet
+    const bool needed = std::any_of(uses.begin(), uses.end(), [&](const SlotUse& u) {
+      return u.key.image == image && !stored.count(u.key);
+    });
+    if (needed && !failed.count(image)) decode_image(image);
   }
 
   // 3. The texel budget of the batch (with mip chains): halve the side limit until it fits.

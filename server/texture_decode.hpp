@@ -1,5 +1,5 @@
 // Texture decoding for a render batch: the images of the textures the batch's materials sample,
-// decoded from memory (PNG or JPEG, by magic bytes) to 8-bit RGBA, bounded, downscaled, and
+// decoded from memory (PNG, JPEG or WebP, by magic bytes) to 8-bit RGBA, bounded, downscaled, and
 // turned into compute::TextureImage; each job's texture slots are rewritten from glTF texture
 // indices to indices into that list (RenderBatch::textures).
 //
@@ -20,14 +20,17 @@
 // What is decoded: only images reachable from the jobs' materials (a material that is not
 // rendered never has its images decoded), each image at most once; one TextureImage per distinct
 // (image, sampler, colour space), colour space = api::texture_slot_is_srgb(slot), so a texture
-// shared by several materials or IOR columns is stored once.
+// shared by several materials or IOR columns is stored once. EXT_texture_webp: a texture whose
+// WebP image cannot be decoded samples its fallback (api::TextureSource::fallback_image, the core
+// source when the extension is not required) instead, with no warning; without one it fails as
+// below.
 //
 // Failures never fail the request; the slot is cleared (texture = -1: the factor alone applies)
 // and that job gets a warning whose pointer is the slot's textureInfo (as api/ writes them:
 // "/materials/2/pbrMetallicRoughness/baseColorTexture"; "" for a material index < 0) and whose
 // detail names the material, the slot (api::texture_slot_name) and the image ("/images/N"):
 //   texture_missing          texture index out of range, texture without a source image, image
-//                            unavailable (not in the upload / neither PNG nor JPEG)
+//                            unavailable (not in the upload / not PNG, JPEG or WebP)
 //   texture_undecodable      corrupt or unsupported bytes (the decoder failed)
 //   texture_too_large        the header declares more than Limits::max_image_pixels pixels or a
 //                            side over options.max_declared_side: refused before decoding
@@ -94,9 +97,10 @@ struct DecodedTexture {
       rgba;  // width * height * 4, straight alpha, as stored (no colour conversion)
 };
 
-// PNG or JPEG bytes (by magic) -> 8-bit RGBA: grey -> (g, g, g, 255), grey+alpha -> (g, g, g, a),
-// RGB -> (r, g, b, 255), 16-bit -> 8-bit (rounded). The declared size is checked against
-// max_pixels and max_side before any pixel is decoded (PNG: its IHDR is read by hand first).
+// PNG, JPEG or WebP bytes (by magic) -> 8-bit RGBA: grey -> (g, g, g, 255), grey+alpha ->
+// (g, g, g, a), RGB -> (r, g, b, 255), 16-bit -> 8-bit (rounded). The declared size is checked
+// against max_pixels and max_side before any pixel is decoded (PNG: its IHDR, WebP: its first
+// VP8/VP8L/VP8X chunk, read by hand first; JPEG: the decoder's header).
 DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pixels, int max_side);
 
 // Area-weighted downscale of RGBA8 to nw x nh (<= w x h); colour (srgb) rgb is averaged in

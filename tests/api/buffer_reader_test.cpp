@@ -35,7 +35,7 @@ TEST(BufferReader, AcceptsBufferByteLengthOne) {
   b.material().base_color_texture(b.texture(b.image_embedded("x")));
   auto r = load(b.upload_glb());
   ASSERT_TRUE(r.ok()) << r.error().detail;
-  EXPECT_FALSE(r->images[0].available);  // "x" is neither PNG nor JPEG
+  EXPECT_FALSE(r->images[0].available);  // "x" is not PNG, JPEG or WebP
   EXPECT_TRUE(has_warning(r->warnings, "image_format_unsupported"));
 }
 

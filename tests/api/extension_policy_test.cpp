@@ -123,8 +123,8 @@ TEST(ExtensionPolicy, UsedButNotRequiredIgnorableExtensionsAreSilent) {
 
 TEST(ExtensionPolicy, RejectsRequiredExtensionThatChangesTheLook) {
   for (const char* ext :
-       {"KHR_texture_basisu", "EXT_texture_webp", "KHR_materials_anisotropy",
-        "KHR_materials_diffuse_transmission", "KHR_materials_pbrSpecularGlossiness", "VENDOR_x"}) {
+       {"KHR_texture_basisu", "KHR_materials_anisotropy", "KHR_materials_diffuse_transmission",
+        "KHR_materials_pbrSpecularGlossiness", "VENDOR_x"}) {
     SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();
