@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "compute/embedded_shaders.hpp"
+#include "compute/pipeline_cache.hpp"
 
 namespace swatchd::compute {
 namespace {
@@ -12,6 +16,32 @@ constexpr Workgroup kLutWorkgroup{8, 8};
 struct LutPush {
   std::uint32_t samples;
 };
+
+// The GGX table as a file of the cache folder: a magic line, the key, then the texels. The key
+// covers what the table depends on: every embedded shader (brdf_lut.comp and its includes), the
+// table's size and samples, and the device and driver that computed it, so a cached table is
+// the bytes this device would compute.
+constexpr char kLutMagic[16] = "swatchd-ggx-lt1";
+
+std::uint64_t ggx_table_key(const DeviceInfo& info) {
+  std::uint64_t h = fnv1a(nullptr, 0);
+  for (const EmbeddedShader& s : embedded_shaders()) {
+    h = fnv1a(s.name, std::strlen(s.name) + 1, h);
+    h = fnv1a(s.source, std::strlen(s.source) + 1, h);
+  }
+  for (const std::string* t :
+       {&info.device_name, &info.driver_name, &info.driver_info, &info.api_version})
+    h = fnv1a(t->c_str(), t->size() + 1, h);
+  const std::uint32_t sizes[2] = {std::uint32_t(kLutSize), kLutSamples};
+  return fnv1a(sizes, sizeof sizes, h);
+}
+
+constexpr std::size_t kLutBytes = std::size_t(kLutSize) * kLutSize * 16;
+constexpr std::size_t kLutFileBytes = sizeof kLutMagic + sizeof(std::uint64_t) + kLutBytes;
+
+std::string ggx_table_path(const Device& device) {
+  return device.cache_dir().empty() ? std::string() : device.cache_dir() + "/ggx-table.bin";
+}
 
 }  // namespace
 
@@ -26,10 +56,44 @@ api::Expected<std::unique_ptr<LookupTables>> LookupTables::create(Device& device
 }
 
 api::Status LookupTables::build_ggx() {
+  if (load_ggx()) return api::ok_status();
+  if (auto st = compute_ggx(); !st) return st;
+  save_ggx();
+  return api::ok_status();
+}
+
+bool LookupTables::load_ggx() {
+  const std::string path = ggx_table_path(device_);
+  if (path.empty()) return false;
+  auto file = read_cache_file(path, kLutFileBytes);
+  const std::uint64_t key = ggx_table_key(device_.info());
+  if (!file || file->size() != kLutFileBytes ||
+      std::memcmp(file->data(), kLutMagic, sizeof kLutMagic) != 0 ||
+      std::memcmp(file->data() + sizeof kLutMagic, &key, sizeof key) != 0)
+    return false;
+  auto lut = device_.create_buffer(kLutBytes);
+  if (!lut) return false;
+  std::memcpy((*lut)->data(), file->data() + sizeof kLutMagic + sizeof key, kLutBytes);
+  ggx_ = std::move(*lut);
+  return true;
+}
+
+void LookupTables::save_ggx() const {
+  const std::string path = ggx_table_path(device_);
+  if (path.empty()) return;
+  std::vector<std::uint8_t> file(kLutFileBytes);
+  const std::uint64_t key = ggx_table_key(device_.info());
+  std::memcpy(file.data(), kLutMagic, sizeof kLutMagic);
+  std::memcpy(file.data() + sizeof kLutMagic, &key, sizeof key);
+  std::memcpy(file.data() + sizeof kLutMagic + sizeof key, ggx_->data(), kLutBytes);
+  (void)write_cache_file(path, file.data(), file.size());  // best effort: next start recomputes
+}
+
+api::Status LookupTables::compute_ggx() {
   auto kernel =
       device_.kernel("brdf_lut.comp", {}, {kLutWorkgroup, sizeof(LutPush), lookup_table_sizes()});
   if (!kernel) return kernel.error();
-  auto lut = device_.create_buffer(std::size_t(kLutSize) * kLutSize * 16);
+  auto lut = device_.create_buffer(kLutBytes);
   if (!lut) return lut.error();
   ggx_ = std::move(*lut);
   if (auto st = device_.run({{*kernel,

@@ -1,6 +1,7 @@
 // The integrators' precomputed tables: the GGX split-sum table (brdf_lut.comp, built when the
-// renderer starts) and the sheen albedo table (on the CPU, built by the first batch that has a
-// sheen material, so that no other material pays for it at start-up).
+// renderer starts, or read from the device's cache folder) and the sheen albedo table (on the
+// CPU, built by the first batch that has a sheen material, so that no other material pays for it
+// at start-up).
 #pragma once
 
 #include <memory>
@@ -30,7 +31,10 @@ class LookupTables {
 
  private:
   explicit LookupTables(Device& device) : device_(device) {}
-  api::Status build_ggx();
+  api::Status build_ggx();  // from the cache folder's file if it is this device's, else computed
+  bool load_ggx();
+  void save_ggx() const;
+  api::Status compute_ggx();
   api::Status build_sheen();
 
   Device& device_;

@@ -147,6 +147,7 @@ inline std::string environment_key(const RenderSettings& s) {
 struct RendererConfig {
   std::string device_substring;  // SWATCHD_VK_DEVICE: choose the device whose name contains it
   EnvironmentFileLoader load_environment_file;  // reads RenderSettings::environment_file
+  std::string cache_dir;  // SWATCHD_PIPELINE_CACHE_DIR: compiled pipelines, tables ("" = none)
 };
 
 api::Expected<std::unique_ptr<Renderer>> create_vulkan_renderer(const RendererConfig& config);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <thread>
 
 #include "api/srgb.hpp"
 
@@ -19,6 +21,31 @@ struct SwatchPush {
   std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
+// Compiles the variants a few at once, one thread per core: on lavapipe each is a
+// single-threaded LLVM compile, and a batch of new variants would otherwise wait for them in
+// turn. Errors are left to the caller's own device.kernel() call (failures are not cached).
+void compile_variants(Device& device, const std::vector<Defines>& variants,
+                      const KernelSpec& spec) {
+  if (variants.size() < 2) return;
+  const std::size_t threads =
+      std::min<std::size_t>(variants.size(), std::max(1u, std::thread::hardware_concurrency()));
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (std::size_t i = 0; i < threads; ++i)
+    pool.emplace_back([&] {
+      for (std::size_t j = next++; j < variants.size(); j = next++)
+        (void)device.kernel("swatch.comp", variants[j], spec);
+    });
+  for (std::thread& t : pool) t.join();
+}
+
+Defines chunk_defines(const RenderSettings& s, const Chunk& c) {
+  Defines defines = kernel_defines(s.model, c.span);
+  if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
+  if (!c.linear) defines["OUTPUT_DISPLAY"] = "1";  // display pixels only: written here
+  return defines;
+}
+
 }  // namespace
 
 api::Status render_split_sum(Device& device, const RenderSettings& s, const BatchTables& t,
@@ -28,16 +55,17 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
   const int bounces = std::clamp(s.quality.bounces, 1, 256);
   const int paths = split_sum_paths(s.quality.transmission_samples, aa, bounces);
   const KernelSpec spec{kSwatchWorkgroup, sizeof(SwatchPush), lookup_table_sizes()};
+  std::vector<Defines> variants;
+  for (const Chunk& c : chunks) variants.push_back(chunk_defines(s, c));
+  compile_variants(device, variants, spec);
   std::vector<Dispatch> pass;
-  for (Chunk& c : chunks) {
+  for (std::size_t i = 0; i < chunks.size(); ++i) {
+    Chunk& c = chunks[i];
     auto truncation = device.create_buffer(c.span.count * pixels * sizeof(float));
     if (!truncation) return truncation.error();
     c.truncation = std::move(*truncation);
-    Defines defines = kernel_defines(s.model, c.span);
-    if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
-    const bool display = !c.linear;  // the chunk wants display pixels only: write them here
-    if (display) defines["OUTPUT_DISPLAY"] = "1";
-    auto kernel = device.kernel("swatch.comp", defines, spec);
+    const bool display = !c.linear;
+    auto kernel = device.kernel("swatch.comp", variants[i], spec);
     if (!kernel) return kernel.error();
     std::vector<BufferBinding> buffers = table_bindings(t);
     if (display)

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 
 #include "compute/fault_injection.hpp"
+#include "compute/pipeline_cache.hpp"
 #include "compute/shader_interface.hpp"
 
 namespace swatchd::compute {
@@ -41,9 +43,11 @@ api::Status check_bindings(const Dispatch& d) {
 
 }  // namespace
 
-api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring) {
+api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring,
+                                                      const std::string& cache_dir) {
   if (auto fault = injected_fault(Fault::Device)) return *fault;  // tests: SWATCHD_FAULT=device
   std::unique_ptr<Device> d(new Device());
+  d->cache_dir_ = cache_dir;
   try {
     vk::ApplicationInfo app{.pApplicationName = "swatchd",
                             .applicationVersion = 1,
@@ -124,6 +128,7 @@ api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_
     d->info_.max_workgroup_count_z = props.limits.maxComputeWorkGroupCount[2];
     d->info_.max_storage_buffer_range = props.limits.maxStorageBufferRange;
     d->info_.shader_float64 = features.shaderFloat64 == VK_TRUE;
+    d->open_pipeline_cache(props);
   } catch (const std::exception& e) {
     return api::make_error(api::ErrorCode::NotReady,
                            std::string("Vulkan initialisation failed: ") + e.what() +
@@ -216,9 +221,40 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
   constants[std::uint32_t(SpecConstant::WorkgroupY)] = std::int32_t(spec.workgroup.y);
   for (const auto& [id, value] : spec.constants) constants[std::uint32_t(id)] = value;
   const std::string key = kernel_key(shader, defines, constants);
-  std::lock_guard<std::mutex> lock(kernels_mutex_);
-  if (auto it = kernels_.find(key); it != kernels_.end()) return it->second.get();
+  // One compile per key; different keys compile at once (split_sum compiles a batch's variants
+  // in parallel), so the lock is not held while glslang and the driver work.
+  std::promise<api::Expected<const Kernel*>> promise;
+  std::shared_future<api::Expected<const Kernel*>> pending;
+  {
+    std::lock_guard<std::mutex> lock(kernels_mutex_);
+    if (auto it = kernels_.find(key); it != kernels_.end()) return it->second.get();
+    if (auto it = building_.find(key); it != building_.end()) {
+      pending = it->second;
+    } else {
+      building_.emplace(key, promise.get_future().share());
+    }
+  }
+  if (pending.valid()) return pending.get();
+  auto built = build_kernel(key, shader, defines, spec, constants);
+  api::Expected<const Kernel*> out = api::make_error(api::ErrorCode::Internal, "");
+  {
+    std::lock_guard<std::mutex> lock(kernels_mutex_);
+    building_.erase(key);
+    if (built) {
+      out = built->get();
+      kernels_.emplace(key, std::move(*built));
+      save_pipeline_cache();
+    } else {
+      out = built.error();
+    }
+  }
+  promise.set_value(out);
+  return out;
+}
 
+api::Expected<std::unique_ptr<Kernel>> Device::build_kernel(
+    const std::string& key, const std::string& shader, const Defines& defines,
+    const KernelSpec& spec, const std::map<std::uint32_t, std::int32_t>& constants) {
   auto spirv = compile_compute_shader(shader, defines);
   if (!spirv) return spirv.error();
   auto interface = read_shader_interface(*spirv, shader);
@@ -273,13 +309,46 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
                                                  .pName = "main",
                                                  .pSpecializationInfo = &specialization},
                                        .layout = *k->layout};
-    k->pipeline = vk::raii::Pipeline(device_, nullptr, info);
+    k->pipeline = vk::raii::Pipeline(device_, pipeline_cache_, info);
   } catch (const std::exception& e) {
     return vulkan_error("creating the pipeline " + key, e);
   }
-  const Kernel* out = k.get();
-  kernels_.emplace(key, std::move(k));
-  return out;
+  return k;
+}
+
+// The file's data seeds the cache only if its header is this device's: Vulkan requires drivers
+// to check it too, but a short file must not reach one that trusts the length it reads.
+void Device::open_pipeline_cache(const vk::PhysicalDeviceProperties& props) {
+  static_assert(VK_UUID_SIZE == 16 && VK_PIPELINE_CACHE_HEADER_VERSION_ONE == 1);
+  PipelineCacheIdentity id{props.vendorID, props.deviceID, {}};
+  std::memcpy(id.uuid.data(), props.pipelineCacheUUID.data(), id.uuid.size());
+  std::vector<std::uint8_t> data;
+  if (!cache_dir_.empty()) {
+    pipeline_cache_path_ = cache_dir_ + "/" + pipeline_cache_file_name(id);
+    if (auto file = read_cache_file(pipeline_cache_path_, kMaxPipelineCacheBytes))
+      if (pipeline_cache_header_matches(*file, id)) data = std::move(*file);
+  }
+  try {
+    pipeline_cache_ = vk::raii::PipelineCache(
+        device_, vk::PipelineCacheCreateInfo{.initialDataSize = data.size(),
+                                             .pInitialData = data.empty() ? nullptr : data.data()});
+    pipeline_cache_loaded_ = data.size();
+  } catch (const std::exception&) {
+    // The driver refused the data after all: start empty (the file is rewritten on save).
+    pipeline_cache_ = vk::raii::PipelineCache(device_, vk::PipelineCacheCreateInfo{});
+    pipeline_cache_loaded_ = 0;
+  }
+}
+
+// Best effort: a cache that cannot be written costs compiles at the next start, not a render.
+void Device::save_pipeline_cache() {
+  if (pipeline_cache_path_.empty()) return;
+  try {
+    const std::vector<std::uint8_t> data = pipeline_cache_.getData();
+    if (data.size() <= kMaxPipelineCacheBytes)
+      (void)write_cache_file(pipeline_cache_path_, data.data(), data.size());
+  } catch (const std::exception&) {
+  }
 }
 
 std::size_t Device::compiled_kernels() const {

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -106,7 +107,10 @@ std::vector<std::uint8_t> push_bytes(const T& value) {
 
 class Device {
  public:
-  static api::Expected<std::unique_ptr<Device>> create(const std::string& device_substring);
+  // `cache_dir`: where the VkPipelineCache is kept across restarts (compute/pipeline_cache.hpp);
+  // empty: in memory only.
+  static api::Expected<std::unique_ptr<Device>> create(const std::string& device_substring,
+                                                       const std::string& cache_dir = "");
 
   // A buffer of `bytes` (contents undefined): a recycled one whose capacity fits, else a new
   // one of the next power-of-two capacity. Thread-safe.
@@ -117,9 +121,11 @@ class Device {
   void recycle(std::unique_ptr<Buffer> buffer);
   std::size_t idle_buffer_bytes() const;
   static constexpr std::size_t kMaxIdleBufferBytes = std::size_t(384) << 20;
+  static constexpr std::size_t kMaxPipelineCacheBytes = std::size_t(256) << 20;
 
   // Compiles (once per variant and constants) and returns the kernel. Fails if the shader has a
-  // specialization constant that `spec` does not set. Thread-safe.
+  // specialization constant that `spec` does not set. Thread-safe: callers of one key wait for
+  // its single compile; different keys compile concurrently.
   api::Expected<const Kernel*> kernel(const std::string& shader, const Defines& defines,
                                       const KernelSpec& spec);
 
@@ -130,9 +136,17 @@ class Device {
 
   const DeviceInfo& info() const { return info_; }
   std::size_t compiled_kernels() const;
+  // The folder of the on-disk caches ("" = none) and the pipeline cache file's bytes at start.
+  const std::string& cache_dir() const { return cache_dir_; }
+  std::size_t pipeline_cache_loaded_bytes() const { return pipeline_cache_loaded_; }
 
  private:
   Device() = default;
+  void open_pipeline_cache(const vk::PhysicalDeviceProperties& props);
+  api::Expected<std::unique_ptr<Kernel>> build_kernel(
+      const std::string& key, const std::string& shader, const Defines& defines,
+      const KernelSpec& spec, const std::map<std::uint32_t, std::int32_t>& constants);
+  void save_pipeline_cache();  // under kernels_mutex_
 
   vk::raii::Context context_;
   vk::raii::Instance instance_{nullptr};
@@ -148,8 +162,14 @@ class Device {
   std::vector<std::unique_ptr<Buffer>> idle_;  // oldest first
   std::size_t idle_bytes_ = 0;
 
+  std::string cache_dir_;
+  std::string pipeline_cache_path_;  // "" when there is no folder
+  std::size_t pipeline_cache_loaded_ = 0;
+  vk::raii::PipelineCache pipeline_cache_{nullptr};
+
   mutable std::mutex kernels_mutex_;
   std::map<std::string, std::unique_ptr<Kernel>> kernels_;
+  std::map<std::string, std::shared_future<api::Expected<const Kernel*>>> building_;
   std::mutex queue_mutex_;
 };
 

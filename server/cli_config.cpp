@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "api/option_table.hpp"
+#include "compute/pipeline_cache.hpp"
 #include "server/cli_help.hpp"
 
 namespace swatchd::cli {
@@ -115,6 +116,7 @@ std::string show_amount(const T& field) {
 compute::RendererConfig renderer_from_environment(const EnvLookup& env) {
   compute::RendererConfig rc{{}, server::load_environment_file};
   if (const char* dev = env("SWATCHD_VK_DEVICE")) rc.device_substring = dev;
+  rc.cache_dir = compute::pipeline_cache_dir(env);
   return rc;
 }
 
@@ -210,6 +212,13 @@ const std::vector<ServeSetting>& serve_settings() {
        },
        [](const ServeConfig& c) { return c.renderer.device_substring; },
        "first device with a compute queue"},
+      {"", "SWATCHD_PIPELINE_CACHE_DIR", "",
+       "folder of compiled pipelines and tables kept across restarts (`none`: keep nothing)",
+       [](ServeConfig& c, const std::string& v) {
+         c.renderer.cache_dir = v == "none" ? std::string() : v;
+         return true;
+       },
+       [](const ServeConfig& c) { return c.renderer.cache_dir; }, compute::kPipelineCacheDefault},
   };
   return settings;
 }

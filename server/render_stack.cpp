@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "compute/pipeline_cache.hpp"
+
 namespace swatchd::server {
 
 WorkerSizing size_workers(int cpus, int workers_flag) {
@@ -25,6 +27,12 @@ WorkerPoolConfig pool_config(const RenderStackConfig& c, const WorkerSizing& siz
   p.environment = c.worker_environment;
   if (std::getenv("LP_NUM_THREADS") == nullptr)
     p.environment.emplace_back("LP_NUM_THREADS", std::to_string(sizing.threads_per_worker));
+  // lavapipe keeps no pipelines in a VkPipelineCache (its data is the header alone); what it
+  // keeps is Mesa's shader cache of compiled kernels. Put that in the workers' cache folder too,
+  // unless the operator placed it.
+  const std::string dir = compute::pipeline_cache_dir(std::getenv);
+  if (!dir.empty() && std::getenv("MESA_SHADER_CACHE_DIR") == nullptr)
+    p.environment.emplace_back("MESA_SHADER_CACHE_DIR", dir + "/mesa");
   return p;
 }
 

@@ -110,6 +110,7 @@ class ServerProcess {
   bool ready() const { return ready_ms_ > 0; }
   double ready_ms() const { return ready_ms_; }  // exec to the first /readyz 200
   httplib::Client& client() { return *client_; }
+  int port() const { return port_; }
 
  private:
   pid_t pid_ = -1;

@@ -1,18 +1,26 @@
 // Benchmark (not a test): the targets of docs/performance.md, for this build and a baseline
 // binary side by side in the same run, each a `swatchd serve` child on loopback (so both pay
 // the same machine load), 256 x 256, default quality (`preview`):
-//   - exec to the first /readyz 200;
+//   - exec to the first /readyz 200, and a first request needing 6 new shader variants: cold
+//     (an empty SWATCHD_PIPELINE_CACHE_DIR, Mesa's shader cache off) and at a restart (the
+//     folder and Mesa's shader cache as a previous start of the same build left them);
 //   - a batch of 64 swatches (8 materials x 8 IORs) per request, ms per swatch end to end;
 //   - one swatch per request, p50 and p99 over sequential requests;
-//   - a first request needing 6 new shader variants (a fresh server, Mesa's shader cache off);
+//   - 1 and 8 concurrent clients sending one-swatch requests for --seconds each: throughput,
+//     p99 and every status seen;
 //   - the roofline: lavapipe's FMA rate (fma_probe.comp) against the split-sum kernel's FLOPs.
 //   build/tests/bench/bench_swatches --server build/swatchd [--baseline OTHER/swatchd]
-//                                    [--runs N] [--single N] [--starts N]
+//                                    [--runs N] [--single N] [--starts N] [--seconds S]
 // Prints Markdown tables of medians; tests/bench/performance_report.sh writes them into
 // docs/performance.md.
 #include <algorithm>
+#include <atomic>
 #include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -89,9 +97,49 @@ bool post(ServerProcess& s, const std::string& path, const std::string& body, Sa
 
 // Per build: the figures of the table.
 struct Figures {
-  std::vector<double> ready, batch_wall, single_wall, variants6;
+  std::vector<double> ready, batch_wall, single_wall, variants6, ready_warm, variants6_warm;
   std::map<std::string, std::vector<double>> batch_stage, single_stage;
+  double rps1 = 0, rps8 = 0, p99_1 = 0, p99_8 = 0;
+  std::set<std::string> statuses8;
 };
+
+// `clients` threads, each with its own connection, posting `body` back to back for `seconds`.
+struct Load {
+  double rps = 0, p99 = 0;
+  std::set<std::string> statuses;  // "200", "503 Retry-After: 1", ...
+};
+Load run_clients(int port, int clients, double seconds, const std::string& path,
+                 const std::string& body) {
+  std::mutex m;
+  std::vector<double> latencies;
+  Load out;
+  std::atomic<int> done{0};
+  const auto t0 = bench::Clock::now();
+  std::vector<std::thread> threads;
+  for (int c = 0; c < clients; ++c)
+    threads.emplace_back([&] {
+      httplib::Client client("127.0.0.1", port);
+      client.set_read_timeout(60, 0);
+      while (bench::ms_since(t0) < seconds * 1000) {
+        const auto t = bench::Clock::now();
+        auto res = client.Post(path.c_str(), body, "model/gltf+json");
+        const double ms = bench::ms_since(t);
+        std::string status = res ? std::to_string(res->status) : "no answer";
+        if (res && res->status != 200)
+          status += res->has_header("Retry-After") ? " Retry-After" : " no Retry-After";
+        std::lock_guard<std::mutex> lock(m);
+        out.statuses.insert(status);
+        if (res && res->status == 200) {
+          latencies.push_back(ms);
+          done++;
+        }
+      }
+    });
+  for (auto& t : threads) t.join();
+  out.rps = done.load() / (bench::ms_since(t0) / 1000);
+  out.p99 = bench::percentile(latencies, 0.99);
+  return out;
+}
 
 double per_swatch(double ms) {
   return ms / 64.0;
@@ -103,6 +151,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> binaries;
   std::vector<std::string> names;
   int runs = 9, single = 200, starts = 3;
+  double seconds = 10;
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--server")) {
       binaries.insert(binaries.begin(), argv[++i]);
@@ -116,6 +165,8 @@ int main(int argc, char** argv) {
       single = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--starts")) {
       starts = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--seconds")) {
+      seconds = std::atof(argv[++i]);
     }
   }
   if (binaries.empty()) {
@@ -123,22 +174,52 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<Figures> fig(binaries.size());
-  const std::vector<std::string> cached_env = {"MESA_SHADER_CACHE_DISABLE=true"};
+  const std::vector<std::string> cached_env = {"MESA_SHADER_CACHE_DISABLE=true",
+                                               "SWATCHD_PIPELINE_CACHE_DIR=none"};
 
-  // Start-up and the 6-variant first request: fresh servers, alternating builds.
+  // Start-up and the 6-variant first request: fresh servers, alternating builds. Cold: a new
+  // empty cache folder each start. Restart: one folder per build, filled by a first start (not
+  // counted) that also renders the plain swatch; the baseline ignores the folder but not
+  // Mesa's shader cache in it.
   const std::string six = six_variant_materials();
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() / ("bench_swatches-" + std::to_string(::getpid()));
+  const auto start = [&](std::size_t b, const std::vector<std::string>& env, double* ready,
+                         double* variants) {
+    ServerProcess s(binaries[b], env);
+    if (!s.ready()) {
+      std::fprintf(stderr, "%s did not become ready\n", binaries[b].c_str());
+      return false;
+    }
+    if (ready) *ready = s.ready_ms();
+    Sample x;
+    if (!post(s, "/v1/swatches?ior=1.5", six, x)) return false;
+    if (variants) *variants = x.wall;
+    return variants || post(s, "/v1/swatches?ior=1.5", plain_materials(1), x);
+  };
+  const auto warm_env = [&](std::size_t b) {
+    const std::string dir = (scratch / ("warm" + std::to_string(b))).string();
+    return std::vector<std::string>{"MESA_SHADER_CACHE_DISABLE=false",
+                                    "MESA_SHADER_CACHE_DIR=" + dir + "/mesa",
+                                    "SWATCHD_PIPELINE_CACHE_DIR=" + dir};
+  };
+  for (std::size_t b = 0; b < binaries.size(); ++b)
+    if (!start(b, warm_env(b), nullptr, nullptr)) return 1;
   for (int r = 0; r < starts; ++r)
     for (std::size_t b = 0; b < binaries.size(); ++b) {
-      ServerProcess s(binaries[b], cached_env);
-      if (!s.ready()) {
-        std::fprintf(stderr, "%s did not become ready\n", binaries[b].c_str());
+      const std::string cold_dir =
+          (scratch / ("cold" + std::to_string(b) + "-" + std::to_string(r))).string();
+      double ready = 0, variants = 0;
+      if (!start(b, {"MESA_SHADER_CACHE_DISABLE=true", "SWATCHD_PIPELINE_CACHE_DIR=" + cold_dir},
+                 &ready, &variants))
         return 1;
-      }
-      fig[b].ready.push_back(s.ready_ms());
-      Sample x;
-      if (!post(s, "/v1/swatches?ior=1.5", six, x)) return 1;
-      fig[b].variants6.push_back(x.wall);
+      fig[b].ready.push_back(ready);
+      fig[b].variants6.push_back(variants);
+      if (!start(b, warm_env(b), &ready, &variants)) return 1;
+      fig[b].ready_warm.push_back(ready);
+      fig[b].variants6_warm.push_back(variants);
     }
+  std::filesystem::remove_all(scratch);
 
   // Warm servers: the batch of 64 and the single swatch, requests alternating between builds.
   std::vector<std::unique_ptr<ServerProcess>> servers;
@@ -166,6 +247,17 @@ int main(int argc, char** argv) {
         fig[b].single_wall.push_back(x.wall);
         for (const auto& [key, v] : x.timing) fig[b].single_stage[key].push_back(v);
       }
+  // Concurrent clients: one, then eight, on each build in turn (the other one idle).
+  for (std::size_t b = 0; b < servers.size(); ++b) {
+    const Load one = run_clients(servers[b]->port(), 1, seconds, single_path, single_body);
+    const Load eight = run_clients(servers[b]->port(), 8, seconds, single_path, single_body);
+    fig[b].rps1 = one.rps;
+    fig[b].p99_1 = one.p99;
+    fig[b].rps8 = eight.rps;
+    fig[b].p99_8 = eight.p99;
+    fig[b].statuses8 = eight.statuses;
+    fig[b].statuses8.insert(one.statuses.begin(), one.statuses.end());
+  }
   servers.clear();
 
   std::printf("| figure | target |");
@@ -185,10 +277,14 @@ int main(int argc, char** argv) {
     if (v.size() == 2) std::printf(" %.2fx |", v[0] > 0 ? v[1] / v[0] : 0.0);
     std::printf("\n");
   };
-  row("exec to /readyz 200 (ms)", "<= 1000",
+  row("exec to /readyz 200, cold (ms)", "<= 1000",
       [](const Figures& f) { return bench::median(f.ready); });
-  row("first request needing 6 new variants (ms)", "<= 1000",
+  row("exec to /readyz 200, restart (ms)", "<= 1000",
+      [](const Figures& f) { return bench::median(f.ready_warm); });
+  row("first request needing 6 new variants, cold (ms)", "<= 1000",
       [](const Figures& f) { return bench::median(f.variants6); });
+  row("first request needing 6 new variants, restart (ms)", "<= 1000",
+      [](const Figures& f) { return bench::median(f.variants6_warm); });
   row("batch of 64: end to end per swatch (ms)", "<= 4.8",
       [](const Figures& f) { return per_swatch(bench::median(f.batch_wall)); });
   for (const char* stage : {"parse", "render", "tonemap", "encode"}) {
@@ -209,11 +305,21 @@ int main(int argc, char** argv) {
       return it == f.single_stage.end() ? 0.0 : bench::median(it->second);
     });
   }
+  row("1 client: one-swatch requests per second", "", [](const Figures& f) { return f.rps1; });
+  row("8 clients: one-swatch requests per second", "", [](const Figures& f) { return f.rps8; });
+  row("8 clients / 1 client, throughput (x)", ">= 2.5",
+      [](const Figures& f) { return f.rps1 > 0 ? f.rps8 / f.rps1 : 0.0; });
+  row("8 clients: p99 (ms)", "<= 50", [](const Figures& f) { return f.p99_8; });
+  for (std::size_t b = 0; b < fig.size(); ++b) {
+    std::string seen;
+    for (const std::string& st : fig[b].statuses8) seen += (seen.empty() ? "" : ", ") + st;
+    std::printf("\nstatuses seen by the clients (%s): %s\n", names[b].c_str(), seen.c_str());
+  }
   std::printf(
       "\nmedians; %d start(s) per build, %d batch requests, %d single requests per build, "
-      "alternating between builds; 256 x 256, quality preview; servers run with "
-      "MESA_SHADER_CACHE_DISABLE=true\n\n",
-      starts, runs, (single + 9) / 10 * 10);
+      "alternating between builds; clients %.0f s each, one build at a time; 256 x 256, "
+      "quality preview; warm servers run with MESA_SHADER_CACHE_DISABLE=true\n\n",
+      starts, runs, (single + 9) / 10 * 10, seconds);
 
   // The roofline, in this process once the servers are gone.
   const auto roof = bench::measure_roofline();

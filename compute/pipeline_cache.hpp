@@ -1,0 +1,47 @@
+// What a worker keeps on disk across restarts so that start-up does not redo its compiles: a
+// VkPipelineCache per device and the GGX table (compute/lookup_tables.cpp), in one folder
+// (SWATCHD_PIPELINE_CACHE_DIR). Every file is checked before use; a short, foreign or corrupt
+// one is ignored and rewritten.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace swatchd::compute {
+
+// The folder from SWATCHD_PIPELINE_CACHE_DIR ("none": no folder), else $XDG_CACHE_HOME/swatchd,
+// else $HOME/.cache/swatchd, else none (""). `env` looks a variable up (null: unset).
+std::string pipeline_cache_dir(const std::function<const char*(const char*)>& env);
+inline constexpr const char* kPipelineCacheDefault = "$XDG_CACHE_HOME/swatchd or ~/.cache/swatchd";
+
+// What a VkPipelineCache header names: VkPhysicalDeviceProperties' vendorID, deviceID and
+// pipelineCacheUUID.
+struct PipelineCacheIdentity {
+  std::uint32_t vendor = 0, device = 0;
+  std::array<std::uint8_t, 16> uuid{};
+};
+
+// True when `data` starts with a VkPipelineCacheHeaderVersionOne for this device (length,
+// version, vendor, device and pipelineCacheUUID), so it may be handed to the driver.
+bool pipeline_cache_header_matches(const std::vector<std::uint8_t>& data,
+                                   const PipelineCacheIdentity& id);
+
+// The whole file, or nothing if it cannot be read. At most `max_bytes`.
+std::optional<std::vector<std::uint8_t>> read_cache_file(const std::string& path,
+                                                         std::size_t max_bytes);
+// Writes through a temporary file in the same folder and renames it over `path`, so a reader
+// (another worker) sees the old file or the new one, never a part. Creates the folder.
+bool write_cache_file(const std::string& path, const void* data, std::size_t bytes);
+
+// "pipelines-<vendor>-<device>-<uuid>.bin": one file per device model and driver build.
+std::string pipeline_cache_file_name(const PipelineCacheIdentity& id);
+
+// FNV-1a over bytes, for cache keys (not for security).
+std::uint64_t fnv1a(const void* data, std::size_t bytes,
+                    std::uint64_t seed = 1469598103934665603ull);
+
+}  // namespace swatchd::compute
