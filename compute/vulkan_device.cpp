@@ -235,7 +235,14 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
     }
   }
   if (pending.valid()) return pending.get();
-  auto built = build_kernel(key, shader, defines, spec, constants);
+  // Whatever happens, the key leaves building_ and its waiters get an answer.
+  api::Expected<std::unique_ptr<Kernel>> built =
+      api::make_error(api::ErrorCode::Internal, "compiling " + key + " threw");
+  try {
+    built = build_kernel(key, shader, defines, spec, constants);
+  } catch (const std::exception& e) {
+    built = api::make_error(api::ErrorCode::RenderFailed, "compiling " + key + ": " + e.what());
+  }
   api::Expected<const Kernel*> out = api::make_error(api::ErrorCode::Internal, "");
   {
     std::lock_guard<std::mutex> lock(kernels_mutex_);

@@ -37,9 +37,11 @@ vec3 env_bilinear_uv(ivec4 level, vec2 uv) {
   int y0 = int(floor(fy));
   float tx = fx - float(x0);
   float ty = fy - float(y0);
-  // Wrap in u without %: x0 is in [-1, w - 1] for u in [0, 1], and lavapipe turns an integer
-  // remainder into one scalar division per SIMD lane. Equal to ((x0 % w) + w) % w on [-w, 2w).
-  int xa = x0 < 0 ? x0 + w : (x0 >= w ? x0 - w : x0);
+  // Wrap in u without %, which lavapipe turns into one scalar division per SIMD lane. For u in
+  // [0, 1], x0 is in [-1, w - 1] and this equals ((x0 % w) + w) % w; the clamp keeps a NaN or
+  // out-of-range u (whose pixel is NaN anyway) inside the level.
+  int xc = clamp(x0, -1, w - 1);
+  int xa = xc < 0 ? xc + w : xc;
   int xb = xa + 1 < w ? xa + 1 : 0;
   int yb = min(y0 + 1, h - 1);
   vec3 top = mix(env_texel(level, xa, y0), env_texel(level, xb, y0), tx);
