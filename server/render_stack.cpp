@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "compute/pipeline_cache.hpp"
@@ -31,8 +32,11 @@ WorkerPoolConfig pool_config(const RenderStackConfig& c, const WorkerSizing& siz
   // keeps is Mesa's shader cache of compiled kernels. Put that in the workers' cache folder too,
   // unless the operator placed it.
   const std::string dir = compute::pipeline_cache_dir(std::getenv);
-  if (!dir.empty() && std::getenv("MESA_SHADER_CACHE_DIR") == nullptr)
+  if (!dir.empty() && std::getenv("MESA_SHADER_CACHE_DIR") == nullptr) {
+    std::error_code ec;  // Mesa creates the last level only; without the folder it caches nothing
+    std::filesystem::create_directories(dir + "/mesa", ec);
     p.environment.emplace_back("MESA_SHADER_CACHE_DIR", dir + "/mesa");
+  }
   return p;
 }
 

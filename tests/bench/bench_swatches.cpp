@@ -199,6 +199,7 @@ int main(int argc, char** argv) {
   };
   const auto warm_env = [&](std::size_t b) {
     const std::string dir = (scratch / ("warm" + std::to_string(b))).string();
+    std::filesystem::create_directories(dir + "/mesa");  // Mesa creates one level, not a path
     return std::vector<std::string>{"MESA_SHADER_CACHE_DISABLE=false",
                                     "MESA_SHADER_CACHE_DIR=" + dir + "/mesa",
                                     "SWATCHD_PIPELINE_CACHE_DIR=" + dir};
