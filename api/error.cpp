@@ -30,6 +30,8 @@ const char* code_name(ErrorCode code) {
       return "limit_exceeded";
     case ErrorCode::StrictWarning:
       return "strict_warning";
+    case ErrorCode::Unauthorized:
+      return "unauthorized";
     case ErrorCode::NotFound:
       return "not_found";
     case ErrorCode::Busy:
@@ -55,6 +57,8 @@ int http_status(ErrorCode code) {
     case ErrorCode::MalformedOption:
     case ErrorCode::MalformedUpload:
       return 400;
+    case ErrorCode::Unauthorized:
+      return 401;
     case ErrorCode::NotFound:
       return 404;
     case ErrorCode::LengthRequired:

@@ -24,6 +24,7 @@ enum class ErrorCode {
   UnsupportedExtension,  // 422: extensionsRequired names something that changes the look
   LimitExceeded,         // 422: a configured limit (JSON depth, pixels, swatch count)
   StrictWarning,         // 422: strict=true and the request produced a warning
+  Unauthorized,          // 401 + WWW-Authenticate: no or a wrong bearer token (server/auth)
   NotFound,              // 404
   Busy,                  // 503 + Retry-After: the render queue is full
   NotReady,              // 503 + Retry-After: the server is stopping and takes no new work

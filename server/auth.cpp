@@ -39,15 +39,8 @@ api::Expected<std::vector<std::string>> read_digests(const std::string& path) {
   return out;
 }
 
-// Built here rather than from an api::ErrorCode: only the HTTP front door has credentials.
 AuthFailure unauthorized(const char* detail, bool wrong) {
-  Problem p;
-  p.status = 401;
-  p.code = "unauthorized";
-  p.type = std::string(kProblemTypeBase) + p.code;
-  p.title = "Unauthorized";
-  p.detail = detail;
-  return {std::move(p),
+  return {problem_from_error(api::make_error(api::ErrorCode::Unauthorized, detail)),
           wrong ? R"(Bearer realm="swatchd", error="invalid_token")" : R"(Bearer realm="swatchd")"};
 }
 

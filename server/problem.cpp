@@ -33,6 +33,8 @@ const char* problem_title(api::ErrorCode code) {
       return "Limit exceeded";
     case ErrorCode::StrictWarning:
       return "Warning in strict mode";
+    case ErrorCode::Unauthorized:
+      return "Unauthorized";
     case ErrorCode::NotFound:
       return "Not found";
     case ErrorCode::Busy:

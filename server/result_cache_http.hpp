@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/etag.hpp"
 #include "server/result_cache.hpp"
 #include "server/swatch_service.hpp"
 
@@ -43,8 +44,5 @@ class CachedSwatches {
   std::string renderer_version_;
   ServiceConfig service_;
 };
-
-// If-None-Match (RFC 9110 13.1.2, weak comparison): "*", or a list naming `etag`.
-bool if_none_match_matches(std::string_view header, std::string_view etag);
 
 }  // namespace swatchd::server

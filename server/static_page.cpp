@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "server/embedded_static.hpp"
+#include "server/etag.hpp"
 
 namespace swatchd::server {
 namespace {
@@ -23,12 +24,6 @@ std::string fnv1a_etag(std::string_view bytes) {
 
 bool ends_with(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
 }
 
 }  // namespace
@@ -63,19 +58,6 @@ const StaticFile* find_static_file(std::string_view path) {
   return nullptr;
 }
 
-bool etag_matches(std::string_view header, std::string_view etag) {
-  if (ends_with(etag, "\"") && etag.rfind("W/", 0) == 0) etag.remove_prefix(2);
-  while (!header.empty()) {
-    const auto comma = header.find(',');
-    std::string_view tag = trim(header.substr(0, comma));
-    header = comma == std::string_view::npos ? std::string_view() : header.substr(comma + 1);
-    if (tag == "*") return true;
-    if (tag.rfind("W/", 0) == 0) tag.remove_prefix(2);
-    if (!tag.empty() && tag == etag) return true;
-  }
-  return false;
-}
-
 StaticAnswer answer_static(const StaticFile& file, std::string_view if_none_match) {
   StaticAnswer a;
   // no-cache: the URLs carry no version, so a browser must revalidate (a cheap 304) rather than
@@ -85,7 +67,7 @@ StaticAnswer answer_static(const StaticFile& file, std::string_view if_none_matc
                {"Content-Security-Policy", kStaticContentSecurityPolicy},
                {"X-Content-Type-Options", "nosniff"},
                {"Referrer-Policy", "no-referrer"}};
-  if (!if_none_match.empty() && etag_matches(if_none_match, file.etag)) {
+  if (!if_none_match.empty() && if_none_match_matches(if_none_match, file.etag)) {
     a.status = 304;
     return a;
   }

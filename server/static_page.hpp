@@ -37,10 +37,6 @@ const StaticFile* find_static_file(std::string_view path);
 // charset=utf-8"); application/octet-stream for an unknown one.
 std::string static_content_type(std::string_view file_name);
 
-// True when an If-None-Match value ("\"a\", W/\"b\"" or "*") names `etag`, by the weak
-// comparison RFC 9110 section 13.1.2 prescribes for If-None-Match.
-bool etag_matches(std::string_view if_none_match, std::string_view etag);
-
 struct StaticAnswer {
   int status = 200;  // 200, or 304 when If-None-Match matched
   std::vector<std::pair<std::string, std::string>> headers;

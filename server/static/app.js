@@ -22,6 +22,14 @@ const OPTIONS = [
   { param: 'size', value: () => $('size').value.trim() },
 ];
 
+// The bearer token (services run with --auth-tokens-file): kept for this tab only.
+const TOKEN_KEY = 'swatchd-token';
+
+function authHeaders() {
+  const token = $('token').value.trim();
+  return token ? { Authorization: `Bearer ${token}` } : {};
+}
+
 const state = {
   upload: null,          // { model, resources, missing, unused } from files.js
   environmentFile: null, // an .hdr/.exr for environment=upload
@@ -83,7 +91,7 @@ function syncControls() {
 async function loadInfo() {
   let info;
   try {
-    const res = await fetch('/v1/info');
+    const res = await fetch('/v1/info', { headers: authHeaders() });
     if (!res.ok) return;
     info = await res.json();
   } catch {
@@ -249,7 +257,9 @@ async function render() {
   const started = performance.now();
   try {
     const params = query();
-    const res = await fetch(`/v1/swatches?${params}`, { method: 'POST', body, signal: controller.signal });
+    const res = await fetch(`/v1/swatches?${params}`, {
+      method: 'POST', body, headers: authHeaders(), signal: controller.signal,
+    });
     if (!res.ok) {
       const problem = await readProblem(res);
       if (generation !== state.generation) return;
@@ -350,6 +360,10 @@ function wire() {
   });
   form.addEventListener('change', (e) => {
     if (e.target.id === 'environment-file') return;  // handled above
+    if (e.target.id === 'token') {
+      sessionStorage.setItem(TOKEN_KEY, $('token').value.trim());
+      loadInfo();  // the lists may have been refused without it
+    }
     syncControls();
     soon();
   });
@@ -358,5 +372,6 @@ function wire() {
   syncControls();
 }
 
+$('token').value = sessionStorage.getItem(TOKEN_KEY) || '';
 wire();
 loadInfo().finally(() => document.body.setAttribute('data-ready', 'true'));

@@ -14,11 +14,11 @@ export const swatchdBinary = resolve(process.env.SWATCHD_BIN || join(here, '..',
 
 // ---- swatchd ------------------------------------------------------------------------------
 
-// Starts `swatchd serve --port 0` and resolves once it listens and /readyz answers 200 (it
+// Starts `swatchd serve --port 0` (plus `args`) and resolves once it listens and /readyz answers 200 (it
 // answers 503 until a render worker is up). On failure the child is killed, so that a failed
 // start cannot keep the test runner alive.
-export async function startSwatchd({ timeoutMs = 120000 } = {}) {
-  const child = spawn(swatchdBinary, ['serve', '--host', '127.0.0.1', '--port', '0'], {
+export async function startSwatchd({ timeoutMs = 120000, args = [] } = {}) {
+  const child = spawn(swatchdBinary, ['serve', '--host', '127.0.0.1', '--port', '0', ...args], {
     stdio: ['ignore', 'ignore', 'pipe'],
     env: { ...process.env, MESA_SHADER_CACHE_DISABLE: 'true' },
   });

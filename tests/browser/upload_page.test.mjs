@@ -4,7 +4,9 @@
 // server's PNGs, an uploaded environment lights the sheet, and a broken file shows the server's
 // problem as text. Run by tests/browser/run.sh.
 import assert from 'node:assert/strict';
-import { readFile } from 'node:fs/promises';
+import { mkdtemp, readFile, rm, writeFile } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { after, before, test } from 'node:test';
 import {
   displayed, glb, launchBrowser, pngSize, solidPng, srgbDecode, startSwatchd, uniformHdr, unlitGltf,
@@ -277,6 +279,30 @@ test("a broken file shows the server's problem as text", async () => {
   assert.ok(shown.includes(String(direct.status)), `"${shown}" lacks the status`);
   assert.equal(await page.$$eval('canvas[data-swatch]', (cs) => cs.length), 0);
   assert.match(await page.textContent('#status'), /was not rendered/);
+});
+
+test('with tokens on, the page renders once its token field holds one', async () => {
+  const dir = await mkdtemp(join(tmpdir(), 'swatchd-token-'));
+  const tokens = join(dir, 'tokens');
+  await writeFile(tokens, 'page-test-token\n');
+  const guarded = await startSwatchd({ args: ['--auth-tokens-file', tokens] });
+  try {
+    const res = await page.goto(`${guarded.base}/`);
+    assert.equal(res.status(), 200, 'the page itself stays open');
+    await page.waitForSelector('body[data-ready]');
+    await page.evaluate(() => sessionStorage.removeItem('swatchd-token'));
+    const gltf = JSON.stringify(unlitGltf([{ name: 'guarded', color: ORANGE }]));
+    await page.setInputFiles('#files', file('guarded.gltf', gltf, 'model/gltf+json'));
+    await page.waitForFunction(() => /bearer/i.test(document.querySelector('#problem').textContent),
+      null, { timeout: 60000 });
+    await setField('token', 'page-test-token');
+    await waitForSheet('guarded.gltf', 1);
+    assert.equal(await page.evaluate(() => sessionStorage.getItem('swatchd-token')), 'page-test-token');
+    assert.ok(!page.url().includes('page-test-token'), 'the token never enters the address');
+  } finally {
+    await guarded.stop();
+    await rm(dir, { recursive: true, force: true });
+  }
 });
 
 test('the page logged no error and broke no Content-Security-Policy rule', () => {

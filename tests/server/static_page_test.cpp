@@ -14,7 +14,6 @@
 namespace {
 
 using swatchd::server::answer_static;
-using swatchd::server::etag_matches;
 using swatchd::server::find_static_file;
 using swatchd::server::kStaticContentSecurityPolicy;
 using swatchd::server::static_content_type;
@@ -56,17 +55,6 @@ TEST(StaticPage, EtagsAreStrongQuotedAndDifferPerFile) {
     EXPECT_EQ(f.etag.back(), '"');
     EXPECT_TRUE(seen.insert(f.etag).second) << f.path << " shares its ETag";
   }
-}
-
-TEST(StaticPage, IfNoneMatchUsesWeakComparisonAndLists) {
-  EXPECT_TRUE(etag_matches("\"abc\"", "\"abc\""));
-  EXPECT_TRUE(etag_matches("W/\"abc\"", "\"abc\""));
-  EXPECT_TRUE(etag_matches("\"x\", W/\"abc\" ,\"y\"", "\"abc\""));
-  EXPECT_TRUE(etag_matches("*", "\"abc\""));
-  EXPECT_FALSE(etag_matches("\"abd\"", "\"abc\""));
-  EXPECT_FALSE(etag_matches("abc", "\"abc\""));
-  EXPECT_FALSE(etag_matches("", "\"abc\""));
-  EXPECT_FALSE(etag_matches(",,", "\"abc\""));
 }
 
 TEST(StaticPage, MatchingEtagAnswers304WithoutBody) {
