@@ -56,6 +56,8 @@ find_package(OpenSSL REQUIRED)  # libcrypto: SHA-256 of the result cache's keys
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+pkg_check_modules(LIBWEBP REQUIRED IMPORTED_TARGET libwebp)  # format=webp (server/image_io_webp.cpp)
+pkg_check_modules(LIBHEIF REQUIRED IMPORTED_TARGET libheif)  # format=avif (server/image_io_avif.cpp)
 # prometheus-cpp's core (registry, metric types, text serializer) only: GET /metrics is served by
 # our own HTTP server, so neither its civetweb exposer nor its push client is linked.
 pkg_check_modules(PROMETHEUS REQUIRED IMPORTED_TARGET prometheus-cpp-core)
@@ -101,7 +103,8 @@ add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES} ${SWATCHD_EMBEDDED_S
 target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swatchd_server
   PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
-  PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE PkgConfig::PROMETHEUS swatchd_warnings)
+  PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF
+          PkgConfig::PROMETHEUS swatchd_warnings)
 target_compile_definitions(swatchd_server PRIVATE SWATCHD_VERSION="${PROJECT_VERSION}")
 
 add_executable(swatchd server/main.cpp)

@@ -39,6 +39,10 @@ paths:
         the same bytes) on any replica of one build. A repeat is served from the result cache
         (`Swatch-Cache: hit`); `If-None-Match` with the tag answers 304 without rendering.
       parameters:
+        - name: Accept
+          in: header
+          description: "With `format=auto`: the image types the client takes, with q-values (RFC 9110, 12.5.1)."
+          schema: {type: string, example: "image/avif,image/webp,*/*;q=0.8"}
         - name: If-None-Match
           in: header
           description: ETags of answers the client holds; one naming this request's answers 304.
@@ -89,12 +93,25 @@ paths:
             example: "#ffffff"
         - name: tonemap
           in: query
-          description: Display transform before the piecewise sRGB encoding (PNG only).
+          description: Display transform before the piecewise sRGB encoding (every format but `exr`).
           schema: {type: string, enum: [pbr-neutral, aces, none], default: pbr-neutral}
         - name: format
           in: query
-          description: "`png`: tone-mapped 8-bit sRGB. `exr`: linear scene-referred half-float RGBA, no tone mapping."
-          schema: {type: string, enum: [png, exr], default: png}
+          description: |
+            The encoding. `png`, `webp`, `jpeg` and `avif` are tone-mapped 8-bit sRGB: `png`
+            lossless; `webp` lossless (every byte, through libwebp) unless `webp_quality` is
+            given; `avif` lossy at quality 90 (libheif's AV1 encoder); `jpeg` at quality 90,
+            opaque backgrounds only (with `background=transparent` it is a 422 naming `format`).
+            `webp`, `avif` and `png` carry alpha only with `background=transparent`. `exr`: linear
+            scene-referred half-float RGBA, no tone mapping. `auto`: png, webp, avif or jpeg as
+            the `Accept` header prefers (q-values; a type named outright beats `image/*` and
+            `*/*`; png when nothing fits; never jpeg for a transparent background); the answer
+            then carries `Vary: Accept`. The sheet and every image of `layout=json` use it.
+          schema: {type: string, enum: [png, exr, webp, jpeg, avif, auto], default: png}
+        - name: webp_quality
+          in: query
+          description: "`format=webp` (or `auto` choosing webp): lossy at this quality, 1 (smallest) to 100. Without it WebP is lossless."
+          schema: {type: integer, minimum: 1, maximum: 100}
         - name: png_compression
           in: query
           description: "PNG only: the deflate effort, 0 (stored) to 12 (smallest); 1, the fastest, is the default. Lossless at every level."
@@ -207,8 +224,12 @@ paths:
             ETag: {$ref: "#/components/headers/ETag"}
             Cache-Control: {description: "`private, no-cache`: keep it, revalidate with If-None-Match", schema: {type: string}}
             Swatch-Cache: {description: "`hit` (from the result cache) or `miss` (rendered now)", schema: {type: string, enum: [hit, miss]}}
+            Vary: {$ref: "#/components/headers/VaryAccept"}
           content:
             image/png: {schema: {type: string, format: binary}}
+            image/webp: {schema: {type: string, format: binary}}
+            image/avif: {schema: {type: string, format: binary}}
+            image/jpeg: {schema: {type: string, format: binary}}
             image/x-exr: {schema: {type: string, format: binary}}
             application/json:
               schema: {$ref: "#/components/schemas/Manifest"}
@@ -216,6 +237,7 @@ paths:
           description: If-None-Match named this request's answer; nothing was rendered.
           headers:
             ETag: {$ref: "#/components/headers/ETag"}
+            Vary: {$ref: "#/components/headers/VaryAccept"}
         "400": {$ref: "#/components/responses/Problem"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "411": {$ref: "#/components/responses/Problem"}
@@ -278,6 +300,9 @@ components:
     ETag:
       description: 'Strong entity tag: "<SHA-256 of the request''s content key, 64 hex digits>"'
       schema: {type: string}
+    VaryAccept:
+      description: "`Accept`, on every answer to `format=auto` (the format depends on it); absent otherwise."
+      schema: {type: string, enum: [Accept]}
   responses:
     Unauthorized:
       description: No or a wrong bearer token (only with --auth-tokens-file).

@@ -39,13 +39,14 @@ struct OptionSpec {
   std::string_view help;           // one line; for an Integer also the rule its range error names
   CliForm cli = CliForm::Value;
   bool knob = false;  // a quality knob: applied over the `quality` preset, after every option
+  std::string_view unset = "";  // what leaving it out means, when there is no default value
 };
 
 namespace option_words {
 inline constexpr std::string_view kBackground[] = {"checker", "pattern", "environment",
                                                    "transparent"};
 inline constexpr std::string_view kTonemap[] = {"pbr-neutral", "aces", "none"};
-inline constexpr std::string_view kFormat[] = {"png", "exr"};
+inline constexpr std::string_view kFormat[] = {"png", "exr", "webp", "jpeg", "avif", "auto"};
 inline constexpr std::string_view kLayout[] = {"sheet", "json"};
 inline constexpr std::string_view kModel[] = {"physical", "gltf"};
 inline constexpr std::string_view kBool[] = {"true", "false"};
@@ -104,14 +105,25 @@ inline constexpr OptionSpec kOptionTable[] = {
      {},
      "pbr-neutral",
      "",
-     "display transform before the sRGB encoding (PNG only)"},
+     "display transform before the sRGB encoding (every format but `exr`)"},
     {"format",
      OptionKind::Choice,
      option_words::kFormat,
      {},
      "png",
      "",
-     "the encoding (`exr`: linear half float, not tone mapped)"},
+     "the encoding: `webp` lossless unless `webp_quality`, `jpeg` (opaque backgrounds) and `avif` "
+     "at quality 90, `exr` linear half float (not tone mapped), `auto` chosen from `Accept`"},
+    {"webp_quality",
+     OptionKind::Integer,
+     {},
+     {1, 100},
+     "",
+     "",
+     "lossy WebP at this quality; without it WebP is lossless",
+     CliForm::Value,
+     false,
+     "lossless"},
     {"png_compression",
      OptionKind::Integer,
      {},
@@ -150,7 +162,9 @@ inline constexpr OptionSpec kOptionTable[] = {
      "",
      "milliseconds the request may queue and render (at most --render-deadline-ms), then 503 "
      "`deadline_exceeded`",
-     CliForm::None},
+     CliForm::None,
+     false,
+     "the server's maximum"},
     {"quality",
      OptionKind::Choice,
      option_words::kQuality,

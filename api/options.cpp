@@ -330,6 +330,10 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_ranged(name, value);
       if (!v) return v.error();
       o.png_compression = *v;
+    } else if (name == "webp_quality") {
+      auto v = parse_ranged(name, value);
+      if (!v) return v.error();
+      o.webp_quality = *v;
     } else if (name == "format") {
       auto v = parse_enum<Format>(name, value);
       if (!v) return v.error();
@@ -364,6 +368,10 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
     if (auto s = apply_knob(o.quality, name, value); !s) return s.error();
     if (o.quality.preset.find('+') == std::string::npos) o.quality.preset += "+custom";
   }
+  if (o.format == Format::Jpeg && o.background.kind == Background::Kind::Transparent)
+    return invalid("format",
+                   "format=jpeg has no alpha channel, and background=transparent needs one: use "
+                   "format=png, webp or avif, or an opaque background");
   const std::uint64_t swatches_per_material = o.iors.size();
   const std::uint64_t pixels = swatches_per_material * std::uint64_t(o.size) * o.size;
   if (pixels > limits.max_output_pixels)

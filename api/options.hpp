@@ -18,7 +18,8 @@ namespace swatchd::api {
 
 // In the order of their words in api/option_table.hpp (option_words::kTonemap, ...).
 enum class Tonemap { PbrNeutral, Aces, None };
-enum class Format { Png, Exr };
+// Auto is resolved from the request's Accept header (server/output_format.hpp) before rendering.
+enum class Format { Png, Exr, Webp, Jpeg, Avif, Auto };
 enum class Layout { Sheet, Json };
 enum class Model { Physical, Gltf };
 
@@ -51,6 +52,7 @@ struct SwatchOptions {
   Tonemap tonemap = default_choice<Tonemap>("tonemap");
   Format format = default_choice<Format>("format");
   int png_compression = default_integer("png_compression");  // libdeflate level
+  int webp_quality = 0;  // 1..100 = lossy WebP at that quality; 0 = lossless
   Layout layout = default_choice<Layout>("layout");
   Model model = default_choice<Model>("model");
   bool strict = option("strict").default_value == "true";

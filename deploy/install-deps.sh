@@ -20,6 +20,7 @@ RUNTIME=(
   libvulkan1 mesa-vulkan-drivers                   # Vulkan loader, lavapipe
   libopenimageio2.4                                # EXR / HDR encode and decode, PNG decode
   libdeflate0                                      # PNG encode (deflate; server/image_io_png.cpp)
+  libwebp7 libheif1                                # WebP and AVIF encode (server/image_io_webp.cpp, _avif.cpp)
   libcpp-httplib0.11                               # HTTP server and `swatchd health`'s client
   libssl3                                          # libcrypto: SHA-256 (result cache keys)
   libprometheus-cpp-core1.0                        # GET /metrics (registry, text format)
@@ -30,7 +31,7 @@ BUILD=(
   libvulkan-dev vulkan-tools                       # Vulkan headers (Vulkan-Hpp), vulkaninfo
   glslang-dev glslang-tools spirv-tools            # runtime GLSL -> SPIR-V (glslang library; its CMake config also needs glslang-tools)
   libtinygltf-dev libstb-dev                       # glTF parsing (header-only use, our own callbacks)
-  libopenimageio-dev libdeflate-dev
+  libopenimageio-dev libdeflate-dev libwebp-dev libheif-dev
   libglm-dev nlohmann-json3-dev
   libcpp-httplib-dev                               # HTTP server (guarded: docs/threats.md, T8-T12)
   libssl-dev                                       # SHA-256 of the result cache's keys

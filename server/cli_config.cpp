@@ -1,6 +1,7 @@
 #include "server/cli_config.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdlib>
 #include <type_traits>
 
@@ -226,12 +227,39 @@ const std::vector<ServeSetting>& serve_settings() {
 
 const std::vector<RenderFlag>& render_flags() {
   static const std::vector<RenderFlag> flags = {
-      {"out", "DIR", "output folder (default .)",
-       [](RenderConfig& c, const std::string& v) { c.out_dir = v; }},
+      {"out", "DIR", "output folder, with manifest.json (default .)",
+       [](RenderConfig& c, const std::string& v) {
+         c.out_dir = v;
+         return true;
+       }},
       {"env-file", "F", "an equirectangular .hdr/.exr to light with",
-       [](RenderConfig& c, const std::string& v) { c.env_file = v; }},
+       [](RenderConfig& c, const std::string& v) {
+         c.env_file = v;
+         return true;
+       }},
       {"env-dir", "DIR", "folder of .hdr/.exr maps selectable as --environment <file stem>",
-       [](RenderConfig& c, const std::string& v) { c.service.environment_dir = v; }},
+       [](RenderConfig& c, const std::string& v) {
+         c.service.environment_dir = v;
+         return true;
+       }},
+      {"jobs", "N", "files rendered at once, 1..64; their swatches share batches (default 2)",
+       [](RenderConfig& c, const std::string& v) {
+         int n = 0;
+         const auto r = std::from_chars(v.data(), v.data() + v.size(), n);
+         if (r.ec != std::errc() || r.ptr != v.data() + v.size() || n < 1 || n > 64) return false;
+         c.jobs = n;
+         return true;
+       }},
+      {"sheet", "", "one sheet per file (rows = materials, columns = IORs), not one per swatch",
+       [](RenderConfig& c, const std::string&) {
+         c.sheet = true;
+         return true;
+       }},
+      {"no-progress", "", "plain lines, no progress bar, even on a terminal",
+       [](RenderConfig& c, const std::string&) {
+         c.progress_bar = false;
+         return true;
+       }},
   };
   return flags;
 }
@@ -277,11 +305,16 @@ std::variant<RenderConfig, Exit> parse_render(const std::vector<std::string>& ar
                                    [&](const RenderFlag& f) { return f.flag == name; });
     if (flag == render_flags().end() && (option == nullptr || option->cli != api::CliForm::Value))
       return fail("unknown option " + a, help);
+    if (flag != render_flags().end() && flag->value_name.empty()) {
+      flag->apply(c, "true");
+      return 1;
+    }
     if (!next) return fail(a + " needs a value");
-    if (flag != render_flags().end())
-      flag->apply(c, *next);
-    else
+    if (flag != render_flags().end()) {
+      if (!flag->apply(c, *next)) return fail("bad value for " + a + ": " + *next, help);
+    } else {
       c.params.push_back({name, *next});
+    }
     return 2;
   };
   if (auto e = walk_flags(args, help, c.service.limits, other)) return *e;

@@ -50,6 +50,9 @@ struct RenderConfig {
   api::Params params;  // the request options, as the query string would carry them
   std::filesystem::path out_dir = ".";
   std::optional<std::string> env_file;  // --env-file: an .hdr/.exr to light with
+  bool sheet = false;                   // --sheet: one sheet per file instead of one per swatch
+  int jobs = 2;                         // --jobs: files in flight (their swatches share batches)
+  bool progress_bar = true;             // --no-progress false: plain lines even on a terminal
 };
 
 // A setting of `swatchd serve` that is not a limit (those are api::kLimitTable): its flag
@@ -65,8 +68,8 @@ const std::vector<ServeSetting>& serve_settings();
 
 // A flag of `swatchd render` that is neither a request option (api::kOptionTable) nor a limit.
 struct RenderFlag {
-  std::string_view flag, value_name, help;
-  void (*apply)(RenderConfig&, const std::string&);
+  std::string_view flag, value_name, help;  // value_name "": a switch (applied with "true")
+  bool (*apply)(RenderConfig&, const std::string&);  // false: the value is not valid
 };
 const std::vector<RenderFlag>& render_flags();
 

@@ -82,8 +82,7 @@ std::string option_summary(const api::OptionSpec& o, bool markdown, bool words_s
 }
 
 std::string option_default(const api::OptionSpec& o, bool markdown) {
-  if (o.default_value.empty() && o.kind == api::OptionKind::Integer && !o.knob)
-    return "the server's maximum";  // timeout_ms: --render-deadline-ms
+  if (o.default_value.empty() && !o.unset.empty()) return std::string(o.unset);
   if (o.default_value.empty()) return o.knob ? "per preset" : "all";
   if (o.kind == api::OptionKind::Integer || o.kind == api::OptionKind::Number || !markdown)
     return std::string(o.default_value);
@@ -115,11 +114,16 @@ std::string serve_help() {
 
 std::string render_help() {
   std::string out =
-      "usage: swatchd render FILE.glb|FILE.gltf... [options]\n"
-      "Writes one image per material x IOR plus the sheet, named\n"
-      "<file>_m<material>_ior<value>.<fmt> and <file>_sheet.<fmt>, into --out.\n";
-  for (const RenderFlag& f : render_flags())
-    out += line("--" + std::string(f.flag) + " " + std::string(f.value_name), std::string(f.help));
+      "usage: swatchd render FILE.glb|FILE.gltf|DIR... [options]\n"
+      "Renders every file (a folder: its .glb and .gltf files, recursively) and writes one image\n"
+      "per material x IOR, <file>_m<material>_ior<value>.<fmt> (or with --sheet one\n"
+      "<file>_sheet.<fmt> per file) and manifest.json into --out.\n"
+      "Exit: 0 all rendered; 1 warnings under --strict (all still rendered); 2 some input was bad\n"
+      "(the rest rendered, all listed in the manifest); 3 a render or a write failed.\n";
+  for (const RenderFlag& f : render_flags()) {
+    const std::string value = f.value_name.empty() ? "" : " " + std::string(f.value_name);
+    out += line("--" + std::string(f.flag) + value, std::string(f.help));
+  }
   out +=
       "Options, as the query parameters of POST /v1/swatches (GET /v1/info lists the presets):\n";
   for (const api::OptionSpec& o : api::kOptionTable) {

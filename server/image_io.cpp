@@ -16,14 +16,15 @@ using OIIO::Filesystem::IOMemReader;
 using OIIO::Filesystem::IOVecOutput;
 
 api::Expected<std::string> encode(const char* fake_name, const OIIO::ImageSpec& spec,
-                                  OIIO::TypeDesc data_type, const void* data) {
+                                  OIIO::TypeDesc data_type, const void* data,
+                                  OIIO::stride_t xstride = OIIO::AutoStride) {
   std::vector<unsigned char> bytes;
   IOVecOutput proxy(bytes);
   auto out = OIIO::ImageOutput::create(fake_name, &proxy);
   if (!out)
     return api::make_error(api::ErrorCode::Internal,
                            "no OIIO writer for " + std::string(fake_name));
-  if (!out->open(fake_name, spec) || !out->write_image(data_type, data) || !out->close())
+  if (!out->open(fake_name, spec) || !out->write_image(data_type, data, xstride) || !out->close())
     return api::make_error(api::ErrorCode::Internal, "encoding failed: " + out->geterror());
   return std::string(bytes.begin(), bytes.end());
 }
@@ -76,6 +77,14 @@ api::Expected<std::string> encode_exr(const float* rgba, int width, int height) 
   spec.attribute("compression", "zip");
   spec.attribute("DateTime", "");  // OIIO stamps the write time otherwise: same render, other bytes
   return encode("swatch.exr", spec, OIIO::TypeDesc::FLOAT, rgba);
+}
+
+api::Expected<std::string> encode_jpeg(const std::uint8_t* rgba, int width, int height,
+                                       int quality) {
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  spec.attribute("compression", "jpeg:" + std::to_string(quality));
+  spec.attribute("DateTime", "");  // as for EXR: the same render gives the same bytes
+  return encode("swatch.jpg", spec, OIIO::TypeDesc::UINT8, rgba, 4);  // RGB of each RGBA pixel
 }
 
 api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
@@ -154,7 +163,9 @@ api::Expected<DecodedImage> decode_image(const std::string& bytes) {
     name = "image.png";
   else if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
     name = "image.exr";
-  if (!name) return api::make_error(api::ErrorCode::InvalidOption, "not a PNG or EXR");
+  else if (bytes.rfind("\xff\xd8\xff", 0) == 0)
+    name = "image.jpg";
+  if (!name) return api::make_error(api::ErrorCode::InvalidOption, "not a PNG, EXR or JPEG");
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // return PNG alpha as stored (straight)
   MemoryImageInput opened = open_image_in_memory(bytes, name, config);

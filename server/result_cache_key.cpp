@@ -84,6 +84,7 @@ std::string normalized_options(const api::SwatchOptions& o) {
          "\nbackground=" + api::to_string(o.background) + "\ntonemap=" + api::to_string(o.tonemap) +
          "\nformat=" + api::to_string(o.format) +
          "\npng_compression=" + std::to_string(o.png_compression) +
+         "\nwebp_quality=" + std::to_string(o.webp_quality) +
          "\nlayout=" + api::to_string(o.layout) + "\nmodel=" + api::to_string(o.model) +
          "\nstrict=" + (o.strict ? "true" : "false") + "\n";
   return out + quality_line(o.quality);

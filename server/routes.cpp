@@ -6,6 +6,7 @@
 #include "server/guards.hpp"
 #include "server/multipart.hpp"
 #include "server/observer.hpp"
+#include "server/output_format.hpp"
 #include "server/query.hpp"
 #include "server/static_page.hpp"
 
@@ -96,6 +97,10 @@ void handle_swatches(const RouteContext& c, const Request& req, Response& res,
     c.reply.error(res, params.error());
     return;
   }
+  // format=auto becomes the format Accept asks for, before the cache key is taken; every answer
+  // to it (200, 304, a problem) then depends on Accept.
+  if (resolve_auto_format(*params, req.get_header_value("Accept")))
+    res.set_header("Vary", "Accept");
   SwatchRequest request;
   request.params = std::move(*params);
   if (auto p = read_upload(req, reader, res, c.service.config().limits, request)) {

@@ -11,6 +11,7 @@
 #include "api/srgb.hpp"
 #include "server/environment_files.hpp"
 #include "server/image_io.hpp"
+#include "server/output_format.hpp"
 #include "server/texture_decode.hpp"
 
 namespace swatchd::server {
@@ -61,6 +62,26 @@ std::vector<float> linear_for_output(const compute::LinearImage& img, const api:
     px[i + 3] = 1.0f;
   }
   return px;
+}
+
+// The quality of the lossy encoders that take no option for it.
+constexpr int kFixedQuality = 90;
+
+// One display image (8-bit sRGB, straight alpha) in the request's format; alpha is kept only
+// when the background is transparent, the one background that leaves pixels uncovered.
+api::Expected<std::string> encode_display(const std::uint8_t* rgba, int w, int h,
+                                          const api::SwatchOptions& o) {
+  const bool alpha = o.background.kind == api::Background::Kind::Transparent;
+  switch (o.format) {
+    case api::Format::Webp:
+      return encode_webp(rgba, w, h, alpha, o.webp_quality);
+    case api::Format::Avif:
+      return encode_avif(rgba, w, h, alpha, kFixedQuality);
+    case api::Format::Jpeg:
+      return encode_jpeg(rgba, w, h, kFixedQuality);
+    default:
+      return encode_png(rgba, w, h, {o.png_compression});
+  }
 }
 
 }  // namespace
@@ -116,6 +137,8 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   auto options = api::parse_options(request.params, config_.limits);
   if (!options) return options.error();
   r.options = std::move(*options);
+  // Unresolved here (no Accept header: the CLI, or a caller that did not negotiate): PNG.
+  if (r.options.format == api::Format::Auto) r.options.format = api::Format::Png;
   auto asset = api::load_gltf(request.upload, config_.limits);
   if (!asset) return asset.error();
   r.asset = std::move(*asset);
@@ -129,7 +152,7 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   batch.settings.environment_rotation = r.options.environment_rotation;
   batch.settings.background = r.options.background;
   batch.settings.tonemap = r.options.tonemap;
-  batch.settings.want_display = r.options.format == api::Format::Png;
+  batch.settings.want_display = r.options.format != api::Format::Exr;
   batch.settings.want_linear = r.options.format == api::Format::Exr;
   batch.settings.quality = r.options.quality;
   for (const auto& s : r.plan.swatches)
@@ -168,9 +191,8 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
 api::Expected<std::string> SwatchService::encode_swatch(const RenderedSwatches& r,
                                                         std::size_t index) const {
   const int size = r.options.size;
-  if (r.options.format == api::Format::Png)
-    return encode_png(r.images.display.at(index).rgba.data(), size, size,
-                      {r.options.png_compression});
+  if (r.options.format != api::Format::Exr)
+    return encode_display(r.images.display.at(index).rgba.data(), size, size, r.options);
   const auto px = linear_for_output(r.images.linear.at(index), r.options.background);
   return encode_exr(px.data(), size, size);
 }
@@ -179,7 +201,7 @@ api::Expected<std::string> SwatchService::encode_sheet(const RenderedSwatches& r
   if (r.plan.swatches.size() == 1) return encode_swatch(r, 0);
   const int size = r.options.size;
   const int w = size * r.plan.columns, h = size * r.plan.rows;
-  const bool png = r.options.format == api::Format::Png;
+  const bool png = r.options.format != api::Format::Exr;  // an 8-bit display image
   std::vector<std::uint8_t> sheet8(png ? std::size_t(w) * h * 4 : 0);
   std::vector<float> sheetf(png ? 0 : std::size_t(w) * h * 4);
   for (std::size_t i = 0; i < r.plan.swatches.size(); ++i) {
@@ -196,8 +218,7 @@ api::Expected<std::string> SwatchService::encode_sheet(const RenderedSwatches& r
                     &sheetf[(std::size_t(s.row * size + y) * w + s.column * size) * 4]);
     }
   }
-  return png ? encode_png(sheet8.data(), w, h, {r.options.png_compression})
-             : encode_exr(sheetf.data(), w, h);
+  return png ? encode_display(sheet8.data(), w, h, r.options) : encode_exr(sheetf.data(), w, h);
 }
 
 api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request) {
@@ -207,7 +228,7 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
   const auto t_encode = Clock::now();
   SwatchResponse resp;
   resp.warnings = all_warnings(r);
-  const char* image_type = r.options.format == api::Format::Png ? "image/png" : "image/x-exr";
+  const char* image_type = media_type(r.options.format);
 
   if (r.options.layout == api::Layout::Sheet) {
     auto body = encode_sheet(r);

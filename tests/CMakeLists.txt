@@ -29,6 +29,8 @@ swatchd_test_folder(api swatchd_api)
 target_compile_definitions(test_api PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
+# image_io_formats_test reads WebP and AVIF back with the libraries' own decoders.
+target_link_libraries(test_server PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF)
 target_compile_definitions(test_server PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # tests/server/cli_health_test.cpp runs the built binary (`swatchd health`); the worker pool
 # tests start real processes: a worker over the fake renderer (no GPU), and `swatchd worker`

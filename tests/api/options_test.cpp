@@ -134,4 +134,33 @@ TEST(Options, EnumsListTheirChoices) {
   expect_error({{"format", "jpg"}}, ErrorCode::InvalidOption, "format", "png, exr");
 }
 
+TEST(Options, JpegWithATransparentBackgroundNamesBothFields) {
+  expect_error({{"format", "jpeg"}, {"background", "transparent"}}, ErrorCode::InvalidOption,
+               "format", "background=transparent");
+  expect_error({{"background", "transparent"}, {"format", "jpeg"}}, ErrorCode::InvalidOption,
+               "format", "format=jpeg has no alpha channel");
+  EXPECT_TRUE(parse({{"format", "jpeg"}, {"background", "#ffffff"}}).ok());
+  EXPECT_TRUE(parse({{"format", "webp"}, {"background", "transparent"}}).ok());
+}
+
+TEST(Options, WebpQualityIsLosslessByDefaultOr1To100) {
+  auto d = parse({{"format", "webp"}});
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->format, Format::Webp);
+  EXPECT_EQ(d->webp_quality, 0);
+  auto q = parse({{"format", "webp"}, {"webp_quality", "75"}});
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q->webp_quality, 75);
+  expect_error({{"webp_quality", "0"}}, ErrorCode::InvalidOption, "webp_quality", "1 to 100");
+  expect_error({{"webp_quality", "101"}}, ErrorCode::InvalidOption, "webp_quality", "1 to 100");
+}
+
+TEST(Options, EveryFormatWordParses) {
+  for (const auto word : option_words::kFormat) {
+    auto o = parse({{"format", std::string(word)}});
+    ASSERT_TRUE(o.ok()) << word;
+    EXPECT_EQ(to_string(o->format), word);
+  }
+}
+
 }  // namespace swatchd::api

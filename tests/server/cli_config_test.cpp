@@ -181,6 +181,22 @@ TEST(CliRender, CollectsFilesOptionsAndOutputFolder) {
   EXPECT_EQ(c.out_dir, "previews");
 }
 
+TEST(CliRender, SheetJobsAndNoProgressFlags) {
+  auto r = cli::parse_render({"dir", "--sheet", "--jobs", "4", "--no-progress"}, kNoEnv);
+  ASSERT_TRUE(std::holds_alternative<cli::RenderConfig>(r));
+  const auto& c = std::get<cli::RenderConfig>(r);
+  EXPECT_EQ(c.files, (std::vector<std::string>{"dir"}));
+  EXPECT_TRUE(c.sheet);
+  EXPECT_EQ(c.jobs, 4);
+  EXPECT_FALSE(c.progress_bar);
+  EXPECT_TRUE(c.params.empty());
+  for (const char* bad : {"0", "65", "two", "3x"}) {
+    const cli::Exit e = exit_of(cli::parse_render({"dir", "--jobs", bad}, kNoEnv));
+    EXPECT_EQ(e.code, 2) << bad;
+    EXPECT_NE(e.err.find("--jobs"), std::string::npos) << e.err;
+  }
+}
+
 TEST(CliRender, LimitFlagWithoutAWholeNumberExits2) {
   const cli::Exit e = exit_of(cli::parse_render({"a.gltf", "--max-materials", "many"}, kNoEnv));
   EXPECT_EQ(e.code, 2);

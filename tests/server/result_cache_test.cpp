@@ -188,6 +188,7 @@ const std::map<std::string, std::string> kOtherValue = {
     {"bounces", "5"},
     {"transmission_samples", "2"},
     {"png_compression", "9"},
+    {"webp_quality", "80"},
 };
 
 TEST(ResultCacheKey, EveryOptionOfTheTableChangesTheKey) {
