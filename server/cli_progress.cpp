@@ -24,10 +24,11 @@ void Progress::draw() {
   std::fflush(out_);
 }
 
-void Progress::file_done(const std::string& line) {
+void Progress::file_done(const std::string& line, bool failed) {
   std::lock_guard lock(mu_);
   ++done_;
   if (bar_) {
+    if (failed) std::fprintf(out_, "\r\x1b[K%s\n", line.c_str());
     draw();
   } else {
     std::fprintf(out_, "[%d/%d] %s\n", done_, total_, line.c_str());

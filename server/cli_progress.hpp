@@ -14,8 +14,9 @@ class Progress {
   Progress(std::FILE* out, bool bar, int total_files);
   ~Progress();  // ends the bar's line
 
-  // A file is done; `line` says how ("a.glb: 2 materials x 3 IORs -> out/...").
-  void file_done(const std::string& line);
+  // A file is done; `line` says how ("a.glb: 2 materials x 3 IORs ..."). On a terminal only
+  // the bar moves, unless `failed`: a file that was not rendered is also named above it.
+  void file_done(const std::string& line, bool failed = false);
   // A warning or an error to show now (above the bar on a terminal).
   void message(const std::string& line);
 

@@ -109,7 +109,7 @@ std::string ior_text(double ior) {
   return buf;
 }
 
-// Renders one input and writes its images; never throws, every failure is in the outcome.
+// Renders one input and writes its images; every failure is in the outcome.
 FileOutcome render_one(server::SwatchService& service, const RenderConfig& config,
                        const RenderInput& input, const std::optional<std::string>& env_bytes,
                        const api::Params& params, Progress& progress) {
@@ -120,8 +120,9 @@ FileOutcome render_one(server::SwatchService& service, const RenderConfig& confi
     out.entry["status"] = state == FileOutcome::State::BadInput ? "bad_input" : "failed";
     out.entry["error"] = std::move(error);
     progress.file_done(input.path.string() + ": not rendered (" +
-                       out.entry["error"].value("code", "") +
-                       "): " + out.entry["error"].value("detail", ""));
+                           out.entry["error"].value("code", "") +
+                           "): " + out.entry["error"].value("detail", ""),
+                       true);
     return out;
   };
   std::string bytes;
@@ -274,7 +275,9 @@ int run_render(const RenderConfig& config) {
                                      {"dispatches", dispatches},
                                      {"coalesced", coalesced}}}};
   const fs::path manifest_path = config.out_dir / "manifest.json";
-  const bool manifest_ok = write_file(manifest_path, manifest.dump(2) + "\n");
+  // A file name need not be UTF-8: such bytes become U+FFFD rather than an exception.
+  const std::string text = manifest.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
+  const bool manifest_ok = write_file(manifest_path, text + "\n");
   std::printf("%d rendered, %d bad, %d failed, %d warnings; %d dispatches -> %s\n", rendered, bad,
               failed, warnings, dispatches, manifest_path.string().c_str());
   if (failed > 0 || !manifest_ok) return 3;
