@@ -12,14 +12,16 @@ PrefilterSettings prefilter_settings(const api::Quality& q) {
 }
 
 api::Expected<std::shared_ptr<const PrefilteredEnvironment>> EnvironmentCache::get(
-    const RenderSettings& s, const PrefilterSettings& settings) {
+    const RenderSettings& s, const PrefilterSettings& settings, bool* hit) {
   const std::string key = environment_key(s) + "|" + settings.key();
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto it = prefiltered_.begin(); it != prefiltered_.end(); ++it)
     if (it->first == key) {
       prefiltered_.splice(prefiltered_.begin(), prefiltered_, it);
+      if (hit != nullptr) *hit = true;
       return prefiltered_.front().second;
     }
+  if (hit != nullptr) *hit = false;
   auto image = source(s);
   if (!image) return image.error();
   auto pre = prefilter_environment(device_, **image, settings);

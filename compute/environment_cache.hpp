@@ -28,9 +28,10 @@ class EnvironmentCache {
       : device_(device), load_file_(std::move(load_file)), max_prefiltered_(max_prefiltered) {}
 
   // The lighting of `s` (see RenderSettings::environment), prefiltered with `p`. Thread-safe; a
-  // miss reads and prefilters under the cache's lock.
+  // miss reads and prefilters under the cache's lock. `hit`, if given, says which it was.
   api::Expected<std::shared_ptr<const PrefilteredEnvironment>> get(const RenderSettings& s,
-                                                                   const PrefilterSettings& p);
+                                                                   const PrefilterSettings& p,
+                                                                   bool* hit = nullptr);
 
  private:
   api::Expected<std::shared_ptr<const EnvironmentImage>> source(const RenderSettings& s);

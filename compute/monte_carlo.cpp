@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <tuple>
 
 #include "compute/gpu_encoding.hpp"
@@ -11,9 +12,11 @@
 namespace swatchd::compute {
 namespace {
 
-// Pixel-samples per dispatch, so that no dispatch runs long (lavapipe cannot cancel one,
-// docs/threats.md, T13).
-constexpr std::uint64_t kWorkPerDispatch = 8u << 20;
+// Pixel-samples per dispatch, so that no dispatch runs long: lavapipe cannot cancel one
+// (docs/threats.md, T13), and a deadline is honoured between dispatches. 32768 pixel-samples
+// take about 30-80 ms on 2 cores here (a plain material: 1-2.5 us each, idle to loaded); a
+// swatch larger than 181 x 181 takes one sample per pixel per dispatch, the least there is.
+constexpr std::uint64_t kWorkPerDispatch = 1u << 15;
 
 struct MonteCarloPush {
   std::int32_t size, job_base, background;
@@ -90,7 +93,9 @@ void resolve(const RenderSettings& s, bool fp64, std::size_t pixels, std::uint32
 }  // namespace
 
 api::Status render_monte_carlo(Device& device, const RenderSettings& s, const BatchTables& t,
-                               std::vector<Chunk>& chunks, RenderResult& result) {
+                               std::vector<Chunk>& chunks,
+                               std::chrono::steady_clock::time_point deadline,
+                               RenderResult& result) {
   const bool fp64 = s.quality.precision == api::Precision::Fp64;
   const std::size_t pixels = std::size_t(s.size) * s.size;
   const KernelSpec spec{kSwatchWorkgroup, sizeof(MonteCarloPush), lookup_table_sizes()};
@@ -109,7 +114,14 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   for (const Chunk& c : chunks)
     chunk_pixels = std::max<std::uint64_t>(chunk_pixels, std::uint64_t(c.span.count) * pixels);
   std::uint32_t done = 0;
+  std::chrono::steady_clock::duration slowest_round{0};
   while (done < schedule.total) {
+    const auto round_start = std::chrono::steady_clock::now();
+    if (deadline - round_start < slowest_round)
+      return api::make_error(api::ErrorCode::DeadlineExceeded,
+                             "the render would not finish before its deadline: stopped after " +
+                                 std::to_string(done) + " of " + std::to_string(schedule.total) +
+                                 " samples per pixel (timeout_ms, capped by --render-deadline-ms)");
     const std::uint32_t step = round_samples(schedule, done, chunk_pixels, kWorkPerDispatch);
     std::vector<Dispatch> round;
     for (std::size_t k = 0; k < chunks.size(); ++k) {
@@ -127,6 +139,7 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
                        groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(c.span.count)});
     }
     if (auto st = device.run(round); !st) return st;
+    slowest_round = std::max(slowest_round, std::chrono::steady_clock::now() - round_start);
     result.dispatches += int(round.size());
     done += step;
     const std::uint32_t batches = done / schedule.batch;

@@ -82,6 +82,9 @@ struct RenderBatch {
   std::vector<SwatchJob> jobs;
   RenderSettings settings;
   std::vector<TextureImage> textures;  // what the jobs' texture slots index
+  // A render whose next dispatch would end past this stops before it, with DeadlineExceeded
+  // (Monte Carlo runs as many short dispatches; docs/scheduler.md).
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 struct LinearImage {
@@ -105,6 +108,11 @@ struct RenderResult {
   std::vector<std::string> variants;
   std::vector<std::string> job_variants;  // the variant of each job, in job order
   int variants_compiled = 0;
+  double compile_ms = 0;  // the time those compiles took, inside render_ms
+  // The prefiltered environment: 1 hit or 1 miss (a miss read and prefiltered it).
+  int environment_hits = 0, environment_misses = 0;
+  // Set by a scheduler in front of the renderer: the time this request waited for its dispatch.
+  double queue_ms = 0;
   // Split sum, transmissive materials: the radiance a white furnace would lose to the truncated
   // interior bounces (transmission.glsl), the largest pixel of each job (0 for opaque ones,
   // and for Monte Carlo, which does not measure it), and per pixel when want_truncation.

@@ -238,11 +238,15 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
   // Whatever happens, the key leaves building_ and its waiters get an answer.
   api::Expected<std::unique_ptr<Kernel>> built =
       api::make_error(api::ErrorCode::Internal, "compiling " + key + " threw");
+  const auto t_compile = std::chrono::steady_clock::now();
   try {
     built = build_kernel(key, shader, defines, spec, constants);
   } catch (const std::exception& e) {
     built = api::make_error(api::ErrorCode::RenderFailed, "compiling " + key + ": " + e.what());
   }
+  const double compile_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_compile)
+          .count();
   api::Expected<const Kernel*> out = api::make_error(api::ErrorCode::Internal, "");
   {
     std::lock_guard<std::mutex> lock(kernels_mutex_);
@@ -250,6 +254,7 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
     if (built) {
       out = built->get();
       kernels_.emplace(key, std::move(*built));
+      compile_ms_ += compile_ms;
       save_pipeline_cache();
     } else {
       out = built.error();
@@ -361,6 +366,11 @@ void Device::save_pipeline_cache() {
 std::size_t Device::compiled_kernels() const {
   std::lock_guard<std::mutex> lock(kernels_mutex_);
   return kernels_.size();
+}
+
+Device::Compiles Device::compiles() const {
+  std::lock_guard<std::mutex> lock(kernels_mutex_);
+  return {kernels_.size(), compile_ms_};
 }
 
 api::Status Device::run(const std::vector<Dispatch>& dispatches) {

@@ -139,6 +139,13 @@ class Device {
   // The folder of the on-disk caches ("" = none) and the pipeline cache file's bytes at start.
   const std::string& cache_dir() const { return cache_dir_; }
   std::size_t pipeline_cache_loaded_bytes() const { return pipeline_cache_loaded_; }
+  // Kernels compiled so far, and the time their compiles took (glslang, then the pipeline),
+  // summed over compiles that ran at once.
+  struct Compiles {
+    std::size_t kernels = 0;
+    double ms = 0;
+  };
+  Compiles compiles() const;
 
  private:
   Device() = default;
@@ -170,6 +177,7 @@ class Device {
   mutable std::mutex kernels_mutex_;
   std::map<std::string, std::unique_ptr<Kernel>> kernels_;
   std::map<std::string, std::shared_future<api::Expected<const Kernel*>>> building_;
+  double compile_ms_ = 0;  // the compiles of kernels_, under kernels_mutex_
   std::mutex queue_mutex_;
 };
 

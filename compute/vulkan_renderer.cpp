@@ -60,7 +60,8 @@ class VulkanRenderer final : public Renderer {
     const auto t_prepare = std::chrono::steady_clock::now();
     const RenderSettings& s = batch.settings;
     if (auto st = check(batch); !st) return st.error();
-    auto env = environments_.get(s, prefilter_settings(s.quality));
+    bool environment_hit = false;
+    auto env = environments_.get(s, prefilter_settings(s.quality), &environment_hit);
     if (!env) return env.error();
 
     const std::size_t n = batch.jobs.size();
@@ -91,7 +92,8 @@ class VulkanRenderer final : public Renderer {
     RenderResult result;
     for (std::size_t i = 0; i < n; ++i) result.job_variants.push_back(feature_key(features[i]));
     result.variants = distinct_sorted(result.job_variants);
-    const std::size_t kernels_before = device_->compiled_kernels();
+    (environment_hit ? result.environment_hits : result.environment_misses) = 1;
+    const Device::Compiles compiles_before = device_->compiles();
     result.prepare_ms = ms_since(t_prepare);
 
     const auto t_render = std::chrono::steady_clock::now();
@@ -101,11 +103,14 @@ class VulkanRenderer final : public Renderer {
     auto sheen = tables_->sheen(sheen_needed);
     if (!sheen) return sheen.error();
     const BatchTables tables{**materials, **env, textures, tables_->ggx(), **sheen};
-    auto status = monte_carlo ? render_monte_carlo(*device_, s, tables, *chunks, result)
-                              : render_split_sum(*device_, s, tables, *chunks, result);
+    auto status = monte_carlo
+                      ? render_monte_carlo(*device_, s, tables, *chunks, batch.deadline, result)
+                      : render_split_sum(*device_, s, tables, *chunks, result);
     if (!status) return status.error();
     result.render_ms = ms_since(t_render);
-    result.variants_compiled = int(device_->compiled_kernels() - kernels_before);
+    const Device::Compiles compiles = device_->compiles();
+    result.variants_compiled = int(compiles.kernels - compiles_before.kernels);
+    result.compile_ms = compiles.ms - compiles_before.ms;
     if (s.want_display && !fused_display)
       if (auto st = run_tonemap(*device_, s, *chunks, result); !st) return st.error();
     read_back(s, plan.order, *chunks, result);

@@ -181,7 +181,8 @@ const std::vector<ServeSetting>& serve_settings() {
        },
        "the CPUs (quota) clamped to 2..4; LP_NUM_THREADS per worker = CPUs / workers"},
       SWATCHD_AMOUNT_ROW("worker-memory-mb", "SWATCHD_WORKER_MEMORY_MB",
-                         "resident MiB of one worker before it is killed and restarted (0 = none)",
+                         "resident MiB of one worker before it is killed and restarted (0 = none); "
+                         "under a container memory limit, at most its share",
                          c.stack.worker_memory_mb),
       SWATCHD_AMOUNT_ROW("render-deadline-ms", "SWATCHD_RENDER_DEADLINE_MS",
                          "the longest a request may queue and render; caps `timeout_ms`",

@@ -80,10 +80,11 @@ int run_serve(const ServeConfig& config) {
   });
   const char* preset = std::getenv("LP_NUM_THREADS");  // then the workers inherit it
   const std::string threads = preset ? preset : std::to_string(sizing.threads_per_worker);
+  const std::string memory = sizing.memory_mb ? std::to_string(sizing.memory_mb) + " MiB" : "any";
   std::fprintf(stderr,
-               "swatchd: listening on http://%s:%d (%d render workers, LP_NUM_THREADS=%s, each "
-               "starting)\n",
-               http.host.c_str(), server.port(), sizing.workers, threads.c_str());
+               "swatchd: listening on http://%s:%d (%d render workers, LP_NUM_THREADS=%s, "
+               "each up to %s resident, each starting)\n",
+               http.host.c_str(), server.port(), sizing.workers, threads.c_str(), memory.c_str());
   const bool ok = server.listen_after_bind();  // returns once every request in flight is answered
   woken = true;
   pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter if listen ended by itself

@@ -19,6 +19,9 @@
 #include <utility>
 #include <vector>
 
+#include "server/problem.hpp"
+#include "server/request_id.hpp"
+
 namespace swatchd::server {
 namespace {
 
@@ -30,7 +33,9 @@ using Millis = std::chrono::milliseconds;
 // job can never be dropped: it owns an accepted socket that only the job closes.
 class BoundedPool final : public httplib::TaskQueue {
  public:
-  BoundedPool(std::size_t threads, std::size_t max_pending) : max_pending_(max_pending) {
+  // `before_shutdown` runs first in shutdown(), while the workers still take jobs.
+  BoundedPool(std::size_t threads, std::size_t max_pending, std::function<void()> before_shutdown)
+      : max_pending_(max_pending), before_shutdown_(std::move(before_shutdown)) {
     threads_.reserve(threads);
     for (std::size_t i = 0; i < threads; ++i) threads_.emplace_back([this] { work(); });
   }
@@ -45,6 +50,7 @@ class BoundedPool final : public httplib::TaskQueue {
   }
 
   void shutdown() override {
+    if (before_shutdown_) std::exchange(before_shutdown_, nullptr)();
     {
       std::lock_guard lock(mutex_);
       if (shutdown_ && threads_.empty()) return;
@@ -73,6 +79,7 @@ class BoundedPool final : public httplib::TaskQueue {
   }
 
   const std::size_t max_pending_;
+  std::function<void()> before_shutdown_;
   std::vector<std::thread> threads_;
   std::deque<std::function<void()>> jobs_;
   std::mutex mutex_;
@@ -116,17 +123,32 @@ std::pair<std::string, int> socket_address(int fd, bool peer) {
 
 // httplib's SocketStream bounds each recv (read timeout) but not the request: a client sending
 // a byte every few seconds holds a worker forever (threat T9). This stream also has a deadline
-// for everything read on the connection (request line, headers and body).
+// for everything read on the connection (request line, headers and body). It starts with the
+// bytes the header gate already read (`head`).
 class DeadlineStream final : public httplib::Stream {
  public:
-  DeadlineStream(int fd, Millis read_timeout, Millis write_timeout, Clock::time_point deadline)
-      : fd_(fd), read_timeout_(read_timeout), write_timeout_(write_timeout), deadline_(deadline) {}
+  DeadlineStream(int fd, Millis read_timeout, Millis write_timeout, Clock::time_point deadline,
+                 std::string head)
+      : fd_(fd),
+        read_timeout_(read_timeout),
+        write_timeout_(write_timeout),
+        deadline_(deadline),
+        head_(std::move(head)),
+        bytes_in_(head_.size()) {}
 
-  bool is_readable() const override { return pos_ < end_ || wait_for(fd_, POLLIN, read_budget()); }
+  bool is_readable() const override {
+    return head_pos_ < head_.size() || pos_ < end_ || wait_for(fd_, POLLIN, read_budget());
+  }
   bool is_writable() const override { return wait_for(fd_, POLLOUT, write_timeout_); }
 
   ssize_t read(char* ptr, std::size_t size) override {
     if (size == 0) return 0;
+    if (head_pos_ < head_.size()) {
+      const std::size_t k = std::min(size, head_.size() - head_pos_);
+      std::memcpy(ptr, head_.data() + head_pos_, k);
+      head_pos_ += k;
+      return static_cast<ssize_t>(k);
+    }
     if (pos_ == end_) {
       if (!wait_for(fd_, POLLIN, read_budget())) return -1;
       // Large reads (bodies) go straight to the caller; small ones (httplib reads the request
@@ -189,6 +211,8 @@ class DeadlineStream final : public httplib::Stream {
   const int fd_;
   const Millis read_timeout_, write_timeout_;
   const Clock::time_point deadline_;
+  const std::string head_;
+  std::size_t head_pos_ = 0;
   char buffer_[4096];
   std::size_t pos_ = 0, end_ = 0;
   std::size_t bytes_in_ = 0, bytes_out_ = 0;
@@ -200,9 +224,58 @@ std::pair<time_t, time_t> seconds_and_micros(Millis ms) {
 
 constexpr std::size_t kMaxLingerBytes = 8u << 20;
 
+// What a just-accepted connection has already sent, without waiting.
+std::string read_waiting_bytes(int fd, std::size_t max) {
+  std::string head(max, '\0');
+  ssize_t n;
+  do {
+    n = ::recv(fd, head.data(), max, MSG_DONTWAIT);
+  } while (n < 0 && errno == EINTR);
+  head.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  return head;
+}
+
+// 431 for a request line and headers longer than the gate holds: httplib checks each header
+// line, not their sum. Written here, before httplib has parsed anything, with a request id like
+// every other answer.
+void answer_overlong_head(int fd, std::size_t max_head, Millis write_timeout) {
+  const std::string id = new_request_id();
+  nlohmann::json body =
+      to_json(protocol_problem(431, "header_too_large",
+                               "the request line and headers take more than " +
+                                   std::to_string(max_head) + " bytes; that is the limit"));
+  body["request_id"] = id;
+  const std::string text = body.dump();
+  const std::string answer = "HTTP/1.1 431 " + std::string(reason_phrase(431)) +
+                             "\r\nContent-Type: " + kProblemContentType +
+                             "\r\nContent-Length: " + std::to_string(text.size()) + "\r\n" +
+                             kRequestIdHeader + ": " + id + "\r\nConnection: close\r\n\r\n" + text;
+  std::size_t done = 0;
+  while (done < answer.size() && wait_for(fd, POLLOUT, write_timeout)) {
+    const ssize_t n = ::send(fd, answer.data() + done, answer.size() - done, MSG_NOSIGNAL);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+HeaderGate::Config gate_config(const ConnectionConfig& c) {
+  HeaderGate::Config g;
+  g.idle_timeout = c.read_timeout;
+  g.deadline = c.request_read_deadline;
+  g.max_parked = c.max_parked_connections;
+  return g;
+}
+
 }  // namespace
 
-OneShotServer::OneShotServer(const ConnectionConfig& config) : config_(config) {
+OneShotServer::OneShotServer(const ConnectionConfig& config)
+    : config_(config),
+      gate_(gate_config(config), [this](int fd, Clock::time_point accepted, std::string head) {
+        pool_->enqueue([this, fd, accepted, head = std::move(head)]() mutable {
+          serve(fd, accepted, std::move(head));
+        });
+      }) {
   const auto [rs, rus] = seconds_and_micros(config_.read_timeout);
   const auto [ws, wus] = seconds_and_micros(config_.write_timeout);
   set_read_timeout(rs, rus);
@@ -211,14 +284,49 @@ OneShotServer::OneShotServer(const ConnectionConfig& config) : config_(config) {
   set_keep_alive_timeout(1);
   const std::size_t threads = std::max<std::size_t>(1, config_.worker_threads);
   const std::size_t pending = std::max<std::size_t>(1, config_.max_pending_connections);
-  new_task_queue = [threads, pending] { return new BoundedPool(threads, pending); };
+  // SO_REUSEADDR (a restart may bind at once), not httplib's default SO_REUSEPORT, which would
+  // let a second server bind the same port and take half its connections.
+  set_socket_options([this](socket_t s) {
+    int yes = 1;
+    ::setsockopt(s, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    listen_socket_ = s;
+  });
+  new_task_queue = [this, threads, pending] {
+    // httplib shuts its queue down once the accept loop has ended: the gate goes first, so
+    // nothing it holds is handed to a pool that no longer takes jobs.
+    auto* pool = new BoundedPool(threads, pending, [this] { gate_.stop(); });
+    pool_ = pool;
+    return pool;
+  };
 }
 
+bool OneShotServer::raise_backlog() const {
+  return listen_socket_ >= 0 && ::listen(listen_socket_, std::max(1, config_.listen_backlog)) == 0;
+}
+
+// A connection whose request head has arrived is served now; one still sending it waits in the
+// gate, off this worker thread, and comes back through the pool when it is complete.
 bool OneShotServer::process_and_close_socket(socket_t sock) {
+  const auto accepted = Clock::now();
+  const std::size_t max_head = HeaderGate::Config{}.max_head_bytes;
+  std::string head = read_waiting_bytes(sock, max_head);
+  if (!HeaderGate::head_complete(head) && head.size() < max_head &&
+      gate_.park(sock, accepted, std::move(head)))
+    return true;
+  return serve(sock, accepted, std::move(head));
+}
+
+bool OneShotServer::serve(int sock, Clock::time_point accepted, std::string head) {
+  const std::size_t max_head = HeaderGate::Config{}.max_head_bytes;
+  if (head.size() >= max_head && !HeaderGate::head_complete(head)) {
+    answer_overlong_head(sock, max_head, config_.write_timeout);
+    linger_and_close(sock);
+    return false;
+  }
   bool ok = false;
   try {
     DeadlineStream stream(sock, config_.read_timeout, config_.write_timeout,
-                          Clock::now() + config_.request_read_deadline);
+                          accepted + config_.request_read_deadline, std::move(head));
     bool connection_closed = false;
     if (config_.observer != nullptr) config_.observer->begin();
     // Ranges are never served (the guards refuse them); dropping them here keeps httplib from

@@ -6,13 +6,18 @@
 //   - a lingering close: the answer, FIN, then a short drain of what the client still sends, so
 //     a refused body does not turn the answer into a RST (RFC 9112 9.6);
 //   - a bounded worker pool: at most max_pending accepted connections wait for a worker, past
-//     that the accept loop waits (the kernel backlog takes over).
+//     that the accept loop waits (the kernel backlog takes over);
+//   - a header gate (server/header_gate): a connection whose request head has not arrived waits
+//     there, on one thread for all of them, and takes a worker only once its head is complete.
 #pragma once
 
 #include <httplib.h>
 
 #include <chrono>
 #include <cstddef>
+#include <string>
+
+#include "server/header_gate.hpp"
 
 namespace swatchd::server {
 
@@ -32,7 +37,9 @@ struct ConnectionConfig {
   std::chrono::milliseconds linger_timeout{1000};          // drain after the answer
   std::size_t worker_threads = 1;
   std::size_t max_pending_connections = 64;
-  ConnectionObserver* observer = nullptr;  // outlives the server when set
+  std::size_t max_parked_connections = 512;  // still sending their heads (the header gate)
+  int listen_backlog = 1024;                 // the kernel's queue of connections not yet accepted
+  ConnectionObserver* observer = nullptr;    // outlives the server when set
 };
 
 // httplib::Server with the connection handling above. Routes and handlers are set as usual.
@@ -40,11 +47,21 @@ class OneShotServer final : public httplib::Server {
  public:
   explicit OneShotServer(const ConnectionConfig& config);
 
+  // After bind_to_port: the listening socket's backlog raised from httplib's compiled-in 5 to
+  // listen_backlog, so that a burst of connections waits in the kernel instead of having its
+  // SYNs dropped (and retried a second or more later). False if there is no bound socket.
+  bool raise_backlog() const;
+
  private:
   bool process_and_close_socket(socket_t sock) override;
+  // Reads and answers the request (`head`: its first bytes, already read), then closes.
+  bool serve(int sock, std::chrono::steady_clock::time_point accepted, std::string head);
   void linger_and_close(int fd) const;
 
   const ConnectionConfig config_;
+  httplib::TaskQueue* pool_ = nullptr;  // the pool httplib's listen() owns; set when it starts
+  int listen_socket_ = -1;              // set by the socket options callback, before bind
+  HeaderGate gate_;  // last: stopped (and its thread joined) before the members above go
 };
 
 }  // namespace swatchd::server

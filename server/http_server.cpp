@@ -91,11 +91,11 @@ bool HttpServer::bind_to_port(const std::string& host, int port) {
     const int bound = impl_->svr.bind_to_any_port(host);
     if (bound <= 0) return false;
     impl_->port = bound;
-    return true;
+  } else {
+    if (!impl_->svr.bind_to_port(host, port)) return false;
+    impl_->port = port;
   }
-  if (!impl_->svr.bind_to_port(host, port)) return false;
-  impl_->port = port;
-  return true;
+  return impl_->svr.raise_backlog();
 }
 
 bool HttpServer::listen_after_bind() {

@@ -12,7 +12,7 @@
 #include "server/cli_help.hpp"
 #include "server/cli_render.hpp"
 #include "server/cli_serve.hpp"
-#include "server/cpu_quota.hpp"
+#include "server/container_limits.hpp"
 #include "server/worker_main.hpp"
 
 namespace {
@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   if (cmd == "serve") {
     cli::ServeConfig defaults;
     defaults.stack.cpus = server::apply_cpu_quota(defaults.http);  // workers, queue sizes
+    defaults.stack.container_memory_bytes = server::apply_memory_limit().bytes.value_or(0);
     const auto parse = [&](const std::vector<std::string>& args, const cli::EnvLookup& env) {
       return cli::parse_serve(args, env, defaults);  // variables and flags override the quota
     };

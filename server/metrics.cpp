@@ -12,6 +12,7 @@
 #include <prometheus/text_serializer.h>
 
 #include "api/quality.hpp"
+#include "server/worker_process.hpp"
 
 namespace swatchd::server {
 namespace {
@@ -81,6 +82,8 @@ struct Metrics::Impl {
       gauge(registry, "swatchd_renders_in_flight", "Renders running on the device right now");
   prom::Gauge& rss =
       gauge(registry, "process_resident_memory_bytes", "Resident memory of the HTTP process");
+  prom::Gauge& worker_rss = gauge(registry, "swatchd_worker_resident_memory_bytes",
+                                  "Resident memory of the render worker processes, summed");
 };
 
 Metrics::Metrics() : impl_(std::make_unique<Impl>()) {
@@ -129,18 +132,9 @@ void Metrics::environment_cache(int hits, int misses) {
 std::string Metrics::scrape(const Load& load) {
   impl_->queued.Set(load.queued);
   impl_->in_flight.Set(load.in_flight);
-  impl_->rss.Set(static_cast<double>(resident_bytes()));
+  impl_->rss.Set(static_cast<double>(resident_bytes(::getpid())));
+  impl_->worker_rss.Set(static_cast<double>(load.worker_resident_bytes));
   return prom::TextSerializer().Serialize(impl_->registry.Collect());
-}
-
-std::size_t resident_bytes() {
-  std::FILE* f = std::fopen("/proc/self/statm", "r");
-  if (f == nullptr) return 0;
-  unsigned long long size = 0, resident = 0;
-  const int n = std::fscanf(f, "%llu %llu", &size, &resident);
-  std::fclose(f);
-  if (n != 2) return 0;
-  return static_cast<std::size_t>(resident) * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
 }
 
 }  // namespace swatchd::server

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -34,6 +35,7 @@ class Metrics {
   // Renders running and waiting right now, read at scrape time (RenderRunner::load).
   struct Load {
     int in_flight = 0, queued = 0;
+    std::uint64_t worker_resident_bytes = 0;  // the render workers' resident memory, summed
   };
   // Every metric in the text format, with the gauges (load, process RSS) taken now.
   std::string scrape(const Load& load);
@@ -45,8 +47,5 @@ class Metrics {
 
 // Prometheus' text format media type, the Content-Type of GET /metrics.
 inline constexpr const char* kMetricsContentType = "text/plain; version=0.0.4; charset=utf-8";
-
-// Resident set size of this process in bytes (/proc/self/statm), 0 when it cannot be read.
-std::size_t resident_bytes();
 
 }  // namespace swatchd::server

@@ -4,13 +4,16 @@
 // in-process renderer) and, in `serve`, server/render_stack (the scheduler and worker pool).
 #pragma once
 
+#include <cstdint>
+
 #include "api/error.hpp"
 #include "server/swatch_service.hpp"
 
 namespace swatchd::server {
 
 struct RenderLoad {
-  int active = 0, waiting = 0;  // renders running / queued right now
+  int active = 0, waiting = 0;              // renders running / queued right now
+  std::uint64_t worker_resident_bytes = 0;  // worker processes' resident memory (0: none)
 };
 
 class RenderRunner {

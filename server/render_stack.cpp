@@ -7,6 +7,8 @@
 #include <string>
 
 #include "compute/pipeline_cache.hpp"
+#include "server/container_limits.hpp"
+#include "server/worker_process.hpp"
 
 namespace swatchd::server {
 
@@ -18,13 +20,27 @@ WorkerSizing size_workers(int cpus, int workers_flag) {
   return s;
 }
 
+std::uint64_t worker_memory_mb(const RenderStackConfig& c, int workers) {
+  MemoryLimit limit;
+  if (c.container_memory_bytes > 0) limit.bytes = c.container_memory_bytes;
+  const auto share = worker_memory_share_mb(limit, workers);
+  if (!share) return c.worker_memory_mb;
+  return c.worker_memory_mb == 0 ? *share : std::min(c.worker_memory_mb, *share);
+}
+
 namespace {
+
+WorkerSizing sizing_for(const RenderStackConfig& c) {
+  WorkerSizing s = size_workers(c.cpus > 0 ? c.cpus : default_worker_count(), c.workers);
+  s.memory_mb = worker_memory_mb(c, s.workers);
+  return s;
+}
 
 WorkerPoolConfig pool_config(const RenderStackConfig& c, const WorkerSizing& sizing) {
   WorkerPoolConfig p;
   p.workers = sizing.workers;
   p.render_deadline = c.render_deadline;
-  p.memory_limit_bytes = c.worker_memory_mb << 20;
+  p.memory_limit_bytes = sizing.memory_mb << 20;
   p.environment = c.worker_environment;
   if (std::getenv("LP_NUM_THREADS") == nullptr)
     p.environment.emplace_back("LP_NUM_THREADS", std::to_string(sizing.threads_per_worker));
@@ -53,7 +69,7 @@ SchedulerConfig scheduler_config(const RenderStackConfig& c) {
 }  // namespace
 
 RenderStack::RenderStack(const RenderStackConfig& config)
-    : sizing_(size_workers(config.cpus > 0 ? config.cpus : default_worker_count(), config.workers)),
+    : sizing_(sizing_for(config)),
       pool_(std::make_unique<WorkerPoolRenderer>(pool_config(config, sizing_))),
       scheduler_(std::make_unique<Scheduler>(*pool_, *pool_, scheduler_config(config))) {}
 
@@ -69,7 +85,9 @@ void RenderStack::cut(const std::string& reason) {
 
 RenderLoad StackRunner::load() const {
   const Scheduler::Stats s = stack_.scheduler().stats();
-  return {s.running, s.queued};
+  std::uint64_t resident = 0;
+  for (int pid : stack_.pool().worker_pids()) resident += resident_bytes(pid);
+  return {s.running, s.queued, resident};
 }
 
 int StackRunner::retry_after_s() const {

@@ -1,6 +1,6 @@
 // What `swatchd serve` renders with: the worker pool (server/worker_pool) behind the scheduler
-// (server/scheduler), sized from the CPUs to plan for (server/cpu_quota), and the RenderRunner
-// the routes call. The HTTP process itself never creates a Vulkan device. Design:
+// (server/scheduler), sized from the CPUs to plan for (server/container_limits), and the
+// RenderRunner the routes call. The HTTP process itself never creates a Vulkan device. Design:
 // docs/scheduler.md.
 #pragma once
 
@@ -19,7 +19,8 @@ namespace swatchd::server {
 struct RenderStackConfig {
   int workers = 0;  // worker processes; 0 = from the CPUs (size_workers)
   int cpus = 0;     // CPUs to plan for (the quota, else the online CPUs); 0 = online
-  std::uint64_t worker_memory_mb = 4096;              // resident memory of one worker; 0 = none
+  std::uint64_t worker_memory_mb = 4096;     // resident memory of one worker; 0 = none
+  std::uint64_t container_memory_bytes = 0;  // the container's memory limit (0 = none): caps it
   std::chrono::milliseconds render_deadline{120000};  // the server maximum: queue + render
   std::uint64_t render_budget_ms = 600000;            // estimated render time over it: 422
   std::chrono::microseconds batch_window{2000};       // dynamic batching: longest extra wait
@@ -29,11 +30,15 @@ struct RenderStackConfig {
 };
 
 struct WorkerSizing {
-  int workers = 2;             // two at least: previews keep a lane while a long render runs
-  int threads_per_worker = 1;  // LP_NUM_THREADS of each, so workers x threads ~ the CPUs
+  int workers = 2;              // two at least: previews keep a lane while a long render runs
+  int threads_per_worker = 1;   // LP_NUM_THREADS of each, so workers x threads ~ the CPUs
+  std::uint64_t memory_mb = 0;  // each worker's resident limit; 0 = none
 };
 // workers_flag > 0 is taken as given; else clamp(cpus, 2, 4). threads = max(1, cpus / workers).
 WorkerSizing size_workers(int cpus, int workers_flag);
+// The smaller of `worker_memory_mb` (0 = none) and the workers' share of a container memory
+// limit (server/container_limits), so that the workers together stay under the limit.
+std::uint64_t worker_memory_mb(const RenderStackConfig& config, int workers);
 
 class RenderStack {
  public:

@@ -172,7 +172,8 @@ void install_routes(httplib::Server& svr, const RouteContext& context) {
   svr.Get("/metrics", [c](const Request&, Response& res) {
     const RenderLoad load = c.runner.load();
     res.status = 200;
-    res.set_content(c.metrics.scrape({load.active, load.waiting}), kMetricsContentType);
+    res.set_content(c.metrics.scrape({load.active, load.waiting, load.worker_resident_bytes}),
+                    kMetricsContentType);
     res.set_header("Cache-Control", "no-store");
   });
   add_static_routes(svr);  // GET / and the files of the upload page

@@ -47,7 +47,13 @@ compute::RenderResult slice_result(const compute::RenderResult& all, std::size_t
   r.prepare_ms = all.prepare_ms;
   r.dispatches = all.dispatches;
   r.samples = all.samples;
-  r.variants_compiled = all.variants_compiled;
+  // What the dispatch did once (compiles, the environment lookup) is counted in its first slice.
+  if (first == 0) {
+    r.variants_compiled = all.variants_compiled;
+    r.compile_ms = all.compile_ms;
+    r.environment_hits = all.environment_hits;
+    r.environment_misses = all.environment_misses;
+  }
   r.std_error_rms = all.std_error_rms;
   r.std_error_max = all.std_error_max;
   return r;
@@ -287,6 +293,9 @@ void Scheduler::dispatch(const std::vector<std::shared_ptr<Job>>& group) {
       j->result = std::move(**result);
     else
       j->result = slice_result(**result, first, n);
+    if (j->result->ok())
+      (*j->result)->queue_ms =
+          std::chrono::duration<double, std::milli>(j->started - j->enqueued).count();
     first += n;
     running_ms_ -= j->estimate_ms;
   }

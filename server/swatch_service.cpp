@@ -185,6 +185,7 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   r.images = std::move(*images);
   r.timings.render_ms = r.images.prepare_ms + r.images.render_ms;
   r.timings.tonemap_ms = r.images.tonemap_ms;
+  r.timings.queue_ms += r.images.queue_ms;  // a scheduler's queue (a render gate adds its own)
   return r;
 }
 
@@ -277,6 +278,9 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
   resp.stats.swatches = static_cast<int>(r.plan.swatches.size());
   resp.stats.preset = r.options.quality.preset;
   resp.stats.variants_compiled = r.images.variants_compiled;
+  resp.stats.compile_ms = r.images.compile_ms;
+  resp.stats.environment_hits = r.images.environment_hits;
+  resp.stats.environment_misses = r.images.environment_misses;
 
   // Headers carry only values computed here (numbers, indices, stable codes).
   std::string iors, materials;

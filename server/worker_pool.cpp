@@ -176,6 +176,11 @@ api::Expected<compute::RenderResult> WorkerPoolRenderer::render(const compute::R
   return exchange(*slot, batch, deadline);
 }
 
+// A worker stops a render by itself before a dispatch that would end past the deadline and
+// answers DeadlineExceeded (compute::RenderBatch::deadline); this is how long its answer may
+// take to arrive before the worker is taken for hung and killed.
+constexpr std::chrono::milliseconds kReplyGrace{20};
+
 // One request on one busy worker: send, wait (watching its memory), read the reply.
 api::Expected<compute::RenderResult> WorkerPoolRenderer::exchange(Slot& slot,
                                                                   const compute::RenderBatch& batch,
@@ -193,12 +198,12 @@ api::Expected<compute::RenderResult> WorkerPoolRenderer::exchange(Slot& slot,
     return peak <= config_.memory_limit_bytes;
   };
   const std::string frame =
-      wire::encode_frame(wire::MessageType::Render, wire::encode_render(id, batch));
+      wire::encode_frame(wire::MessageType::Render, wire::encode_render(id, batch, deadline));
   IoOutcome io = send_frame(slot.process.fd, frame, deadline, within_memory);
   ReceivedFrame reply_frame;
   if (io.ok())
-    io = receive_frame(slot.process.fd, config_.max_reply_bytes, deadline, reply_frame,
-                       within_memory);
+    io = receive_frame(slot.process.fd, config_.max_reply_bytes, deadline + kReplyGrace,
+                       reply_frame, within_memory);
   std::optional<wire::Reply> reply;
   if (io.ok()) {
     auto decoded = wire::decode_reply(reply_frame.payload);

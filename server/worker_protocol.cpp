@@ -25,7 +25,8 @@ SWATCHD_SERIALISED(compute::EnvironmentImage, 64);
 SWATCHD_SERIALISED(compute::TextureImage, 56);
 SWATCHD_SERIALISED(compute::SwatchJob, 888);
 SWATCHD_SERIALISED(compute::RenderSettings, 272);
-SWATCHD_SERIALISED(compute::RenderResult, 200);
+SWATCHD_SERIALISED(compute::RenderBatch, 328);
+SWATCHD_SERIALISED(compute::RenderResult, 224);  // all but queue_ms, the scheduler's (HTTP side)
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
 SWATCHD_SERIALISED(api::ApiError, 112);
 
@@ -347,6 +348,9 @@ void put(Writer& w, const compute::RenderResult& x) {
   put_list(w, x.variants);
   put_list(w, x.job_variants);
   w.i32(x.variants_compiled);
+  w.f64(x.compile_ms);
+  w.i32(x.environment_hits);
+  w.i32(x.environment_misses);
   w.pod_vector(x.truncation_max);
   put_list(w, x.truncation);
   w.f64(x.std_error_rms);
@@ -363,6 +367,9 @@ void get(Reader& r, compute::RenderResult& x) {
   get_list(r, x.variants, 8);
   get_list(r, x.job_variants, 8);
   r.i32(x.variants_compiled);
+  r.f64(x.compile_ms);
+  r.i32(x.environment_hits);
+  r.i32(x.environment_misses);
   r.pod_vector(x.truncation_max);
   get_list(r, x.truncation, 8);
   r.f64(x.std_error_rms);
@@ -450,17 +457,20 @@ std::string encode(const Hello& m) {
   return w.take();
 }
 
-std::string encode_render(std::uint64_t id, const compute::RenderBatch& batch) {
+std::string encode_render(std::uint64_t id, const compute::RenderBatch& batch,
+                          std::chrono::steady_clock::time_point deadline) {
   Writer w;
   w.u64(id);
   put_list(w, batch.jobs);
   put(w, batch.settings);
   put_list(w, batch.textures);
+  // steady_clock is CLOCK_MONOTONIC: one clock for the pool and its workers on this machine.
+  w.u64(static_cast<std::uint64_t>(deadline.time_since_epoch().count()));
   return w.take();
 }
 
 std::string encode(const RenderRequest& m) {
-  return encode_render(m.id, m.batch);
+  return encode_render(m.id, m.batch, m.batch.deadline);
 }
 
 std::string encode(const Reply& m) {
@@ -490,6 +500,10 @@ api::Expected<RenderRequest> decode_render_request(std::string_view payload) {
     get_list(r, m.batch.jobs, 100);
     get(r, m.batch.settings);
     get_list(r, m.batch.textures, 32);
+    std::uint64_t deadline = 0;
+    r.u64(deadline);
+    m.batch.deadline = std::chrono::steady_clock::time_point(
+        std::chrono::steady_clock::duration(static_cast<std::int64_t>(deadline)));
   });
 }
 

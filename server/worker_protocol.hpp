@@ -17,7 +17,7 @@
 namespace swatchd::server::wire {
 
 inline constexpr std::uint32_t kMagic = 0x314b5753;  // "SWK1" in little-endian byte order
-inline constexpr std::uint16_t kVersion = 2;
+inline constexpr std::uint16_t kVersion = 3;
 inline constexpr std::size_t kHeaderBytes = 16;
 
 enum class MessageType : std::uint16_t {
@@ -59,7 +59,9 @@ struct Reply {
 // Payloads (without the frame header).
 std::string encode(const Hello& m);
 std::string encode(const RenderRequest& m);
-std::string encode_render(std::uint64_t id, const compute::RenderBatch& batch);  // no copy
+// The batch with `deadline` in place of its own (so the pool sends its deadline without a copy).
+std::string encode_render(std::uint64_t id, const compute::RenderBatch& batch,
+                          std::chrono::steady_clock::time_point deadline);
 std::string encode(const Reply& m);
 api::Expected<Hello> decode_hello(std::string_view payload);
 api::Expected<RenderRequest> decode_render_request(std::string_view payload);

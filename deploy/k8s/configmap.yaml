@@ -23,5 +23,6 @@ data:
   # terminationGracePeriodSeconds covers preStop + this + a margin (checked by tests/manifests).
   SWATCHD_DRAIN_GRACE_MS: "30000"
   # Two render workers (2 CPUs): each is killed and restarted past this resident size, so that
-  # together with the HTTP process they stay inside the 2 GiB limit of deployment.yaml.
-  SWATCHD_WORKER_MEMORY_MB: "896"
+  # together with the HTTP process they stay inside the 2 GiB limit of deployment.yaml. swatchd
+  # derives the same cap from the pod's memory.max by itself ((2048 - 512) / 2); this states it.
+  SWATCHD_WORKER_MEMORY_MB: "768"

@@ -285,12 +285,17 @@ TEST(HttpGuard, OverlongHeaderLineIsRefused) {
   RunningServer s;
   auto r = raw_request(s.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " +
                                      std::string(100000, 'a') + "\r\n\r\n");
-  // httplib answers 400 or drops the connection; it must never be served.
-  if (r.ok) {
-    expect_raw_problem(r, 400, "bad_request");
-  } else {
-    EXPECT_TRUE(r.closed);
-  }
+  // The header gate holds 32 KiB of request head: past that, 431 before httplib parses a byte.
+  json body = expect_raw_problem(r, 431, "header_too_large");
+  EXPECT_EQ(body.value("request_id", ""), r.header("X-Request-Id").value_or("?"));
+}
+
+TEST(HttpGuard, AFloodOfShortHeadersIsRefusedWith431) {
+  RunningServer s;
+  std::string flood;
+  for (int i = 0; i < 5000; ++i) flood += "X-" + std::to_string(i) + ": v\r\n";
+  auto r = raw_request(s.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\n" + flood + "\r\n");
+  expect_raw_problem(r, 431, "header_too_large");
 }
 
 TEST(HttpGuard, UppercaseMultipartTypeIsRefusedCleanly) {

@@ -98,28 +98,41 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 // The deadline cuts the render in its worker (SIGKILL: a dispatch cannot be cancelled); the
 // answer comes at the deadline, and the other worker renders the next request at once.
-TEST(ServeProcess, TimeoutMsEndsASlowRenderWith503DeadlineExceededAtTheDeadline) {
+// The worker stops a Monte Carlo render itself, between two of its short dispatches, before one
+// that would end past the deadline: the answer comes by the deadline and the worker stays (no
+// SIGKILL, no restart), warm for the next request.
+TEST(ServeProcess, TimeoutMsEndsASlowRenderWith503DeadlineExceededByTheDeadline) {
   ServeProcess serve({"--workers", "2"});
   ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
   ASSERT_TRUE(serve.wait_workers(2)) << serve.log();
   ASSERT_EQ(post(serve, "/v1/swatches?size=32")->status, 200);  // warm
+  // Compile the Monte Carlo variant on both workers first, so the deadline meets dispatches.
+  for (int i = 0; i < 2; ++i)
+    ASSERT_EQ(post(serve, "/v1/swatches?size=16&integrator=monte-carlo&samples=1&seed=" +
+                              std::to_string(i + 7))
+                  ->status,
+              200);
   const auto t0 = std::chrono::steady_clock::now();
-  auto r = post(serve, std::string(kSlowQuery) + "&timeout_ms=400");
+  // Seconds even at idle: 2048 samples at 64 x 64, in 256 dispatches of 8 samples.
+  auto r = post(serve, "/v1/swatches?size=64&integrator=monte-carlo&samples=2048&timeout_ms=1500");
   const double ms = ms_since(t0);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 503) << r->body;
   EXPECT_NE(r->body.find("\"deadline_exceeded\""), std::string::npos) << r->body;
+  EXPECT_NE(r->body.find("stopped after"), std::string::npos) << r->body;
+  EXPECT_EQ(r->body.find("restarted"), std::string::npos) << "the worker was killed: " << r->body;
   EXPECT_FALSE(r->get_header_value("Retry-After").empty());
-  EXPECT_GE(ms, 400);
-  // 100 ms is the target (WorkerPool.ASpinningWorkerIsFreedWithin100MsOfTheDeadline measures
-  // the pool alone); this end-to-end bound leaves room for HTTP on a loaded 2-core machine.
-  EXPECT_LT(ms, 400 + 400) << "answered " << ms - 400 << " ms after the deadline";
-  std::printf("timeout_ms=400: answered after %.0f ms\n", ms);
+  EXPECT_GE(ms, 500) << "stopped long before its deadline";
+  // By the deadline, plus HTTP on a loaded 2-core machine.
+  EXPECT_LT(ms, 1500 + 300) << "answered " << ms - 1500 << " ms after the deadline";
+  std::printf("timeout_ms=1500: answered after %.0f ms\n", ms);
   const auto t1 = std::chrono::steady_clock::now();
-  auto next = post(serve, "/v1/swatches?size=32");
+  auto next = post(serve, "/v1/swatches?size=32&seed=3");
   ASSERT_TRUE(next);
   EXPECT_EQ(next->status, 200) << next->body;
   std::printf("next preview: %.0f ms after the deadline's answer\n", ms_since(t1));
+  // No worker was replaced: still the two that started.
+  EXPECT_FALSE(serve.wait_workers(3, std::chrono::seconds(1))) << serve.log();
 }
 
 TEST(ServeProcess, TimeoutMsIsCappedByTheServersRenderDeadline) {
@@ -151,6 +164,60 @@ TEST(ServeProcess, ABusyQueueAnswers503WithTheSchedulersRetryAfter) {
   EXPECT_GE(std::atoi(retry.c_str()), 1);
   EXPECT_EQ(r->get_header_value_count("Retry-After"), 1u);
   ASSERT_TRUE(slow.get());
+}
+
+// The value of an unlabelled series ("name value") in a /metrics scrape; -1 when it is absent.
+double series(const std::string& scrape, const std::string& name) {
+  std::istringstream in(scrape);
+  for (std::string line; std::getline(in, line);)
+    if (line.compare(0, name.size() + 1, name + " ") == 0)
+      return std::stod(line.substr(name.size()));
+  return -1;
+}
+
+// What the workers did reaches the HTTP process's /metrics: their compiles and the time taken,
+// their environment cache's hits and misses, the scheduler's queue wait, and their memory.
+TEST(ServeProcess, MetricsCountTheWorkersCompilesEnvironmentLookupsQueueWaitAndMemory) {
+  ServeProcess serve({"--workers", "1"});
+  ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
+  ASSERT_TRUE(serve.wait_ready()) << serve.log();
+  auto c = serve.client();
+  auto before = c->Get("/metrics");
+  ASSERT_TRUE(before);
+  ASSERT_EQ(before->status, 200);
+  // A clearcoat material under the `sky` map: a variant and a prefiltered map no one has asked
+  // for yet (start-up warms the plain variant under studio at most), then the same again.
+  const std::string clearcoat =
+      R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_clearcoat"],)"
+      R"("materials":[{"name":"coat","extensions":{"KHR_materials_clearcoat":)"
+      R"({"clearcoatFactor":1}}}]})";
+  const std::string target = "/v1/swatches?size=32&environment=sky";
+  for (int i = 0; i < 2; ++i) {
+    auto r = c->Post(target.c_str(), clearcoat, "model/gltf+json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+  }
+  auto after = c->Get("/metrics");
+  ASSERT_TRUE(after);
+  const std::string a = before->body, b = after->body;
+  EXPECT_GE(
+      series(b, "swatchd_variant_compiles_total") - series(a, "swatchd_variant_compiles_total"), 1)
+      << b;
+  EXPECT_GT(series(b, "swatchd_variant_compile_seconds_total"),
+            series(a, "swatchd_variant_compile_seconds_total"));
+  EXPECT_EQ(series(b, "swatchd_environment_cache_misses_total") -
+                series(a, "swatchd_environment_cache_misses_total"),
+            1);
+  EXPECT_EQ(series(b, "swatchd_environment_cache_hits_total") -
+                series(a, "swatchd_environment_cache_hits_total"),
+            1);
+  EXPECT_EQ(series(b, "swatchd_render_queue_wait_seconds_count") -
+                series(a, "swatchd_render_queue_wait_seconds_count"),
+            2);
+  EXPECT_GT(series(b, "swatchd_render_queue_wait_seconds_sum"), 0) << "queue wait stayed 0";
+  // A lavapipe worker holds tens of MB; the HTTP process's own figure is separate.
+  EXPECT_GT(series(b, "swatchd_worker_resident_memory_bytes"), 20e6);
+  EXPECT_GT(series(b, "process_resident_memory_bytes"), 0);
 }
 
 }  // namespace

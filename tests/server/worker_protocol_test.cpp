@@ -113,6 +113,9 @@ compute::RenderResult full_result() {
   r.variants = {"", "FEATURE_CLEARCOAT"};
   r.job_variants = {"FEATURE_CLEARCOAT", ""};
   r.variants_compiled = 1;
+  r.compile_ms = 512.5;
+  r.environment_hits = 0;
+  r.environment_misses = 1;
   r.truncation_max = {0.01f, 0};
   r.truncation = {{0.1f, 0.2f}, {}};
   r.std_error_rms = 0.003;
@@ -122,10 +125,12 @@ compute::RenderResult full_result() {
 
 TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   const compute::RenderBatch in = full_batch();
-  auto out = wire::decode_render_request(wire::encode_render(42, in));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(1234);
+  auto out = wire::decode_render_request(wire::encode_render(42, in, deadline));
   ASSERT_TRUE(out.ok()) << out.error().detail;
   EXPECT_EQ(out->id, 42u);
   const auto& b = out->batch;
+  EXPECT_EQ(b.deadline, deadline);
   ASSERT_EQ(b.jobs.size(), 2u);
   const api::Material& m = b.jobs[0].material;
   const api::Material& w = in.jobs[0].material;
@@ -234,6 +239,9 @@ TEST(WorkerProtocol, RoundTripsAResultAndAnError) {
   EXPECT_EQ(r.variants, want.variants);
   EXPECT_EQ(r.job_variants, want.job_variants);
   EXPECT_EQ(r.variants_compiled, 1);
+  EXPECT_EQ(r.compile_ms, 512.5);
+  EXPECT_EQ(r.environment_hits, 0);
+  EXPECT_EQ(r.environment_misses, 1);
   EXPECT_EQ(r.truncation_max, want.truncation_max);
   EXPECT_EQ(r.truncation, want.truncation);
   EXPECT_EQ(r.std_error_rms, 0.003);
@@ -271,8 +279,16 @@ TEST(WorkerProtocol, RoundTripsHelloWithDeviceOrError) {
   EXPECT_EQ(out->environments, h.environments);
 }
 
+TEST(WorkerProtocol, NoDeadlineStaysNoDeadline) {
+  const auto none = std::chrono::steady_clock::time_point::max();
+  auto out = wire::decode_render_request(wire::encode_render(1, full_batch(), none));
+  ASSERT_TRUE(out.ok()) << out.error().detail;
+  EXPECT_EQ(out->batch.deadline, none);
+}
+
 TEST(WorkerProtocol, RefusesEveryTruncationOfAPayload) {
-  const std::string bytes = wire::encode_render(1, full_batch());
+  const std::string bytes =
+      wire::encode_render(1, full_batch(), std::chrono::steady_clock::time_point::max());
   for (std::size_t n = 0; n < bytes.size(); ++n) {
     auto r = wire::decode_render_request(std::string_view(bytes.data(), n));
     ASSERT_FALSE(r.ok()) << "a prefix of " << n << " of " << bytes.size() << " bytes decoded";

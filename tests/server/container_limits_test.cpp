@@ -1,13 +1,16 @@
-// The cgroup CPU quota parsers, the file lookup (on a folder the test writes) and the sizing.
+// The cgroup CPU quota and memory limit parsers, the file lookup (on a folder the test writes)
+// and the sizing from them.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "server/cpu_quota.hpp"
+#include "server/container_limits.hpp"
 
 namespace {
 
@@ -93,6 +96,55 @@ TEST_F(CgroupFolder, NoFilesMeansNoLimitAndNoSource) {
   EXPECT_FALSE(q.cpus.has_value());
   EXPECT_EQ(q.source, "");
   EXPECT_EQ(q.error, "");
+}
+
+TEST(MemoryMax, MaxMeansNoLimitAndBytesAreTheLimit) {
+  EXPECT_FALSE(parse_memory_max("max\n").bytes.has_value());
+  const MemoryLimit m = parse_memory_max("2147483648\n");
+  ASSERT_TRUE(m.bytes.has_value());
+  EXPECT_EQ(*m.bytes, 2147483648u);
+  EXPECT_EQ(m.error, "");
+}
+
+TEST(MemoryMax, MalformedTextIsAnErrorNotALimit) {
+  for (const char* text : {"", "2G", "-1", "0", "12 34"}) {
+    const MemoryLimit m = parse_memory_max(text);
+    EXPECT_FALSE(m.bytes.has_value()) << text;
+    EXPECT_FALSE(m.error.empty()) << text;
+  }
+}
+
+TEST_F(CgroupFolder, ReadsCgroupV2MemoryMaxThenV1AndV1sNoLimitValue) {
+  EXPECT_FALSE(read_memory_limit(root_).bytes.has_value());
+  write("memory/memory.limit_in_bytes", "9223372036854771712\n");  // v1's "no limit"
+  EXPECT_FALSE(read_memory_limit(root_).bytes.has_value());
+  write("memory/memory.limit_in_bytes", "1073741824\n");
+  EXPECT_EQ(read_memory_limit(root_).bytes.value_or(0), 1073741824u);
+  write("memory.max", "2147483648\n");
+  const MemoryLimit m = read_memory_limit(root_);
+  EXPECT_EQ(m.bytes.value_or(0), 2147483648u);
+  EXPECT_EQ(m.source, (root_ / "memory.max").string());
+}
+
+TEST(MemoryShare, TheWorkersTogetherStayUnderTheLimitWithRoomForTheHttpProcess) {
+  EXPECT_FALSE(worker_memory_share_mb({}, 2).has_value());
+  for (std::uint64_t mib : {512u, 1024u, 2048u, 4096u, 16384u}) {
+    for (int workers : {1, 2, 4}) {
+      MemoryLimit limit;
+      limit.bytes = mib << 20;
+      const std::uint64_t share = worker_memory_share_mb(limit, workers).value();
+      const std::uint64_t kept = std::min<std::uint64_t>(mib / 4, 512);
+      EXPECT_GE(share, 128u);
+      if (share > 128) {  // above the floor: the workers and the HTTP process fit the limit
+        EXPECT_LE(share * std::uint64_t(workers) + kept, mib) << mib << " MiB, " << workers;
+      }
+      EXPECT_GE(share * std::uint64_t(workers) + kept + std::uint64_t(workers), mib)
+          << "memory left unused: " << mib << " MiB, " << workers;
+    }
+  }
+  MemoryLimit two_gib;
+  two_gib.bytes = std::uint64_t(2048) << 20;
+  EXPECT_EQ(worker_memory_share_mb(two_gib, 2).value(), 768u);  // deploy/k8s: 2 GiB, 2 workers
 }
 
 TEST(CpuSizing, FloorsTheQuotaAndKeepsAtLeastOneCpu) {

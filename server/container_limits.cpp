@@ -1,5 +1,5 @@
-// CPU quota from cgroup files, and the sizes `swatchd serve` derives from it.
-#include "server/cpu_quota.hpp"
+// CPU quota and memory limit from cgroup files, and the sizes `swatchd serve` derives from them.
+#include "server/container_limits.hpp"
 
 #include <sched.h>
 
@@ -139,6 +139,55 @@ int apply_cpu_quota(HttpConfig& http) {
   std::fprintf(stderr, "swatchd: CPU quota %.2f (%s) -> plan for %d CPUs, default queued %d\n",
                *quota.cpus, quota.source.c_str(), s.cpus, s.max_queued);
   return s.cpus;
+}
+
+MemoryLimit parse_memory_max(std::string_view text) {
+  MemoryLimit m;
+  m.source = "memory.max";
+  text = trim(text);
+  if (text == "max") return m;
+  const auto n = parse_int(text);
+  if (!n || *n <= 0) {
+    m.error = "neither \"max\" nor a positive whole number of bytes";
+    return m;
+  }
+  m.bytes = std::uint64_t(*n);
+  return m;
+}
+
+MemoryLimit read_memory_limit(const std::filesystem::path& root) {
+  if (auto text = read_text(root / "memory.max")) {
+    MemoryLimit m = parse_memory_max(*text);
+    m.source = (root / "memory.max").string();
+    return m;
+  }
+  if (auto text = read_text(root / "memory" / "memory.limit_in_bytes")) {
+    MemoryLimit m = parse_memory_max(*text);
+    m.source = (root / "memory" / "memory.limit_in_bytes").string();
+    // cgroup v1 writes "no limit" as the largest page-aligned signed 64-bit value.
+    if (m.bytes && *m.bytes >= (std::uint64_t(1) << 62)) m.bytes.reset();
+    return m;
+  }
+  return {};
+}
+
+std::optional<std::uint64_t> worker_memory_share_mb(const MemoryLimit& limit, int workers) {
+  if (!limit.bytes) return std::nullopt;
+  const std::uint64_t mib = std::uint64_t(1) << 20;
+  const std::uint64_t kept = std::min<std::uint64_t>(*limit.bytes / 4, 512 * mib);
+  const std::uint64_t share = (*limit.bytes - kept) / std::uint64_t(std::max(1, workers));
+  return std::max<std::uint64_t>(share / mib, 128);
+}
+
+MemoryLimit apply_memory_limit() {
+  const MemoryLimit limit = read_memory_limit();
+  if (!limit.error.empty())
+    std::fprintf(stderr, "swatchd: ignoring memory limit in %s: %s\n", limit.source.c_str(),
+                 limit.error.c_str());
+  else if (limit.bytes)
+    std::fprintf(stderr, "swatchd: memory limit %llu MiB (%s)\n",
+                 static_cast<unsigned long long>(*limit.bytes >> 20), limit.source.c_str());
+  return limit;
 }
 
 }  // namespace swatchd::server
