@@ -186,13 +186,16 @@ TEST(ServeProcess, MetricsCountTheWorkersCompilesEnvironmentLookupsQueueWaitAndM
   ASSERT_TRUE(before);
   ASSERT_EQ(before->status, 200);
   // A clearcoat material under the `sky` map: a variant and a prefiltered map no one has asked
-  // for yet (start-up warms the plain variant under studio at most), then the same again.
+  // for yet (start-up warms the plain variant under studio at most), then again.
   const std::string clearcoat =
       R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_clearcoat"],)"
       R"("materials":[{"name":"coat","extensions":{"KHR_materials_clearcoat":)"
       R"({"clearcoatFactor":1}}}]})";
-  const std::string target = "/v1/swatches?size=32&environment=sky";
+  // The second differs only in its PNG effort: a render again (no result cache hit), under
+  // the same prefiltered map.
   for (int i = 0; i < 2; ++i) {
+    const std::string target =
+        "/v1/swatches?size=32&environment=sky&png_compression=" + std::to_string(i + 1);
     auto r = c->Post(target.c_str(), clearcoat, "model/gltf+json");
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 200) << r->body;
