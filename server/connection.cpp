@@ -318,7 +318,9 @@ bool OneShotServer::process_and_close_socket(socket_t sock) {
 
 bool OneShotServer::serve(int sock, Clock::time_point accepted, std::string head) {
   const std::size_t max_head = HeaderGate::Config{}.max_head_bytes;
-  if (head.size() >= max_head && !HeaderGate::head_complete(head)) {
+  // A request line longer than that is httplib's to refuse (414 uri_too_long).
+  if (head.size() >= max_head && !HeaderGate::head_complete(head) &&
+      head.find('\n') != std::string::npos) {
     answer_overlong_head(sock, max_head, config_.write_timeout);
     linger_and_close(sock);
     return false;
