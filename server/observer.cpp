@@ -17,6 +17,7 @@ using Clock = std::chrono::steady_clock;
 struct Active {
   RequestRecord record;
   Clock::time_point start;
+  Metrics* metrics = nullptr;
 };
 // One request per connection and one connection per thread at a time (server/connection).
 thread_local std::optional<Active> t_active;
@@ -41,6 +42,17 @@ double seconds(double ms) {
   return ms / 1000.0;
 }
 
+// What a render did, counted the moment it is known: before its answer is written, so a scrape
+// that follows the answer always sees it.
+void count_render(Metrics& metrics, const Timings& t, const RenderStats& stats) {
+  metrics.stage(Metrics::Stage::QueueWait, seconds(t.queue_ms));
+  metrics.stage(Metrics::Stage::Render, seconds(t.render_ms + t.tonemap_ms));
+  metrics.stage(Metrics::Stage::Encode, seconds(t.encode_ms));
+  metrics.swatches(stats.preset, stats.swatches);
+  metrics.variant_compiles(stats.variants_compiled, seconds(stats.compile_ms));
+  metrics.environment_cache(stats.environment_hits, stats.environment_misses);
+}
+
 }  // namespace
 
 const char* route_label(std::string_view path) {
@@ -57,6 +69,7 @@ void record_render(const SwatchResponse& response) {
   r.stats = response.stats;
   r.warnings.clear();
   for (const auto& w : response.warnings) r.warnings.push_back(w.code);
+  if (t_active->metrics != nullptr) count_render(*t_active->metrics, r.timings, r.stats);
 }
 
 void RequestObserver::install(httplib::Server& svr) {
@@ -80,6 +93,7 @@ void RequestObserver::begin() {
   t_active.emplace();
   t_active->record.time = std::chrono::system_clock::now();
   t_active->start = Clock::now();
+  t_active->metrics = &metrics_;
 }
 
 void RequestObserver::end(std::size_t bytes_in, std::size_t bytes_out) {
@@ -92,15 +106,6 @@ void RequestObserver::end(std::size_t bytes_in, std::size_t bytes_out) {
   r.bytes_out = bytes_out;
   r.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   metrics_.request(r.route, r.status, seconds(r.total_ms), bytes_in, bytes_out);
-  if (r.rendered) {
-    const Timings& t = r.timings;
-    metrics_.stage(Metrics::Stage::QueueWait, seconds(t.queue_ms));
-    metrics_.stage(Metrics::Stage::Render, seconds(t.render_ms + t.tonemap_ms));
-    metrics_.stage(Metrics::Stage::Encode, seconds(t.encode_ms));
-    metrics_.swatches(r.stats.preset, r.stats.swatches);
-    metrics_.variant_compiles(r.stats.variants_compiled, seconds(r.stats.compile_ms));
-    metrics_.environment_cache(r.stats.environment_hits, r.stats.environment_misses);
-  }
   if (log_ != nullptr) log_->write(r);
 }
 

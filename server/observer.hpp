@@ -1,9 +1,11 @@
 // What the HTTP server records of each request, around httplib and on the connection's thread:
 //   - the request id (server/request_id) on every answer and as "request_id" in every
 //     problem+json, set just before the answer is written (httplib's post-routing handler);
-//   - the access-log line (server/access_log) and the metrics (server/metrics), once the answer
-//     has been written, with the bytes read and written on the connection.
-// The /v1/swatches handler adds what its render counted through record_render().
+//   - the access-log line (server/access_log) and the request metrics (server/metrics), once
+//     the answer has been written, with the bytes read and written on the connection.
+// The /v1/swatches handler adds what its render counted through record_render(), which counts
+// the render's own metrics at once, before the answer goes out: a scrape that follows a render's
+// answer sees that render.
 #pragma once
 
 #include <httplib.h>
@@ -32,8 +34,8 @@ class RequestObserver final : public ConnectionObserver {
   AccessLog* log_;
 };
 
-// The response of this thread's request, for its log line and the metrics; a no-op outside a
-// request the observer watches.
+// The response of this thread's request: its render metrics now, its log line later; a no-op
+// outside a request the observer watches.
 void record_render(const SwatchResponse& response);
 
 // The label of a path: its kRoutes pattern, "static" for a file of the upload page, "none".
