@@ -3,8 +3,11 @@
 // two of them side by side (this build and a baseline) so both see the same machine load.
 #pragma once
 
+#include <arpa/inet.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -59,9 +62,19 @@ inline std::map<std::string, double> parse_server_timing(const std::string& h) {
 // A free loopback port (bound, read and released: another process could take it in between,
 // which a benchmark may accept).
 inline int free_port() {
-  httplib::Server probe;
-  const int port = probe.bind_to_any_port("127.0.0.1");
-  probe.stop();
+  // A plain socket, closed before the server binds. (httplib::Server::bind_to_any_port listens,
+  // and stop() leaves that socket open when no loop served it: with SO_REUSEPORT it then took a
+  // share of the server's connections, which nobody answered, and a /readyz poll hung.)
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  int port = 0;
+  if (fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+    port = ntohs(a.sin_port);
+  if (fd >= 0) ::close(fd);
   return port;
 }
 
