@@ -81,6 +81,7 @@ inline int free_port() {
 // `binary serve` on a free port, with `env` added to the environment.
 class ServerProcess {
  public:
+  // The result cache is off (--result-cache-bytes 0): a repeated request must render, not hit.
   ServerProcess(const std::string& binary, const std::vector<std::string>& env) {
     port_ = free_port();
     const auto t0 = Clock::now();
@@ -89,7 +90,7 @@ class ServerProcess {
       for (const std::string& e : env) putenv(const_cast<char*>(e.c_str()));
       const std::string port = std::to_string(port_);
       execl(binary.c_str(), binary.c_str(), "serve", "--host", "127.0.0.1", "--port", port.c_str(),
-            static_cast<char*>(nullptr));
+            "--result-cache-bytes", "0", static_cast<char*>(nullptr));
       std::perror("exec");
       _exit(127);
     }
