@@ -43,3 +43,6 @@ target_compile_definitions(test_server PRIVATE SWATCHD_BINARY="$<TARGET_FILE:swa
 
 # docs/architecture.md's file map is generated from the files' own header comments.
 add_test(NAME docs_file_map COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/file_map.sh --check)
+# No tracked file is a byte copy of a third-party input under ../shared/assets.
+add_test(NAME no_shared_copies
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/no_shared_copies.sh ${SWATCHD_SHARED_DIR})

@@ -96,7 +96,8 @@ Seeds glb_seeds() {
   s["length_too_large.glb"] = fx::make_glb_raw({{fx::kChunkJson, json}}, 2, 1u << 30);
   s["version_1.glb"] = fx::make_glb_raw({{fx::kChunkJson, json}}, 1);
   s["no_json_chunk.glb"] = fx::make_glb_raw({{fx::kChunkBin, std::string(16, '\0')}});
-  s["header_only.glb"] = fx::make_glb_raw({});
+  // A header whose length promises a chunk header that never comes.
+  s["header_only.glb"] = fx::make_glb_raw({}, 2, 20);
   return s;
 }
 
@@ -142,7 +143,7 @@ Seeds multipart_seeds() {
 
 Seeds options_seeds() {
   const std::vector<std::string> queries = {
-      "",
+      "&",
       "ior=1.5",
       "ior=1.0,1.33,0,material,1e30&size=64",
       "material=0,red,2&strict=true",
