@@ -264,6 +264,7 @@ HeaderGate::Config gate_config(const ConnectionConfig& c) {
   g.idle_timeout = c.read_timeout;
   g.deadline = c.request_read_deadline;
   g.max_parked = c.max_parked_connections;
+  g.max_head_bytes = c.max_head_bytes;
   return g;
 }
 
@@ -308,7 +309,7 @@ bool OneShotServer::raise_backlog() const {
 // gate, off this worker thread, and comes back through the pool when it is complete.
 bool OneShotServer::process_and_close_socket(socket_t sock) {
   const auto accepted = Clock::now();
-  const std::size_t max_head = HeaderGate::Config{}.max_head_bytes;
+  const std::size_t max_head = config_.max_head_bytes;
   std::string head = read_waiting_bytes(sock, max_head);
   if (!HeaderGate::head_complete(head) && head.size() < max_head &&
       gate_.park(sock, accepted, std::move(head)))
@@ -317,7 +318,7 @@ bool OneShotServer::process_and_close_socket(socket_t sock) {
 }
 
 bool OneShotServer::serve(int sock, Clock::time_point accepted, std::string head) {
-  const std::size_t max_head = HeaderGate::Config{}.max_head_bytes;
+  const std::size_t max_head = config_.max_head_bytes;
   // A request line longer than that is httplib's to refuse (414 uri_too_long).
   if (head.size() >= max_head && !HeaderGate::head_complete(head) &&
       head.find('\n') != std::string::npos) {

@@ -38,6 +38,7 @@ struct ConnectionConfig {
   std::size_t worker_threads = 1;
   std::size_t max_pending_connections = 64;
   std::size_t max_parked_connections = 512;  // still sending their heads (the header gate)
+  std::size_t max_head_bytes = 32 * 1024;    // request line + headers; more: 431 (or httplib's 414)
   int listen_backlog = 1024;                 // the kernel's queue of connections not yet accepted
   ConnectionObserver* observer = nullptr;    // outlives the server when set
 };
