@@ -188,25 +188,7 @@ paths:
           in: query
           description: Monte Carlo sequence seed; the same request and seed give bit-identical output.
           schema: {type: integer, minimum: 0, maximum: 2147483647, default: 1}
-      requestBody:
-        required: true
-        content:
-          model/gltf-binary:
-            schema: {type: string, format: binary}
-          model/gltf+json:
-            schema: {type: string}
-            example: '{"asset":{"version":"2.0"},"materials":[{"name":"gold","pbrMetallicRoughness":{"baseColorFactor":[1,0.77,0.34,1],"metallicFactor":1,"roughnessFactor":0.3}}]}'
-          multipart/form-data:
-            schema:
-              type: object
-              required: [gltf]
-              properties:
-                gltf: {type: string, format: binary, description: the .gltf or .glb}
-                environment: {type: string, format: binary, description: an equirectangular .hdr or .exr}
-              additionalProperties:
-                type: string
-                format: binary
-                description: an external resource; its filename equals its relative uri in the glTF
+      requestBody: {$ref: "#/components/requestBodies/Upload"}
       responses:
         "200":
           description: The sheet (or the single swatch), or the JSON manifest.
@@ -247,6 +229,112 @@ paths:
         "416": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
         "503": {$ref: "#/components/responses/Problem"}
+  /v1/jobs:
+    post:
+      summary: Render in the background; poll for the result
+      operationId: submitJob
+      description: |
+        Takes exactly the query parameters of `renderSwatches` (POST /v1/swatches) and its body.
+        The options, the media type and the size are checked at once (their problems are answered
+        here, as /v1/swatches would); what only rendering finds (an invalid glTF, a missing
+        resource) fails the job, and its result is then that problem. Jobs render through the same
+        scheduler, admission and limits as /v1/swatches, behind the same result cache. The store
+        is bounded in jobs and bytes; finished jobs are kept for a time to live, then 404. A
+        stopping server (SIGTERM) takes no new jobs and runs the queued and running ones within
+        its drain grace.
+      parameters:
+        - name: Accept
+          in: header
+          description: "With `format=auto`: decides the result's format at submission."
+          schema: {type: string}
+      requestBody: {$ref: "#/components/requestBodies/Upload"}
+      responses:
+        "202":
+          description: Queued.
+          headers:
+            Location: {description: "/v1/jobs/{id}", schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Job"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "411": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "416": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {description: "`busy`: the job store is full (Retry-After); `not_ready`: the server is stopping or no worker is up", $ref: "#/components/responses/Problem"}
+  /v1/jobs/{id}:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      summary: The status of a job
+      operationId: getJob
+      responses:
+        "200":
+          description: The job.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Job"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {description: "`not_found`: never submitted here, or finished and expired; the detail names the id", $ref: "#/components/responses/Problem"}
+    delete:
+      summary: Cancel a job
+      operationId: cancelJob
+      description: |
+        A queued job never runs; a running one is rendered to its end but its result is dropped
+        (status `cancelled`). A finished job is left as it is. Answers 204 either way.
+      responses:
+        "204": {description: Cancelled (or already finished).}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/Problem"}
+  /v1/jobs/{id}/result:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      summary: The result of a finished job
+      operationId: getJobResult
+      description: |
+        Done: exactly the bytes, Content-Type, ETag and Swatch-* headers POST /v1/swatches answers
+        for the same request. Failed: the job's problem, with the status /v1/swatches would have
+        answered. Queued or running: 409 `job_not_done` with Retry-After (409, not 425: 425 is
+        about TLS early data); cancelled: 409 `job_cancelled`.
+      parameters:
+        - name: If-None-Match
+          in: header
+          description: The result's ETag answers 304.
+          schema: {type: string}
+      responses:
+        "200":
+          description: The sheet, the swatch or the manifest, as /v1/swatches answers it.
+          headers:
+            ETag: {$ref: "#/components/headers/ETag"}
+            Cache-Control: {description: "`private, no-cache`", schema: {type: string}}
+          content:
+            image/png: {schema: {type: string, format: binary}}
+            image/webp: {schema: {type: string, format: binary}}
+            image/avif: {schema: {type: string, format: binary}}
+            image/jpeg: {schema: {type: string, format: binary}}
+            image/x-exr: {schema: {type: string, format: binary}}
+            application/json:
+              schema: {$ref: "#/components/schemas/Manifest"}
+        "304":
+          description: If-None-Match named the result.
+          headers:
+            ETag: {$ref: "#/components/headers/ETag"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "409":
+          description: "`job_not_done` (queued or running; Retry-After) or `job_cancelled`"
+          headers:
+            Retry-After: {description: seconds until the next poll, schema: {type: integer}}
+          content:
+            application/problem+json:
+              schema: {$ref: "#/components/schemas/Problem"}
+        "422": {description: "the job failed: its problem", $ref: "#/components/responses/Problem"}
+        "500": {description: "the job failed: its problem", $ref: "#/components/responses/Problem"}
+        "503": {description: "the job failed (deadline, drain): its problem", $ref: "#/components/responses/Problem"}
   /:
     get:
       summary: The upload page (HTML; its CSS and JavaScript files are served beside it)
@@ -296,6 +384,13 @@ components:
         Only when the server runs with --auth-tokens-file: every route but /healthz, /readyz, the
         upload page's files and (unless --auth-metrics true) /metrics then needs
         `Authorization: Bearer <token>`, else 401 with WWW-Authenticate.
+  parameters:
+    JobId:
+      name: id
+      in: path
+      required: true
+      description: The job's id (32 hex digits, 128 random bits), from the Location of its 202.
+      schema: {type: string}
   headers:
     ETag:
       description: 'Strong entity tag: "<SHA-256 of the request''s content key, 64 hex digits>"'
@@ -303,6 +398,27 @@ components:
     VaryAccept:
       description: "`Accept`, on every answer to `format=auto` (the format depends on it); absent otherwise."
       schema: {type: string, enum: [Accept]}
+  requestBodies:
+    Upload:
+      description: The glTF asset (GLB, .gltf, or multipart with its files and an environment map).
+      required: true
+      content:
+        model/gltf-binary:
+          schema: {type: string, format: binary}
+        model/gltf+json:
+          schema: {type: string}
+          example: '{"asset":{"version":"2.0"},"materials":[{"name":"gold","pbrMetallicRoughness":{"baseColorFactor":[1,0.77,0.34,1],"metallicFactor":1,"roughnessFactor":0.3}}]}'
+        multipart/form-data:
+          schema:
+            type: object
+            required: [gltf]
+            properties:
+              gltf: {type: string, format: binary, description: the .gltf or .glb}
+              environment: {type: string, format: binary, description: an equirectangular .hdr or .exr}
+            additionalProperties:
+              type: string
+              format: binary
+              description: an external resource; its filename equals its relative uri in the glTF
   responses:
     Unauthorized:
       description: No or a wrong bearer token (only with --auth-tokens-file).
@@ -332,7 +448,8 @@ components:
                  range_not_satisfiable, unsupported_media_type, invalid_option, invalid_gltf,
                  unsafe_uri, missing_resource, unsupported_extension, limit_exceeded,
                  strict_warning, not_found, busy, not_ready, render_failed, internal,
-                 worker_crashed, worker_memory_limit, deadline_exceeded, unauthorized]
+                 worker_crashed, worker_memory_limit, deadline_exceeded, unauthorized,
+                 method_not_allowed, job_not_done, job_cancelled]
         detail: {type: string, description: "names the field, the value and the rule"}
         field: {type: string, description: the query parameter or multipart part}
         pointer: {type: string, description: RFC 6901 JSON pointer into the uploaded glTF}
@@ -344,6 +461,31 @@ components:
         code: invalid_option
         detail: "ior: '0.5' is not a valid index of refraction: KHR_materials_ior allows 0 (the infinite-IOR mode) or finite values >= 1"
         field: ior
+    Job:
+      type: object
+      required: [id, status, progress, created]
+      properties:
+        id: {type: string}
+        status: {type: string, enum: [queued, running, done, failed, cancelled]}
+        progress:
+          type: object
+          required: [done, total]
+          properties:
+            done: {type: integer, description: swatches rendered}
+            total: {type: [integer, "null"], description: "swatches of the job; null until known (it is known once rendered)"}
+        created: {type: string, format: date-time}
+        started: {type: string, format: date-time}
+        finished: {type: string, format: date-time}
+        result: {type: string, description: "done: the path of the result"}
+        problem: {$ref: "#/components/schemas/Problem"}
+      example:
+        id: 3f9c1d7e5a2b4c6d8e0f1a2b3c4d5e6f
+        status: done
+        progress: {done: 4, total: 4}
+        created: "2026-12-20T16:40:00.120Z"
+        started: "2026-12-20T16:40:00.125Z"
+        finished: "2026-12-20T16:40:01.410Z"
+        result: /v1/jobs/3f9c1d7e5a2b4c6d8e0f1a2b3c4d5e6f/result
     Warning:
       type: object
       required: [code, detail]

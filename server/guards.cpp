@@ -111,13 +111,11 @@ std::optional<Problem> guard(const Request& req, std::size_t body_limit) {
     return problem_from_error(
         api::make_error(ErrorCode::NotFound, "no such resource; the routes are " + route_list()));
   }
-  const bool method_ok =
-      route->post ? req.method == "POST" : (req.method == "GET" || req.method == "HEAD");
-  if (!method_ok) {
+  if (!route_allows(*route, req.method)) {
     return protocol_problem(405, "method_not_allowed",
                             std::string("this resource only accepts ") + route->allow);
   }
-  if (route->post) return guard_content_length(req, body_limit);
+  if (req.method == "POST") return guard_content_length(req, body_limit);
   return std::nullopt;
 }
 

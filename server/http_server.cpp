@@ -7,6 +7,7 @@
 
 #include "server/connection.hpp"
 #include "server/guards.hpp"
+#include "server/job_routes.hpp"
 #include "server/metrics.hpp"
 #include "server/observer.hpp"
 #include "server/render_gate.hpp"
@@ -32,6 +33,12 @@ ConnectionConfig connection_config(const HttpConfig& c, ConnectionObserver& obse
   return cc;
 }
 
+MemoryJobStoreConfig job_store_config(const HttpConfig& c) {
+  MemoryJobStoreConfig j = c.jobs;
+  if (j.threads <= 0) j.threads = std::max(1, c.max_concurrent_renders);
+  return j;
+}
+
 ResultCacheConfig result_cache_config(const ServiceConfig& s) {
   return {s.limits.result_cache_bytes, s.result_cache_dir, s.limits.result_cache_disk_bytes};
 }
@@ -52,12 +59,18 @@ struct HttpServer::Impl {
         runner(external ? *external : *own_runner),
         reply(config.retry_after_seconds),
         result_cache(result_cache_config(service.config())),
-        results(result_cache, renderer_version(service.device_info()), service.config()) {
+        results(result_cache, renderer_version(service.device_info()), service.config()),
+        jobs(std::make_unique<MemoryJobStore>(job_runner(runner, &results, jobs_stopping),
+                                              job_store_config(config))) {
     const std::size_t body_limit = service.config().limits.max_body_bytes;
     svr.set_payload_max_length(body_limit);
     install_guards(svr, reply, body_limit, config.auth);
-    install_routes(svr, RouteContext{service, runner, ready, reply, metrics, &results});
+    install_routes(svr, RouteContext{service, runner, ready, reply, metrics, &results, jobs.get()});
     observer.install(svr);
+  }
+  ~Impl() {
+    jobs_stopping = true;  // a job waiting for room in the render queue gives up
+    jobs.reset();          // before the runner and the cache it renders through
   }
 
   SwatchService& service;
@@ -71,6 +84,8 @@ struct HttpServer::Impl {
   Reply reply;
   ResultCache result_cache;
   CachedSwatches results;
+  std::atomic<bool> jobs_stopping{false};
+  std::unique_ptr<JobStore> jobs;
   std::atomic<bool> ready{true};
   std::atomic<bool> stop_requested{false}, listen_active{false}, listen_done{false};
   std::atomic<int> port{-1};
@@ -132,11 +147,12 @@ void HttpServer::stop() {
 
 bool HttpServer::drain_and_stop(std::chrono::milliseconds grace) {
   impl_->ready = false;
+  impl_->jobs->drain();
   const auto end = std::chrono::steady_clock::now() + grace;
   bool drained = false;
   for (;;) {
     const RenderLoad load = impl_->runner.load();
-    drained = load.active == 0 && load.waiting == 0;
+    drained = load.active == 0 && load.waiting == 0 && impl_->jobs->active() == 0;
     if (drained || std::chrono::steady_clock::now() >= end) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

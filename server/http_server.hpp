@@ -2,7 +2,7 @@
 // configuration and the lifecycle (bind, listen, ready, stop); what it is made of:
 //   server/connection   one request per connection, read deadline, lingering close, worker pool
 //   server/guards       what is refused before routing (411, 415, 416, 404, 405, 413, ...)
-//   server/routes       the routes and their handlers
+//   server/routes       the routes and their handlers (server/job_routes: /v1/jobs)
 //   server/render_gate  admission of renders (behind server/render_runner.hpp)
 //   server/observer     request ids, the access log and the metrics (GET /metrics)
 // Every non-2xx answer is application/problem+json (server/problem.hpp).
@@ -14,6 +14,7 @@
 
 #include "server/access_log.hpp"
 #include "server/auth.hpp"
+#include "server/memory_job_store.hpp"
 #include "server/render_runner.hpp"
 #include "server/result_cache.hpp"
 #include "server/swatch_service.hpp"
@@ -38,6 +39,8 @@ struct HttpConfig {
                                                     // the accept loop waits (kernel backlog)
   std::chrono::milliseconds stop_grace{0};          // stop(): time /readyz answers 503 before
                                                     // the listener closes
+  // The job store of /v1/jobs (server/memory_job_store.hpp); threads 0 = max_concurrent_renders.
+  MemoryJobStoreConfig jobs{.threads = 0};
   // Bearer tokens (server/auth.hpp); nullptr: none. Not owned; outlives the server.
   const Auth* auth = nullptr;
   bool access_log = true;           // one JSON line per request
@@ -64,8 +67,9 @@ class HttpServer {
   // /readyz off (and new renders 503 not_ready), wait stop_grace, close the listener. In-flight
   // requests finish; listen() returns once they have. Safe from any thread, any time, repeatedly.
   void stop();
-  // Graceful shutdown: /readyz off and new renders 503 at once; waits until no render runs or
-  // waits (or `grace` passed), then stop(). True when every render finished within the grace.
+  // Graceful shutdown: /readyz off and new renders and jobs 503 at once; waits until no render
+  // runs or waits and no job is queued or running (or `grace` passed), then stop(). True when
+  // every render and job finished within the grace.
   bool drain_and_stop(std::chrono::milliseconds grace);
 
   // True once the accept loop runs (tests: start listen() in a thread, then wait here).

@@ -44,6 +44,11 @@ class JobStore {
   // Cancels a queued job at once; a running one ends Cancelled and its output is dropped.
   // False when the id is unknown.
   virtual bool cancel(std::string_view id) = 0;
+  // Jobs this process has queued or running (the drain waits for them).
+  virtual int active() = 0;
+  // The server drains: a shared store stops taking queued jobs (other replicas run them); the
+  // in-memory one still runs its own.
+  virtual void drain() {}
 };
 
 }  // namespace swatchd::server

@@ -119,9 +119,11 @@ void MemoryJobStore::run_jobs() {
       if (job->state.status != JobStatus::Queued) continue;  // cancelled while queued
       job->state.status = JobStatus::Running;
       job->state.started = SystemClock::now();
+      ++running_;
     }
     auto response = runner_(job->request);
     std::lock_guard lock(mu_);
+    --running_;
     const std::uint64_t request_size = job->bytes;
     job->request = SwatchRequest{};
     job->state.finished = SystemClock::now();
@@ -185,6 +187,13 @@ bool MemoryJobStore::cancel(std::string_view id) {
     job.cancel_requested = true;
   }
   return true;
+}
+
+int MemoryJobStore::active() {
+  std::lock_guard lock(mu_);
+  int queued = 0;
+  for (const auto& job : queue_) queued += job->state.status == JobStatus::Queued;
+  return queued + running_;
 }
 
 }  // namespace swatchd::server

@@ -34,6 +34,7 @@ class MemoryJobStore final : public JobStore {
   std::optional<JobState> state(std::string_view id) override;
   std::optional<JobOutput> result(std::string_view id) override;
   bool cancel(std::string_view id) override;
+  int active() override;
 
  private:
   struct Job {
@@ -53,6 +54,7 @@ class MemoryJobStore final : public JobStore {
   std::condition_variable cv_;
   std::map<std::string, std::shared_ptr<Job>, std::less<>> jobs_;
   std::deque<std::shared_ptr<Job>> queue_;
+  int running_ = 0;
   std::uint64_t bytes_ = 0;
   bool stopping_ = false;
   std::vector<std::thread> threads_;

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "server/guards.hpp"
+#include "server/job_routes.hpp"
 #include "server/multipart.hpp"
 #include "server/observer.hpp"
 #include "server/output_format.hpp"
@@ -16,6 +19,20 @@ namespace {
 using api::ErrorCode;
 using httplib::Request;
 using httplib::Response;
+
+constexpr std::string_view kIdSegment = "/{id}";
+
+// Calls f with each method of the route's allow list ("GET, HEAD" -> "GET", "HEAD").
+template <typename F>
+void for_each_method(const Route& route, F&& f) {
+  std::string_view list = route.allow;
+  while (!list.empty()) {
+    const std::size_t comma = std::min(list.find(','), list.size());
+    f(list.substr(0, comma));
+    list.remove_prefix(std::min(comma + 1, list.size()));
+    while (!list.empty() && list.front() == ' ') list.remove_prefix(1);
+  }
+}
 
 constexpr const char* kAcceptedTypes = "model/gltf-binary, model/gltf+json, multipart/form-data";
 
@@ -81,32 +98,9 @@ std::optional<Problem> read_upload(const Request& req, const httplib::ContentRea
 
 void handle_swatches(const RouteContext& c, const Request& req, Response& res,
                      const httplib::ContentReader& reader) {
-  if (!c.ready.load()) {
-    c.reply.error(res, api::make_error(ErrorCode::NotReady,
-                                       "the service is stopping; retry on another instance"));
-    return;
-  }
-  if (!c.runner.ready()) {
-    auto e = api::make_error(ErrorCode::NotReady, "no render worker is ready yet; retry shortly");
-    e.retry_after_s = c.runner.retry_after_s();
-    c.reply.error(res, e);
-    return;
-  }
-  auto params = parse_query(req.target);
-  if (!params) {
-    c.reply.error(res, params.error());
-    return;
-  }
-  // format=auto becomes the format Accept asks for, before the cache key is taken; every answer
-  // to it (200, 304, a problem) then depends on Accept.
-  if (resolve_auto_format(*params, req.get_header_value("Accept")))
-    res.set_header("Vary", "Accept");
-  SwatchRequest request;
-  request.params = std::move(*params);
-  if (auto p = read_upload(req, reader, res, c.service.config().limits, request)) {
-    c.reply.problem(res, *p);
-    return;
-  }
+  auto read = read_swatch_request(c, req, res, reader);
+  if (!read) return;
+  const SwatchRequest& request = *read;
   const auto probe = c.results ? c.results->probe(request) : std::nullopt;
   if (probe && c.results->answer(*probe, req, res)) return;  // 304, or a hit
   auto response = c.runner.run(request);
@@ -130,21 +124,85 @@ void handle_swatches(const RouteContext& c, const Request& req, Response& res,
 
 }  // namespace
 
+std::optional<SwatchRequest> read_swatch_request(const RouteContext& c, const Request& req,
+                                                 Response& res,
+                                                 const httplib::ContentReader& reader) {
+  if (!c.ready.load()) {
+    c.reply.error(res, api::make_error(ErrorCode::NotReady,
+                                       "the service is stopping; retry on another instance"));
+    return std::nullopt;
+  }
+  if (!c.runner.ready()) {
+    auto e = api::make_error(ErrorCode::NotReady, "no render worker is ready yet; retry shortly");
+    e.retry_after_s = c.runner.retry_after_s();
+    c.reply.error(res, e);
+    return std::nullopt;
+  }
+  auto params = parse_query(req.target);
+  if (!params) {
+    c.reply.error(res, params.error());
+    return std::nullopt;
+  }
+  // format=auto becomes the format Accept asks for, before the cache key is taken; every answer
+  // to it (200, 304, a problem) then depends on Accept.
+  if (resolve_auto_format(*params, req.get_header_value("Accept")))
+    res.set_header("Vary", "Accept");
+  SwatchRequest request;
+  request.params = std::move(*params);
+  if (auto p = read_upload(req, reader, res, c.service.config().limits, request)) {
+    c.reply.problem(res, *p);
+    return std::nullopt;
+  }
+  return request;
+}
+
+bool path_matches(std::string_view pattern, std::string_view path) {
+  for (;;) {
+    const std::size_t p_end = std::min(pattern.find('/', 1), pattern.size());
+    const std::size_t s_end = std::min(path.find('/', 1), path.size());
+    const std::string_view p = pattern.substr(0, p_end), s = path.substr(0, s_end);
+    if (p == kIdSegment ? s.size() < 2 : p != s) return false;  // "/" alone is no id
+    pattern.remove_prefix(p_end);
+    path.remove_prefix(s_end);
+    if (pattern.empty() || path.empty()) return pattern.empty() && path.empty();
+  }
+}
+
 const Route* find_route(std::string_view path) {
   for (const Route& r : kRoutes) {
-    if (path == r.path) return &r;
+    if (path_matches(r.path, path)) return &r;
   }
-  static constexpr Route kStaticFile{"", "GET, HEAD", false};
+  static constexpr Route kStaticFile{"", "GET, HEAD"};
   return find_static_file(path) != nullptr ? &kStaticFile : nullptr;
 }
 
+bool route_allows(const Route& route, std::string_view method) {
+  bool found = false;
+  for_each_method(route, [&](std::string_view m) { found = found || m == method; });
+  return found;
+}
+
+std::string route_regex(const Route& route) {
+  std::string out = route.path;
+  for (std::size_t at = out.find(kIdSegment); at != std::string::npos; at = out.find(kIdSegment))
+    out.replace(at, kIdSegment.size(), "/([^/]+)");
+  return out;
+}
+
 std::string route_list() {
+  std::vector<std::string> entries;
+  for (const Route& r : kRoutes) {
+    for_each_method(r, [&](std::string_view m) {
+      if (m == "HEAD") return;
+      std::string e = std::string(m) + " " + r.path;
+      if (r.note != nullptr) e += std::string(" (") + r.note + ")";
+      entries.push_back(std::move(e));
+    });
+  }
   std::string out;
-  const std::size_t n = std::size(kRoutes);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i > 0) out += i + 1 == n ? " and " : ", ";
-    out += std::string(kRoutes[i].post ? "POST " : "GET ") + kRoutes[i].path;
-    if (kRoutes[i].note != nullptr) out += std::string(" (") + kRoutes[i].note + ")";
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (i > 0) out += i + 1 == entries.size() ? " and " : ", ";
+    out += entries[i];
   }
   return out;
 }
@@ -176,7 +234,8 @@ void install_routes(httplib::Server& svr, const RouteContext& context) {
                     kMetricsContentType);
     res.set_header("Cache-Control", "no-store");
   });
-  add_static_routes(svr);  // GET / and the files of the upload page
+  install_job_routes(svr, c);  // /v1/jobs, /v1/jobs/{id}, /v1/jobs/{id}/result
+  add_static_routes(svr);      // GET / and the files of the upload page
 }
 
 }  // namespace swatchd::server

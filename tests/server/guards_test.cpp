@@ -44,8 +44,26 @@ TEST(Guards, UnknownPathIs404ListingEveryRoute) {
   EXPECT_EQ(p->status, 404);
   for (const auto& r : server::kRoutes) EXPECT_NE(p->detail.find(r.path), std::string::npos);
   EXPECT_EQ(server::route_list(),
-            "POST /v1/swatches, GET /healthz, GET /readyz, GET /v1/info, GET /metrics and GET / "
-            "(the upload page)");
+            "POST /v1/swatches, POST /v1/jobs, GET /v1/jobs/{id}, DELETE /v1/jobs/{id}, "
+            "GET /v1/jobs/{id}/result, GET /healthz, GET /readyz, GET /v1/info, GET /metrics and "
+            "GET / (the upload page)");
+}
+
+TEST(Guards, AnIdSegmentMatchesOneNonEmptySegment) {
+  EXPECT_FALSE(server::guard(request("GET", "/v1/jobs/abc123"), kLimit));
+  EXPECT_FALSE(server::guard(request("DELETE", "/v1/jobs/abc123"), kLimit));
+  EXPECT_FALSE(server::guard(request("HEAD", "/v1/jobs/abc123/result"), kLimit));
+  EXPECT_EQ(server::find_route("/v1/jobs/abc123/result"), server::find_route("/v1/jobs/x/result"));
+  for (const char* path : {"/v1/jobs/", "/v1/jobs//result", "/v1/jobs/a/b", "/v1/jobs/a/result/"}) {
+    auto p = server::guard(request("GET", path), kLimit);
+    ASSERT_TRUE(p) << path;
+    EXPECT_EQ(p->status, 404) << path;
+  }
+  auto wrong = server::guard(request("DELETE", "/v1/jobs/abc/result"), kLimit);
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 405);
+  EXPECT_EQ(server::route_regex(*server::find_route("/v1/jobs/a/result")),
+            "/v1/jobs/([^/]+)/result");
 }
 
 TEST(Guards, WrongMethodIs405NamingTheAllowedOnes) {

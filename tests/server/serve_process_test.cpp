@@ -92,6 +92,54 @@ TEST(ServeProcess, SigtermPastTheGraceAnswersTheRenderInFlight503AndExitsZero) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status << serve.log();
 }
 
+// The status of a job ("" when the server did not answer).
+std::string job_status(const ServeProcess& s, const std::string& location) {
+  auto r = s.client(5)->Get(location.c_str());
+  if (!r || r->status != 200) return "";
+  const auto at = r->body.find("\"status\":\"");
+  return at == std::string::npos ? ""
+                                 : r->body.substr(at + 10, r->body.find('"', at + 10) - at - 10);
+}
+
+// A job still queued in the job store when SIGTERM comes is no render yet: the drain waits for
+// it too. One job thread: the second job waits in the store while the first renders.
+TEST(ServeProcess, SigtermRunsTheQueuedAndRunningJobsBeforeItStops) {
+  ServeProcess serve({"--workers", "1", "--job-threads", "1", "--drain-grace-ms", "60000"});
+  ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
+  ASSERT_TRUE(serve.wait_ready()) << serve.log();
+  std::string location[2];
+  for (int i = 0; i < 2; ++i) {  // two seeds: two renders, not a result cache hit
+    const std::string target =
+        "/v1/jobs?size=64&integrator=monte-carlo&samples=256&seed=" + std::to_string(i + 1);
+    auto r = serve.client()->Post(target.c_str(), kRedGltf, "model/gltf+json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202) << r->body;
+    location[i] = r->get_header_value("Location");
+  }
+  for (int i = 0; i < 200 && job_status(serve, location[0]) == "queued"; ++i)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(job_status(serve, location[0]), "running");
+  ASSERT_EQ(job_status(serve, location[1]), "queued");
+  ASSERT_EQ(::kill(serve.pid(), SIGTERM), 0);
+  std::this_thread::sleep_for(100ms);
+  auto refused = serve.client(5)->Post("/v1/jobs?size=32", kRedGltf, "model/gltf+json");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 503);
+  EXPECT_NE(refused->body.find("\"not_ready\""), std::string::npos) << refused->body;
+  // The second job starts once the first is done, while the server drains.
+  bool second_ran = false;
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (!second_ran && std::chrono::steady_clock::now() < end && !serve.exited()) {
+    second_ran = job_status(serve, location[1]) == "running";
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_TRUE(second_ran) << "the queued job never ran during the drain\n" << serve.log();
+  const int status = serve.wait_exit(60s);
+  ASSERT_NE(status, -1) << "still running after the drain";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status << serve.log();
+  EXPECT_EQ(serve.log().find("cutting"), std::string::npos) << serve.log();
+}
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
