@@ -11,7 +11,9 @@ target_include_directories(swatchd_test_support PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(swatchd_test_support PUBLIC swatchd_api nlohmann_json::nlohmann_json GTest::gtest
                       PRIVATE swatchd_warnings)
 
-# One executable per folder under test, mirroring api/, compute/, server/.
+# One executable per folder under test, mirroring api/, compute/, server/. ENVIRONMENT holds one
+# variable only: gtest_discover_tests splits a list value into separate properties (CMake
+# issues 17812, 23120), so more are set by the tests themselves (server/hermetic_cache_test.cpp).
 function(swatchd_test_folder folder)
   file(GLOB sources CONFIGURE_DEPENDS ${folder}/*_test.cpp)
   if(NOT sources)
@@ -21,7 +23,7 @@ function(swatchd_test_folder folder)
   target_link_libraries(test_${folder} PRIVATE ${ARGN} swatchd_test_support GTest::gtest_main swatchd_warnings)
   gtest_discover_tests(test_${folder}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "SWATCHD_SHARED_DIR=${SWATCHD_SHARED_DIR};MESA_SHADER_CACHE_DISABLE=true"
+    PROPERTIES ENVIRONMENT "SWATCHD_SHARED_DIR=${SWATCHD_SHARED_DIR}"
                TIMEOUT 600)
 endfunction()
 
@@ -32,6 +34,8 @@ swatchd_test_folder(server swatchd_server)
 # image_io_formats_test reads WebP and AVIF back with the libraries' own decoders.
 target_link_libraries(test_server PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF)
 target_compile_definitions(test_server PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_source_files_properties(server/hermetic_cache_test.cpp PROPERTIES
+  COMPILE_DEFINITIONS SWATCHD_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 # tests/server/cli_health_test.cpp runs the built binary (`swatchd health`); the worker pool
 # tests start real processes: a worker over the fake renderer (no GPU), and `swatchd worker`
 # itself for the tests with the real renderer and the fault injections.
