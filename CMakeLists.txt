@@ -58,6 +58,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 pkg_check_modules(LIBWEBP REQUIRED IMPORTED_TARGET libwebp)  # format=webp (server/image_io_webp.cpp)
 pkg_check_modules(LIBHEIF REQUIRED IMPORTED_TARGET libheif)  # format=avif (server/image_io_avif.cpp)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)  # SWATCHD_REDIS_URL (server/redis_client.cpp)
 # prometheus-cpp's core (registry, metric types, text serializer) only: GET /metrics is served by
 # our own HTTP server, so neither its civetweb exposer nor its push client is linked.
 pkg_check_modules(PROMETHEUS REQUIRED IMPORTED_TARGET prometheus-cpp-core)
@@ -104,7 +105,7 @@ target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swatchd_server
   PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
   PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF
-          PkgConfig::PROMETHEUS swatchd_warnings)
+          PkgConfig::PROMETHEUS PkgConfig::HIREDIS swatchd_warnings)
 target_compile_definitions(swatchd_server PRIVATE SWATCHD_VERSION="${PROJECT_VERSION}")
 
 add_executable(swatchd server/main.cpp)

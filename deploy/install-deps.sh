@@ -24,6 +24,7 @@ RUNTIME=(
   libcpp-httplib0.11                               # HTTP server and `swatchd health`'s client
   libssl3                                          # libcrypto: SHA-256 (result cache keys)
   libprometheus-cpp-core1.0                        # GET /metrics (registry, text format)
+  libhiredis0.14                                   # the Redis job store (SWATCHD_REDIS_URL)
   libstdc++6
 )
 BUILD=(
@@ -36,6 +37,8 @@ BUILD=(
   libcpp-httplib-dev                               # HTTP server (guarded: docs/threats.md, T8-T12)
   libssl-dev                                       # SHA-256 of the result cache's keys
   prometheus-cpp-dev                               # GET /metrics: only its core library is linked
+  libhiredis-dev                                   # the Redis job store (server/redis_client.cpp)
+  redis-server                                     # tests/server/redis_jobs_test.cpp: a real Redis on loopback
   libgtest-dev libbenchmark-dev
   curl ca-certificates                             # used by README examples and smoke tests
 )

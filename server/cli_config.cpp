@@ -8,6 +8,7 @@
 #include "api/option_table.hpp"
 #include "compute/pipeline_cache.hpp"
 #include "server/cli_help.hpp"
+#include "server/redis_client.hpp"
 
 namespace swatchd::cli {
 namespace {
@@ -217,6 +218,13 @@ const std::vector<ServeSetting>& serve_settings() {
          return c.http.jobs.threads > 0 ? std::to_string(c.http.jobs.threads) : std::string();
        },
        "the render workers"},
+      {"redis-url", "SWATCHD_REDIS_URL", "URL",
+       "redis://host[:port][/db]: jobs live in Redis, shared by every replica that names it",
+       [](ServeConfig& c, const std::string& v) {
+         c.http.redis_url = v;
+         return v.empty() || server::parse_redis_url(v).ok();
+       },
+       [](const ServeConfig& c) { return c.http.redis_url; }, "none: in this process's memory"},
       {"access-log", "SWATCHD_ACCESS_LOG", "on|off",
        "one JSON line per request on stderr (`on` or `off`)",
        [](ServeConfig& c, const std::string& v) {

@@ -9,9 +9,11 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
+#include "server/redis_job_store.hpp"
 #include "server/render_stack.hpp"
 
 namespace swatchd::cli {
@@ -53,6 +55,15 @@ int run_serve(const ServeConfig& config) {
       return 1;
     }
     auth = std::move(*a);
+  }
+  if (!config.http.redis_url.empty()) {
+    auto address = server::parse_redis_url(config.http.redis_url);
+    const auto down = address ? server::RedisJobStore::check(*address)
+                              : std::optional<std::string>(address.error().detail);
+    if (down) {
+      std::cerr << "swatchd: the job store: " << *down << "\n";
+      return 1;
+    }
   }
   server::HttpConfig http = config.http;
   http.auth = auth.get();

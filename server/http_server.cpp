@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <thread>
 #include <utility>
 
@@ -10,6 +11,7 @@
 #include "server/job_routes.hpp"
 #include "server/metrics.hpp"
 #include "server/observer.hpp"
+#include "server/redis_job_store.hpp"
 #include "server/render_gate.hpp"
 #include "server/reply.hpp"
 #include "server/result_cache_key.hpp"
@@ -39,6 +41,16 @@ MemoryJobStoreConfig job_store_config(const HttpConfig& c) {
   return j;
 }
 
+// The in-memory store, or the Redis one when the config names a (valid) URL.
+std::unique_ptr<JobStore> make_job_store(const HttpConfig& c, JobRunner runner) {
+  if (!c.redis_url.empty()) {
+    if (auto address = parse_redis_url(c.redis_url))
+      return std::make_unique<RedisJobStore>(*address, std::move(runner), job_store_config(c));
+    std::fprintf(stderr, "swatchd: %s; jobs stay in memory\n", "SWATCHD_REDIS_URL is invalid");
+  }
+  return std::make_unique<MemoryJobStore>(std::move(runner), job_store_config(c));
+}
+
 ResultCacheConfig result_cache_config(const ServiceConfig& s) {
   return {s.limits.result_cache_bytes, s.result_cache_dir, s.limits.result_cache_disk_bytes};
 }
@@ -60,8 +72,7 @@ struct HttpServer::Impl {
         reply(config.retry_after_seconds),
         result_cache(result_cache_config(service.config())),
         results(result_cache, renderer_version(service.device_info()), service.config()),
-        jobs(std::make_unique<MemoryJobStore>(job_runner(runner, &results, jobs_stopping),
-                                              job_store_config(config))) {
+        jobs(make_job_store(config, job_runner(runner, &results, jobs_stopping))) {
     const std::size_t body_limit = service.config().limits.max_body_bytes;
     svr.set_payload_max_length(body_limit);
     install_guards(svr, reply, body_limit, config.auth);

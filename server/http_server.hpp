@@ -41,6 +41,9 @@ struct HttpConfig {
                                                     // the listener closes
   // The job store of /v1/jobs (server/memory_job_store.hpp); threads 0 = max_concurrent_renders.
   MemoryJobStoreConfig jobs{.threads = 0};
+  // redis://host[:port][/db]: the jobs live in Redis, shared by every replica that names it
+  // (server/redis_job_store.hpp); empty: in this process's memory.
+  std::string redis_url;
   // Bearer tokens (server/auth.hpp); nullptr: none. Not owned; outlives the server.
   const Auth* auth = nullptr;
   bool access_log = true;           // one JSON line per request
