@@ -17,6 +17,7 @@ inline constexpr std::string_view kDispersion = "KHR_materials_dispersion";
 inline constexpr std::string_view kClearcoat = "KHR_materials_clearcoat";
 inline constexpr std::string_view kIridescence = "KHR_materials_iridescence";
 inline constexpr std::string_view kSheen = "KHR_materials_sheen";
+inline constexpr std::string_view kAnisotropy = "KHR_materials_anisotropy";
 inline constexpr std::string_view kTextureTransform = "KHR_texture_transform";
 inline constexpr std::string_view kTextureWebp = "EXT_texture_webp";
 

@@ -14,8 +14,9 @@ namespace {
 // Extensions that change how a material looks and that the swatch renders: allowed in
 // extensionsRequired. Grow this list as the renderer grows.
 constexpr std::string_view kDrawnExtensions[] = {
-    kIor,       kSpecular,    kUnlit, kEmissiveStrength, kTransmission, kVolume, kDispersion,
-    kClearcoat, kIridescence, kSheen, kTextureTransform, kTextureWebp,
+    kIor,        kSpecular,         kUnlit,       kEmissiveStrength, kTransmission,
+    kVolume,     kDispersion,       kClearcoat,   kIridescence,      kSheen,
+    kAnisotropy, kTextureTransform, kTextureWebp,
 };
 
 // Extensions that only concern what a sphere swatch never processes, each with the reason given

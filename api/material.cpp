@@ -50,6 +50,8 @@ const char* texture_slot_name(TextureSlot s) {
       return "sheenColorTexture";
     case TextureSlot::SheenRoughness:
       return "sheenRoughnessTexture";
+    case TextureSlot::Anisotropy:
+      return "anisotropyTexture";
     case TextureSlot::Count:
       break;
   }
@@ -88,6 +90,8 @@ std::string slot_pointer(int material, TextureSlot slot) {
     case TextureSlot::SheenColor:
     case TextureSlot::SheenRoughness:
       return ext(kSheen);
+    case TextureSlot::Anisotropy:
+      return ext(kAnisotropy);
     case TextureSlot::Count:
       break;
   }

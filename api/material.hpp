@@ -60,6 +60,7 @@ enum class TextureSlot : int {
   IridescenceThickness,  // g
   SheenColor,            // rgb sRGB
   SheenRoughness,        // a
+  Anisotropy,            // rg direction in [-1, 1] tangent space, b strength
   Count
 };
 inline constexpr int kTextureSlotCount = int(TextureSlot::Count);
@@ -117,6 +118,10 @@ struct Material {
   // KHR_materials_sheen.
   std::array<float, 3> sheen_color{0, 0, 0};
   float sheen_roughness = 0.0f;
+  // KHR_materials_anisotropy: strength in [0, 1]; rotation in radians, counter-clockwise from the
+  // tangent (any finite value).
+  float anisotropy_strength = 0.0f;
+  float anisotropy_rotation = 0.0f;
 
   std::array<TextureRef, kTextureSlotCount> textures;
   TextureRef& texture(TextureSlot s) { return textures[std::size_t(s)]; }

@@ -33,6 +33,7 @@ class MaterialReader {
   Err clearcoat(const json& ext, const std::string& p);
   Err iridescence(const json& ext, const std::string& p);
   Err sheen(const json& ext, const std::string& p);
+  Err anisotropy(const json& ext, const std::string& p);
 
  private:
   std::size_t texture_count_;
@@ -173,6 +174,14 @@ Err MaterialReader::sheen(const json& ext, const std::string& p) {
   return texture(ext, "sheenRoughnessTexture", p, TextureSlot::SheenRoughness);
 }
 
+// anisotropyRotation has no bounds in the schema: any finite angle (a float) is valid.
+Err MaterialReader::anisotropy(const json& ext, const std::string& p) {
+  SWATCHD_TRY(read_factor(ext, "anisotropyStrength", p, 0.0, 1.0, out_.anisotropy_strength));
+  SWATCHD_TRY(
+      read_factor(ext, "anisotropyRotation", p, -HUGE_VAL, HUGE_VAL, out_.anisotropy_rotation));
+  return texture(ext, "anisotropyTexture", p, TextureSlot::Anisotropy);
+}
+
 // The drawn extensions, in the order they are read.
 using ExtensionReader = Err (MaterialReader::*)(const json&, const std::string&);
 struct DrawnExtension {
@@ -189,6 +198,7 @@ const DrawnExtension kExtensionReaders[] = {
     {kClearcoat, &MaterialReader::clearcoat},
     {kIridescence, &MaterialReader::iridescence},
     {kSheen, &MaterialReader::sheen},
+    {kAnisotropy, &MaterialReader::anisotropy},
 };
 
 // Material::extensions (sorted), each checked to be an object; extension_not_rendered for those

@@ -70,13 +70,19 @@ Defines feature_defines(const SwatchJob& job) {
     use_texture(TextureSlot::Iridescence);
     use_texture(TextureSlot::IridescenceThickness);
   }
+  // The texture multiplies the strength: at strength 0 the lobe is the isotropic one.
+  if (m.anisotropy_strength > 0.0f) {
+    d["FEATURE_ANISOTROPY"] = "1";
+    use_texture(TextureSlot::Anisotropy);
+  }
   return d;
 }
 
 Defines all_feature_defines() {
   Defines d;
-  for (const char* f : {"FEATURE_TRANSMISSION", "FEATURE_VOLUME", "FEATURE_DISPERSION",
-                        "FEATURE_CLEARCOAT", "FEATURE_SHEEN", "FEATURE_IRIDESCENCE", "TEXTURES"})
+  for (const char* f :
+       {"FEATURE_TRANSMISSION", "FEATURE_VOLUME", "FEATURE_DISPERSION", "FEATURE_CLEARCOAT",
+        "FEATURE_SHEEN", "FEATURE_IRIDESCENCE", "FEATURE_ANISOTROPY", "TEXTURES"})
     d[f] = "1";
   for (int s = 0; s < api::kTextureSlotCount; ++s) d[texture_define(api::TextureSlot(s))] = "1";
   return d;

@@ -11,7 +11,8 @@
 namespace swatchd::compute {
 
 // The feature defines of one job: FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
-// FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, TEXTURES (any texture) and
+// FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, FEATURE_ANISOTROPY (strength > 0),
+// TEXTURES (any texture) and
 // TEXTURE_<SLOT> for each bound slot whose feature is on (TEXTURE_BASE_COLOR, ...). A feature is
 // on only where it can change the image: transmission needs a factor > 0 (textures multiply it), a
 // dielectric part (metallic < 1 or a metallic texture) and a finite IOR (ior = 0 reflects

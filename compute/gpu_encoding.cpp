@@ -53,6 +53,10 @@ GpuMaterial to_gpu(const SwatchJob& job) {
                    finite_or(m.iridescence_thickness_max, 0, 1e30f)};
   g.sheen = {finite_or(m.sheen_color[0], 0, 1), finite_or(m.sheen_color[1], 0, 1),
              finite_or(m.sheen_color[2], 0, 1), finite_or(m.sheen_roughness, 0, 1)};
+  // The rotation's cosine and sine in double, exact at 0 (no rotation: the tangent itself).
+  const double rot = std::isfinite(m.anisotropy_rotation) ? double(m.anisotropy_rotation) : 0.0;
+  g.anisotropy = {finite_or(m.anisotropy_strength, 0, 1), float(std::cos(rot)),
+                  float(std::sin(rot)), 0};
   return g;
 }
 

@@ -21,7 +21,7 @@ struct alignas(16) GpuMaterial {
   std::array<float, 4> clearcoat;    // factor, roughness, 0, 0
   std::array<float, 4> iridescence;  // factor, film ior, thickness min, max (nm)
   std::array<float, 4> sheen;        // rgb colour, roughness
-  std::array<float, 4> reserved0;
+  std::array<float, 4> anisotropy;   // strength, cos and sin of the rotation, 0
   std::array<float, 4> reserved1;
 };
 static_assert(sizeof(GpuMaterial) == 12 * 16, "GpuMaterial must match common.glsl");

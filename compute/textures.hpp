@@ -24,7 +24,7 @@
 //             right after level k-1.
 //   textures: GpuTexture per RenderBatch::textures entry, same index; sampler codes are glTF's,
 //             unknown codes replaced by the defaults (LINEAR, LINEAR_MIPMAP_LINEAR, REPEAT).
-//   slots:    jobs.size() * api::kTextureSlotCount entries, [job * 16 + slot]:
+//   slots:    jobs.size() * api::kTextureSlotCount entries, [job * 17 + slot]:
 //             row0 = (m00, m01, m02, scale), row1 = (m10, m11, m12, texture index or -1), where
 //             uv' = (m00 u + m01 v + m02, m10 u + m11 v + m12) is KHR_texture_transform with the
 //             Khronos sample renderer's rotation (texture_transform_rows), and scale is

@@ -18,12 +18,12 @@ namespace {
 SWATCHD_SERIALISED(api::TextureTransform, 28);
 SWATCHD_SERIALISED(api::TextureRef, 40);
 SWATCHD_SERIALISED(api::Warning, 96);
-SWATCHD_SERIALISED(api::Material, 880);
+SWATCHD_SERIALISED(api::Material, 928);
 SWATCHD_SERIALISED(api::Quality, 96);
 SWATCHD_SERIALISED(api::Background, 16);
 SWATCHD_SERIALISED(compute::EnvironmentImage, 64);
 SWATCHD_SERIALISED(compute::TextureImage, 56);
-SWATCHD_SERIALISED(compute::SwatchJob, 888);
+SWATCHD_SERIALISED(compute::SwatchJob, 936);
 SWATCHD_SERIALISED(compute::RenderSettings, 272);
 SWATCHD_SERIALISED(compute::RenderBatch, 328);
 SWATCHD_SERIALISED(compute::RenderResult, 224);  // all but queue_ms, the scheduler's (HTTP side)
@@ -141,6 +141,8 @@ void put(Writer& w, const api::Material& m) {
   w.f32(m.iridescence_thickness_max);
   w.pod(m.sheen_color);
   w.f32(m.sheen_roughness);
+  w.f32(m.anisotropy_strength);
+  w.f32(m.anisotropy_rotation);
   for (const auto& t : m.textures) put(w, t);
   put_list(w, m.extensions);
   w.boolean(m.unlit);
@@ -172,6 +174,8 @@ void get(Reader& r, api::Material& m) {
   r.f32(m.iridescence_thickness_max);
   r.pod(m.sheen_color);
   r.f32(m.sheen_roughness);
+  r.f32(m.anisotropy_strength);
+  r.f32(m.anisotropy_rotation);
   for (auto& t : m.textures) get(r, t);
   get_list(r, m.extensions, 8);
   r.boolean(m.unlit);

@@ -22,7 +22,8 @@ struct GpuMaterial {
   vec4 clearcoat;      // x factor, y roughness
   vec4 iridescence;    // x factor, y film ior, z thickness min, w thickness max (nm)
   vec4 sheen;          // rgb colour, a roughness
-  vec4 reserved[2];
+  vec4 anisotropy;     // x strength, y cos(rotation), z sin(rotation) (KHR_materials_anisotropy)
+  vec4 reserved;
 };
 
 // Where each prefiltered level of the environment sits in the texel buffer.

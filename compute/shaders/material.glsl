@@ -54,7 +54,9 @@ struct ViewTerms {
   vec3 f_film_dielectric, f_film_metal;  // the film's Fresnel at mu_v on each base
 };
 
-ViewTerms view_terms(GpuMaterial m, float mu_v) {
+// `lut`: (A, B, Dd, E_avg) at mu_v, the table's (view_terms) or, for an anisotropic lobe in
+// Monte Carlo, an estimate of its own A and B (swatch_mc.comp).
+ViewTerms view_terms_with(GpuMaterial m, float mu_v, vec4 lut) {
   ViewTerms t;
   t.base = m.base_color.rgb;
   t.f0 = dielectric_f0(m);
@@ -62,7 +64,7 @@ ViewTerms view_terms(GpuMaterial m, float mu_v) {
   t.metallic = clamp(m.params.x, 0.0, 1.0);
   t.roughness = clamp(m.params.y, 0.0, 1.0);
   t.alpha = t.roughness * t.roughness;
-  t.lut = lut_lookup(mu_v, t.roughness);
+  t.lut = lut;
   float A = t.lut.x, B = t.lut.y;
   vec3 ss_d = t.weight * (t.f0 * A + B);  // f0' = specular f0, f90' = specular
   vec3 ss_m = t.base * A + B;             // f0 = baseColor, f90 = 1
@@ -102,6 +104,10 @@ ViewTerms view_terms(GpuMaterial m, float mu_v) {
   t.diffuse_weight = max(1.0 - t.weight * (max3(t.f0) * (1.0 - t.lut.z) + t.lut.z), 0.0);
 #endif
   return t;
+}
+
+ViewTerms view_terms(GpuMaterial m, float mu_v) {
+  return view_terms_with(m, mu_v, lut_lookup(mu_v, clamp(m.params.y, 0.0, 1.0)));
 }
 
 #endif

@@ -38,6 +38,20 @@ vec3 sample_ggx_vndf(vec3 v, float alpha, vec2 u) {
   return len > 0.0 ? m / len : vec3(0.0, 0.0, 1.0);
 }
 
+// The same for anisotropic GGX (alphas (a_t, a_b) along the frame's x and y): the view is
+// stretched by the alphas, a normal sampled on the isotropic unit-roughness cap, and stretched
+// back (Heitz 2018's construction).
+vec3 sample_ggx_vndf_aniso(vec3 v, vec2 a, vec2 u) {
+  vec3 vh = normalize(vec3(a.x * v.x, a.y * v.y, v.z));
+  float phi = TWO_PI * u.x;
+  float z = (1.0 - u.y) * (1.0 + vh.z) - vh.z;
+  float sin_theta = sqrt(clamp(1.0 - z * z, 0.0, 1.0));
+  vec3 h = vec3(sin_theta * cos(phi), sin_theta * sin(phi), z) + vh;
+  vec3 m = vec3(a.x * h.x, a.y * h.y, max(h.z, 0.0));
+  float len = length(m);
+  return len > 0.0 ? m / len : vec3(0.0, 0.0, 1.0);
+}
+
 // Cosine-weighted hemisphere direction (tangent frame).
 vec3 sample_cosine(vec2 u) {
   float r = sqrt(u.x);

@@ -18,7 +18,29 @@ struct Surface {
   vec3 n;             // shading normal (normal map), unit
   vec3 coat_n;        // the clear coat's normal (its own normal map, else the geometry's)
   float occlusion;    // ambient occlusion of the environment light (1 = none)
+#if defined(FEATURE_ANISOTROPY)
+  vec3 aniso_t;       // the anisotropy direction: unit, tangent to n
+  float aniso;        // its strength in [0, 1] (0: the isotropic lobe)
+#endif
 };
+
+#if defined(FEATURE_ANISOTROPY)
+// KHR_materials_anisotropy: the direction (the texture's rg in [-1, 1], else the tangent (1, 0)),
+// turned counter-clockwise by anisotropyRotation in the sphere's (t, b) frame at the geometric
+// normal `ng`, then made tangent to the shading normal `n` (Gram-Schmidt). Not turned with
+// KHR_texture_transform, like normal maps. A direction that vanishes gives strength 0.
+void anisotropy_at(inout Surface s, vec3 ng, vec2 dir, float strength) {
+  float c = s.m.anisotropy.y, sn = s.m.anisotropy.z;
+  vec2 d = vec2(c * dir.x - sn * dir.y, sn * dir.x + c * dir.y);
+  vec3 t, b;
+  sphere_tangent_frame(ng, t, b);
+  vec3 w = t * d.x + b * d.y;
+  w -= s.n * dot(s.n, w);
+  float l = length(w);
+  s.aniso_t = l > 1e-6 ? w / l : t;
+  s.aniso = l > 1e-6 ? clamp(strength, 0.0, 1.0) : 0.0;
+}
+#endif
 
 // `world_footprint`: the pixel's width in world units at the point (mip selection).
 Surface surface_at(GpuMaterial m, uint job, vec3 n, vec3 v, float world_footprint) {
@@ -82,6 +104,16 @@ Surface surface_at(GpuMaterial m, uint job, vec3 n, vec3 v, float world_footprin
 #if defined(TEXTURE_SHEEN_ROUGHNESS)
   s.m.sheen.a *= sample_slot(job, TEXTURE_SLOT_SHEEN_ROUGHNESS, uv, fp).a;
 #endif
+#endif
+#if defined(FEATURE_ANISOTROPY)
+  vec2 aniso_dir = vec2(1.0, 0.0);
+  float aniso_strength = s.m.anisotropy.x;
+#if defined(TEXTURE_ANISOTROPY)
+  vec3 at = sample_slot(job, TEXTURE_SLOT_ANISOTROPY, uv, fp).rgb;
+  aniso_dir = at.rg * 2.0 - 1.0;
+  aniso_strength *= at.b;
+#endif
+  anisotropy_at(s, n, aniso_dir, aniso_strength);
 #endif
   return s;
 }

@@ -4,8 +4,8 @@
 // LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), OUTPUT_DISPLAY (write
 // tone-mapped RGBA8, tonemap.glsl, instead of linear pixels: no second pass), and the material's
 // feature set (compute/features.cpp): FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
-// FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, TEXTURE_<slot>. Code for a feature the
-// batch's materials lack is not compiled in.
+// FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, FEATURE_ANISOTROPY, TEXTURE_<slot>.
+// Code for a feature the batch's materials lack is not compiled in.
 //
 // Transmission is traced through the ball (transmission.glsl): deterministic when smooth, and
 // `transmission_samples` stratified paths per shading point when rough.
@@ -64,7 +64,7 @@ layout(push_constant) uniform Push {
 
 vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
 #include "transmission.glsl"
-#define TEXTURE_SLOT_COUNT 16
+#define TEXTURE_SLOT_COUNT 17
 #include "texture_types.glsl"
 layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable { GpuTexture textures[]; };
 layout(std430, binding = BINDING_TEXELS) readonly buffer Texels { uint texels[]; };
@@ -117,12 +117,17 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   float mu = clamp(dot(n, v), 1e-4, 1.0);
   ViewTerms t = view_terms(m, mu);
   float A = t.lut.x, B = t.lut.y;
+  vec3 r_spec = reflect(-v, n);
+#if defined(FEATURE_ANISOTROPY)
+  // The stretched lobe by the bent normal (brdf.glsl); its albedo stays the table's.
+  if (sf.aniso > 0.0) r_spec = anisotropic_reflection(n, v, sf.aniso_t, sf.aniso, t.roughness);
+#endif
 #if defined(LIGHTING_DRAFT)
   // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
-  vec3 radiance = env_specular_nearest(reflect(-v, n), t.roughness);
+  vec3 radiance = env_specular_nearest(r_spec, t.roughness);
   vec3 irradiance = env_irradiance_sh(n);
 #else
-  vec3 radiance = env_specular(reflect(-v, n), t.roughness);
+  vec3 radiance = env_specular(r_spec, t.roughness);
   vec3 irradiance = env_irradiance(n);
 #endif
   // The dielectric base: diffuse, or (transmission) the light that comes through the ball.

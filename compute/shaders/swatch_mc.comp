@@ -16,6 +16,9 @@
 // Transmission: each sample follows one path through the ball (transmission.glsl), at one
 // wavelength when the material disperses (spectral: lambda stratified over 380..730 nm, weighted
 // by spectral_rgb). The clear coat's lobe has its own two techniques (see shade_mc).
+// Anisotropy (FEATURE_ANISOTROPY): the stretched GGX lobe is sampled by its visible normals and
+// evaluated in the frame of its direction (in float, also under PRECISION_FP64); its albedo,
+// which the lookup table does not hold, is estimated per sample (see shade_mc).
 // Variant defines: the feature set (see swatch.comp), MODEL_PHYSICAL / MODEL_GLTF, PRECISION_FP64 (the BRDF
 // arithmetic, MIS weights and accumulation in double; directions and environment lookups stay
 // float, since GLSL has no double transcendentals).
@@ -69,7 +72,7 @@ layout(push_constant) uniform Push {
 
 vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
 #include "transmission.glsl"
-#define TEXTURE_SLOT_COUNT 16
+#define TEXTURE_SLOT_COUNT 17
 #include "texture_types.glsl"
 layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable { GpuTexture textures[]; };
 layout(std430, binding = BINDING_TEXELS) readonly buffer Texels { uint texels[]; };
@@ -120,6 +123,12 @@ vec3 sample_environment(vec2 u, out float pdf) {
 }
 
 // ---- the BSDF -----------------------------------------------------------------------------
+
+#if defined(FEATURE_ANISOTROPY)
+// (alpha_t, alpha_b) of the shading point's stretched lobe, in the frame (tx = the anisotropy
+// direction, ty, n); (0, 0): the isotropic lobe. Set by shade_mc for each sample.
+vec2 g_aniso_alpha = vec2(0.0);
+#endif
 
 real schlick_w(real c) {
   real m = clamp(1.0 - c, 0.0, 1.0);
@@ -172,6 +181,9 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
   f_m = mix(f_m, real3(t.f_film_metal), real(t.iridescence));
 #endif
   real spec = 0.0;
+#if defined(FEATURE_ANISOTROPY)
+  if (g_aniso_alpha.x > 0.0) spec = real(ggx_dv_aniso(v, l, h, g_aniso_alpha)); else
+#endif
   if (!mirror) spec = ggx_dv(mu_v, mu_l, real(h.z), real(t.alpha));
   real3 diffuse = real3(base) / real(PI);
 #if defined(MODEL_PHYSICAL)
@@ -207,6 +219,9 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
 // Density of the BSDF sampling technique: p_spec VNDF + (1 - p_spec) cosine.
 real bsdf_pdf(ViewTerms t, vec3 v, vec3 l, real p_spec) {
   real pdf = (1.0 - p_spec) * real(max(l.z, 0.0)) / real(PI);
+#if defined(FEATURE_ANISOTROPY)
+  if (p_spec > 0.0 && g_aniso_alpha.x > 0.0) return pdf + p_spec * real(ggx_vndf_pdf_aniso(v, l, g_aniso_alpha));
+#endif
   if (p_spec > 0.0) pdf += p_spec * ggx_vndf_pdf(v, l, real(t.alpha));
   return pdf;
 }
@@ -227,12 +242,40 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
   if ((m.flags.x & MATERIAL_UNLIT) != 0u) return real3(m.base_color.rgb);
   vec3 tx, ty;
   orthonormal_basis(n, tx, ty);
+#if defined(FEATURE_ANISOTROPY)
+  // A stretched lobe is sampled and evaluated in the frame of its direction.
+  g_aniso_alpha = vec2(0.0);
+  bool aniso = sf.aniso > 0.0 && anisotropic_alphas(m.params.y * m.params.y, sf.aniso).x >= MIRROR_ALPHA;
+  if (aniso) {
+    tx = sf.aniso_t;
+    ty = cross(n, tx);
+  }
+#endif
   vec3 v = vec3(dot(v_world, tx), dot(v_world, ty), dot(v_world, n));
   float mu_v = clamp(v.z, 1e-4, 1.0);
   v.z = max(v.z, 1e-4);
   v = normalize(v);
   ViewTerms t = view_terms(m, mu_v);
   bool mirror = t.alpha < MIRROR_ALPHA;
+#if defined(FEATURE_ANISOTROPY)
+  if (aniso) {
+    // The stretched lobe's own A and B (the table holds the isotropic ones), estimated by one
+    // visible-normal sample: A = (1 - s) G2/G1, B = s G2/G1, s = Schlick's weight at V.H. The
+    // estimate is unbiased and independent of the two techniques below, so the energy the
+    // multiple-scattering lobe and the diffuse base get, 1 - E, is right on average: the
+    // white furnace holds at every strength. That lobe's shape, (1 - E(mu_l)) / (1 - E_avg),
+    // normalised for any roughness, is taken at the long axis's sqrt(alpha_t): at roughness 0
+    // the isotropic shape would be empty.
+    mirror = false;
+    g_aniso_alpha = max(anisotropic_alphas(t.alpha, sf.aniso), vec2(MIRROR_ALPHA));
+    vec3 h = sample_ggx_vndf_aniso(v, g_aniso_alpha, sample_2d(rng));
+    float w = smith_g2_over_g1_aniso(v, reflect(-v, h), g_aniso_alpha);
+    float s = schlick_weight(clamp(dot(v, h), 0.0, 1.0));
+    float r_ms = sqrt(g_aniso_alpha.x);
+    t = view_terms_with(m, mu_v, vec4(w * (1.0 - s), w * s, t.lut.z, lut_lookup(mu_v, r_ms).w));
+    t.roughness = r_ms;  // eval_bsdf's multiple-scattering shape only (t.alpha stays)
+  }
+#endif
   real3 result = real3(0.0);
   // The diffuse base of the dielectric part, integrated exactly (the control variate).
   float base_scale = 1.0;
@@ -288,7 +331,12 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
   {
     vec2 u = sample_2d(rng);
     float pick = sample_2d(rng).x;
+#if defined(FEATURE_ANISOTROPY)
+    vec3 l = real(pick) >= p_spec ? sample_cosine(u)
+             : reflect(-v, aniso ? sample_ggx_vndf_aniso(v, g_aniso_alpha, u) : sample_ggx_vndf(v, t.alpha, u));
+#else
     vec3 l = real(pick) < p_spec ? reflect(-v, sample_ggx_vndf(v, t.alpha, u)) : sample_cosine(u);
+#endif
     if (l.z > 0.0) {
       vec3 lw = tx * l.x + ty * l.y + n * l.z;
       vec2 uv = env_uv(lw);

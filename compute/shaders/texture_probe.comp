@@ -10,7 +10,7 @@
 // Buffers: the three texture buffers, queries, results; push: query count.
 #include "bindings.glsl"
 #include "common.glsl"
-#define TEXTURE_SLOT_COUNT 16
+#define TEXTURE_SLOT_COUNT 17
 #include "texture_types.glsl"
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;

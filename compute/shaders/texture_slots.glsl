@@ -23,7 +23,8 @@ const int TEXTURE_SLOT_IRIDESCENCE = 12;           // r
 const int TEXTURE_SLOT_IRIDESCENCE_THICKNESS = 13; // g
 const int TEXTURE_SLOT_SHEEN_COLOR = 14;           // rgb sRGB
 const int TEXTURE_SLOT_SHEEN_ROUGHNESS = 15;       // a
-const int TEXTURE_SLOT_ENUM_COUNT = 16;            // api::kTextureSlotCount
+const int TEXTURE_SLOT_ANISOTROPY = 16;            // rg direction, b strength
+const int TEXTURE_SLOT_ENUM_COUNT = 17;            // api::kTextureSlotCount
 
 // Bit `slot` set: the slot's rgb is sRGB-encoded (api::texture_slot_is_srgb); alpha never is.
 const int TEXTURE_SRGB_SLOT_MASK = (1 << TEXTURE_SLOT_BASE_COLOR) | (1 << TEXTURE_SLOT_EMISSIVE) |

@@ -2,7 +2,7 @@
 // constants (texture_slots.glsl). A kernel that samples textures includes this file BEFORE it
 // declares its buffers, and textures.glsl after:
 //
-//   #define TEXTURE_SLOT_COUNT 16
+//   #define TEXTURE_SLOT_COUNT 17
 //   #include "texture_types.glsl"
 //   layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable  { GpuTexture textures[]; };
 //   layout(std430, binding = BINDING_TEXELS) readonly buffer Texels        { uint texels[]; };

@@ -4,7 +4,7 @@
 //
 // Include order in a kernel (texture_types.glsl declares the structs the buffers need):
 //
-//   #define TEXTURE_SLOT_COUNT 16                 // api::kTextureSlotCount (checked below)
+//   #define TEXTURE_SLOT_COUNT 17                 // api::kTextureSlotCount (checked below)
 //   #include "texture_types.glsl"
 //   layout(std430, binding = BINDING_TEXTURE_TABLE) readonly buffer TextureTable  { GpuTexture textures[]; };
 //   layout(std430, binding = BINDING_TEXELS) readonly buffer Texels        { uint texels[]; };
@@ -45,10 +45,10 @@
 #include "texture_types.glsl"
 
 #ifndef TEXTURE_SLOT_COUNT
-#define TEXTURE_SLOT_COUNT 16
+#define TEXTURE_SLOT_COUNT 17
 #endif
-#if TEXTURE_SLOT_COUNT != 16
-#error "TEXTURE_SLOT_COUNT must be 16 (api::kTextureSlotCount)"
+#if TEXTURE_SLOT_COUNT != 17
+#error "TEXTURE_SLOT_COUNT must be 17 (api::kTextureSlotCount)"
 #endif
 
 const int TEXTURE_MAX_LEVELS = 15;      // compute::kTextureMaxLevels

@@ -20,7 +20,7 @@ TEST(ExtensionPolicy, AcceptsRequiredExtensionsTheRendererNowDraws) {
   for (const char* ext :
        {"KHR_texture_transform", "KHR_materials_transmission", "KHR_materials_volume",
         "KHR_materials_dispersion", "KHR_materials_clearcoat", "KHR_materials_iridescence",
-        "KHR_materials_sheen"}) {
+        "KHR_materials_sheen", "KHR_materials_anisotropy"}) {
     SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();
@@ -54,13 +54,14 @@ TEST(ExtensionPolicy, AcceptsRequiredExtensionsItRendersOrIgnores) {
 
 TEST(ExtensionPolicy, WarnsAboutUsedExtensionsItDoesNotRender) {
   GltfBuilder b;
-  b.material().extension("KHR_materials_anisotropy", {{"anisotropyStrength", 1.0}});
+  b.material().extension("KHR_materials_diffuse_transmission",
+                         {{"diffuseTransmissionFactor", 1.0}});
   auto r = load(b.upload_gltf());
   ASSERT_TRUE(r.ok()) << r.error().detail;
   ASSERT_EQ(r->materials[0].warnings.size(), 1u);
   EXPECT_EQ(r->materials[0].warnings[0].code, "extension_not_rendered");
   EXPECT_EQ(r->materials[0].warnings[0].pointer,
-            "/materials/0/extensions/KHR_materials_anisotropy");
+            "/materials/0/extensions/KHR_materials_diffuse_transmission");
 }
 
 // ---- ignorable
@@ -86,7 +87,7 @@ TEST(ExtensionPolicy, RequiredExtensionsOnlyAboutMeshesLightsAnimationOrMetadata
   }
 }
 
-TEST(ExtensionPolicy, DracoRequiredStillYieldsSwatchesAndAnisotropyRequiredIsRefused) {
+TEST(ExtensionPolicy, DracoRequiredStillYieldsSwatchesAndDiffuseTransmissionRequiredIsRefused) {
   GltfBuilder draco;
   draco.material("m");
   draco.require_extension("KHR_draco_mesh_compression");
@@ -98,15 +99,23 @@ TEST(ExtensionPolicy, DracoRequiredStillYieldsSwatchesAndAnisotropyRequiredIsRef
   ASSERT_NE(w, nullptr);
   EXPECT_NE(w->detail.find("mesh"), std::string::npos) << w->detail;
 
-  GltfBuilder aniso;
-  aniso.material().extension("KHR_materials_anisotropy", {{"anisotropyStrength", 0.5}});
-  aniso.require_extension("KHR_materials_anisotropy");
-  auto r2 = load(aniso.upload_gltf());
+  GltfBuilder dt;
+  dt.material().extension("KHR_materials_diffuse_transmission",
+                          {{"diffuseTransmissionFactor", 0.5}});
+  dt.require_extension("KHR_materials_diffuse_transmission");
+  auto r2 = load(dt.upload_gltf());
   ASSERT_FALSE(r2.ok());
   EXPECT_EQ(r2.error().code, ErrorCode::UnsupportedExtension);
   EXPECT_EQ(api::http_status(r2.error().code), 422);
   EXPECT_EQ(r2.error().pointer, "/extensionsRequired/0");
-  EXPECT_NE(r2.error().detail.find("KHR_materials_anisotropy"), std::string::npos);
+  EXPECT_NE(r2.error().detail.find("KHR_materials_diffuse_transmission"), std::string::npos);
+
+  GltfBuilder aniso;  // rendered: allowed in extensionsRequired
+  aniso.material().extension("KHR_materials_anisotropy", {{"anisotropyStrength", 0.5}});
+  aniso.require_extension("KHR_materials_anisotropy");
+  auto r3 = load(aniso.upload_gltf());
+  ASSERT_TRUE(r3.ok()) << r3.error().detail;
+  EXPECT_TRUE(r3->materials[0].warnings.empty());
 }
 
 TEST(ExtensionPolicy, UsedButNotRequiredIgnorableExtensionsAreSilent) {
@@ -122,9 +131,8 @@ TEST(ExtensionPolicy, UsedButNotRequiredIgnorableExtensionsAreSilent) {
 // --------------------------------------------------------------------------------------
 
 TEST(ExtensionPolicy, RejectsRequiredExtensionThatChangesTheLook) {
-  for (const char* ext :
-       {"KHR_texture_basisu", "KHR_materials_anisotropy", "KHR_materials_diffuse_transmission",
-        "KHR_materials_pbrSpecularGlossiness", "VENDOR_x"}) {
+  for (const char* ext : {"KHR_texture_basisu", "KHR_materials_diffuse_transmission",
+                          "KHR_materials_pbrSpecularGlossiness", "VENDOR_x"}) {
     SCOPED_TRACE(ext);
     GltfBuilder b;
     b.material();

@@ -182,6 +182,33 @@ TEST(MaterialExtensions, ReadsSheen) {
   EXPECT_TRUE(m.texture(TextureSlot::SheenRoughness).present());
 }
 
+TEST(MaterialExtensions, ReadsAnisotropy) {
+  auto r = load_textured_material([](MaterialBuilder& m) {
+    m.extension("KHR_materials_anisotropy",
+                {{"anisotropyStrength", 0.6},
+                 {"anisotropyRotation", -7.5},
+                 {"anisotropyTexture", {{"index", 0}, {"texCoord", 1}}}});
+  });
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  const api::Material& m = material_of(r);
+  EXPECT_FLOAT_EQ(m.anisotropy_strength, 0.6f);
+  EXPECT_FLOAT_EQ(m.anisotropy_rotation, -7.5f);  // any finite angle: no bounds in the schema
+  EXPECT_EQ(m.texture(TextureSlot::Anisotropy).texture, 0);
+  EXPECT_EQ(m.texture(TextureSlot::Anisotropy).tex_coord, 1);
+  EXPECT_TRUE(m.warnings.empty()) << m.warnings[0].code;  // drawn: no extension_not_rendered
+  EXPECT_EQ(api::slot_pointer(0, TextureSlot::Anisotropy),
+            "/materials/0/extensions/KHR_materials_anisotropy/anisotropyTexture");
+}
+
+TEST(MaterialExtensions, AnisotropyDefaultsToNone) {
+  auto r = load_textured_material(
+      [](MaterialBuilder& m) { m.extension("KHR_materials_anisotropy", Json::object()); });
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  EXPECT_EQ(material_of(r).anisotropy_strength, 0.0f);
+  EXPECT_EQ(material_of(r).anisotropy_rotation, 0.0f);
+  EXPECT_FALSE(material_of(r).texture(TextureSlot::Anisotropy).present());
+}
+
 TEST(MaterialExtensions, TransmissionOnAMetalIsValidWithoutWarning) {
   auto r = load_textured_material([](MaterialBuilder& m) { m.metallic(1).transmission(1); });
   ASSERT_TRUE(r.ok()) << r.error().detail;
@@ -214,6 +241,12 @@ TEST(MaterialExtensions, RejectsValuesTheSchemasForbid) {
       {"KHR_materials_iridescence", "iridescenceThicknessMaximum", -100, "outside [0.0, inf]"},
       {"KHR_materials_sheen", "sheenRoughnessFactor", 1.5, "outside [0.0, 1.0]"},
       {"KHR_materials_sheen", "sheenRoughnessFactor", true, "not a number"},
+      {"KHR_materials_anisotropy", "anisotropyStrength", 1.01, "outside [0.0, 1.0]"},
+      {"KHR_materials_anisotropy", "anisotropyStrength", -0.5, "outside [0.0, 1.0]"},
+      {"KHR_materials_anisotropy", "anisotropyStrength", "0.5", "not a number"},
+      {"KHR_materials_anisotropy", "anisotropyRotation", 1e300, "does not fit a float"},
+      {"KHR_materials_anisotropy", "anisotropyRotation", -1e300, "does not fit a float"},
+      {"KHR_materials_anisotropy", "anisotropyRotation", nullptr, "not a number"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(std::string(c.ext) + "." + c.field + " = " + c.value.dump());
@@ -257,6 +290,7 @@ TEST(MaterialExtensions, RejectsBadTextureInfosInExtensions) {
       {"KHR_materials_iridescence", "iridescenceThicknessTexture"},
       {"KHR_materials_sheen", "sheenColorTexture"},
       {"KHR_materials_sheen", "sheenRoughnessTexture"},
+      {"KHR_materials_anisotropy", "anisotropyTexture"},
   };
   for (const auto& [ext, key] : slots) {
     SCOPED_TRACE(std::string(ext) + "." + key);

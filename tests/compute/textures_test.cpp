@@ -34,6 +34,7 @@ static_assert(glsl::TEXTURE_SLOT_IRIDESCENCE == int(TextureSlot::Iridescence));
 static_assert(glsl::TEXTURE_SLOT_IRIDESCENCE_THICKNESS == int(TextureSlot::IridescenceThickness));
 static_assert(glsl::TEXTURE_SLOT_SHEEN_COLOR == int(TextureSlot::SheenColor));
 static_assert(glsl::TEXTURE_SLOT_SHEEN_ROUGHNESS == int(TextureSlot::SheenRoughness));
+static_assert(glsl::TEXTURE_SLOT_ANISOTROPY == int(TextureSlot::Anisotropy));
 static_assert(glsl::TEXTURE_SLOT_ENUM_COUNT == api::kTextureSlotCount);
 constexpr bool srgb_mask_matches() {
   for (int s = 0; s < api::kTextureSlotCount; ++s)

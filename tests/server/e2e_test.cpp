@@ -537,7 +537,7 @@ TEST(E2eShared, RequiredExtensionsTheRendererLacksAreRefusedOrWarned) {
       "KHR_materials_ior",        "KHR_materials_specular",     "KHR_materials_emissive_strength",
       "KHR_materials_unlit",      "KHR_materials_transmission", "KHR_materials_volume",
       "KHR_materials_dispersion", "KHR_materials_clearcoat",    "KHR_materials_iridescence",
-      "KHR_materials_sheen"};
+      "KHR_materials_sheen",      "KHR_materials_anisotropy"};
   RealServer s;
   int checked = 0;
   for (const auto& path : khronos_glbs(*shared)) {

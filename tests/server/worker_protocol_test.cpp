@@ -48,6 +48,8 @@ compute::RenderBatch full_batch() {
   m.iridescence_thickness_max = 444;
   m.sheen_color = {0.3f, 0.2f, 0.1f};
   m.sheen_roughness = 0.9f;
+  m.anisotropy_strength = 0.45f;
+  m.anisotropy_rotation = -2.5f;
   m.texture(api::TextureSlot::Normal) = {2, 1, 0.5f, {{0.1f, 0.2f}, 1.5f, {2, 3}, 1, true}};
   m.extensions = {"KHR_materials_volume", "KHR_texture_transform"};
   m.unlit = true;
@@ -158,6 +160,8 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(m.iridescence_thickness_max, w.iridescence_thickness_max);
   EXPECT_EQ(m.sheen_color, w.sheen_color);
   EXPECT_EQ(m.sheen_roughness, w.sheen_roughness);
+  EXPECT_EQ(m.anisotropy_strength, w.anisotropy_strength);
+  EXPECT_EQ(m.anisotropy_rotation, w.anisotropy_rotation);
   const auto& t = m.texture(api::TextureSlot::Normal);
   EXPECT_EQ(t.texture, 2);
   EXPECT_EQ(t.tex_coord, 1);
