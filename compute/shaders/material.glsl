@@ -54,17 +54,9 @@ struct ViewTerms {
   vec3 f_film_dielectric, f_film_metal;  // the film's Fresnel at mu_v on each base
 };
 
-// `lut`: (A, B, Dd, E_avg) at mu_v, the table's (view_terms) or, for an anisotropic lobe in
-// Monte Carlo, an estimate of its own A and B (swatch_mc.comp).
-ViewTerms view_terms_with(GpuMaterial m, float mu_v, vec4 lut) {
-  ViewTerms t;
-  t.base = m.base_color.rgb;
-  t.f0 = dielectric_f0(m);
-  t.weight = m.specular.a;
-  t.metallic = clamp(m.params.x, 0.0, 1.0);
-  t.roughness = clamp(m.params.y, 0.0, 1.0);
-  t.alpha = t.roughness * t.roughness;
-  t.lut = lut;
+// The terms that follow from t.lut = (A, B, Dd, E_avg) at mu_v: view_terms' from the table, or
+// for an anisotropic lobe in Monte Carlo an estimate of its own A and B (swatch_mc.comp).
+void view_terms_from_lut(GpuMaterial m, float mu_v, inout ViewTerms t) {
   float A = t.lut.x, B = t.lut.y;
   vec3 ss_d = t.weight * (t.f0 * A + B);  // f0' = specular f0, f90' = specular
   vec3 ss_m = t.base * A + B;             // f0 = baseColor, f90 = 1
@@ -103,11 +95,19 @@ ViewTerms view_terms_with(GpuMaterial m, float mu_v, vec4 lut) {
   // The literal diffuse weight 1 - specular max(F(V.H)) averaged over the cosine lobe.
   t.diffuse_weight = max(1.0 - t.weight * (max3(t.f0) * (1.0 - t.lut.z) + t.lut.z), 0.0);
 #endif
-  return t;
 }
 
 ViewTerms view_terms(GpuMaterial m, float mu_v) {
-  return view_terms_with(m, mu_v, lut_lookup(mu_v, clamp(m.params.y, 0.0, 1.0)));
+  ViewTerms t;
+  t.base = m.base_color.rgb;
+  t.f0 = dielectric_f0(m);
+  t.weight = m.specular.a;
+  t.metallic = clamp(m.params.x, 0.0, 1.0);
+  t.roughness = clamp(m.params.y, 0.0, 1.0);
+  t.alpha = t.roughness * t.roughness;
+  t.lut = lut_lookup(mu_v, t.roughness);
+  view_terms_from_lut(m, mu_v, t);
+  return t;
 }
 
 #endif

@@ -272,7 +272,8 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
     float w = smith_g2_over_g1_aniso(v, reflect(-v, h), g_aniso_alpha);
     float s = schlick_weight(clamp(dot(v, h), 0.0, 1.0));
     float r_ms = sqrt(g_aniso_alpha.x);
-    t = view_terms_with(m, mu_v, vec4(w * (1.0 - s), w * s, t.lut.z, lut_lookup(mu_v, r_ms).w));
+    t.lut = vec4(w * (1.0 - s), w * s, t.lut.z, lut_lookup(mu_v, r_ms).w);
+    view_terms_from_lut(m, mu_v, t);
     t.roughness = r_ms;  // eval_bsdf's multiple-scattering shape only (t.alpha stays)
   }
 #endif

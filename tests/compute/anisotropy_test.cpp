@@ -128,35 +128,40 @@ TEST(Anisotropy, StrengthZeroIsTheIsotropicImageExactly) {
   }
 }
 
-// Physical model under `white`, Monte Carlo: a white metal and a white dielectric return 1 at
-// strengths 0, 0.5 and 1 and several roughnesses (the stretched lobe loses up to ~45% of its
-// energy to single scattering at strength 1; the multiple-scattering lobe and the diffuse base
-// must get exactly that back), within the isotropic furnace's tolerance.
-TEST(Anisotropy, MonteCarloPhysicalFurnaceReturnsOneAtEveryStrength) {
+// Physical model under `white`: a white metal and a white dielectric return 1 at strengths 0,
+// 0.5 and 1 and several roughnesses, within the isotropic furnace's tolerance. In Monte Carlo the
+// stretched lobe loses up to ~45% of its energy to single scattering at strength 1 (measured
+// offline), and the multiple-scattering lobe and the diffuse base must get exactly that back; the
+// split sum keeps the table's isotropic albedo, so it holds there by construction.
+TEST(Anisotropy, PhysicalFurnaceReturnsOneAtEveryStrength) {
   const int size = 32;
   std::vector<SwatchJob> jobs;
   for (float strength : {0.0f, 0.5f, 1.0f})
     for (float roughness : {0.0f, 0.3f, 0.7f})
       for (float metallic : {0.0f, 1.0f})
         jobs.push_back({brushed(metallic, roughness, strength, 0.7f), 1.5});
-  auto settings = furnace_settings(size, api::Model::Physical);
-  settings.quality = monte_carlo(1024);
-  auto r = render_or_die(jobs, settings);
-  ASSERT_EQ(r.linear.size(), jobs.size());
-  for (std::size_t j = 0; j < jobs.size(); ++j) {
-    double sum = 0;
-    int n = 0;
-    for (int y = 0; y < size; ++y)
-      for (int x = 0; x < size; ++x)
-        if (const auto p = pixel(r.linear[j], x, y); p.a > 0.5) {
-          sum += p.r / p.a;
-          ++n;
-        }
-    const auto& m = jobs[j].material;
-    std::printf("[ furnace ] strength %.1f roughness %.1f metallic %.0f: mean %.5f\n",
-                m.anisotropy_strength, m.roughness, m.metallic, sum / n);
-    EXPECT_NEAR(sum / n, 1.0, 2e-3) << "strength " << m.anisotropy_strength << " roughness "
-                                    << m.roughness << " metallic " << m.metallic;
+  for (const bool mc : {false, true}) {
+    SCOPED_TRACE(mc ? "Monte Carlo" : "split sum");
+    auto settings = furnace_settings(size, api::Model::Physical);
+    if (mc) settings.quality = monte_carlo(1024);
+    auto r = render_or_die(jobs, settings);
+    ASSERT_EQ(r.linear.size(), jobs.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      double sum = 0;
+      int n = 0;
+      for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x)
+          if (const auto p = pixel(r.linear[j], x, y); p.a > 0.5) {
+            sum += p.r / p.a;
+            ++n;
+          }
+      const auto& m = jobs[j].material;
+      std::printf("[ furnace ] %s strength %.1f roughness %.1f metallic %.0f: mean %.5f\n",
+                  mc ? "Monte Carlo" : "split sum", m.anisotropy_strength, m.roughness, m.metallic,
+                  sum / n);
+      EXPECT_NEAR(sum / n, 1.0, 2e-3) << "strength " << m.anisotropy_strength << " roughness "
+                                      << m.roughness << " metallic " << m.metallic;
+    }
   }
 }
 

@@ -125,7 +125,7 @@ struct Reference {
   }
 
   V4 sample(int job, TextureSlot slot, double u, double v, double footprint) const {
-    const GpuTextureSlot& s = tt.slots.at(std::size_t(job * 16 + int(slot)));
+    const GpuTextureSlot& s = tt.slots.at(std::size_t(job * api::kTextureSlotCount + int(slot)));
     if (s.row1[3] < 0) return {1, 1, 1, 1};
     const GpuTexture& g = tt.textures.at(std::size_t(s.row1[3]));
     const bool srgb = api::texture_slot_is_srgb(slot);

@@ -322,7 +322,9 @@ TEST(TextureTables, LayoutSamplersAndSlots) {
   EXPECT_EQ(tt.texels[5], 0x14141414u);
 
   ASSERT_EQ(tt.slots.size(), 2u * api::kTextureSlotCount);
-  const auto slot = [&](int job, TextureSlot s) { return tt.slots[job * 16 + int(s)]; };
+  const auto slot = [&](int job, TextureSlot s) {
+    return tt.slots[job * api::kTextureSlotCount + int(s)];
+  };
   EXPECT_EQ(slot(0, TextureSlot::BaseColor).row1[3], 1.0f);
   EXPECT_EQ(slot(0, TextureSlot::Normal).row1[3], 0.0f);
   EXPECT_EQ(slot(0, TextureSlot::Normal).row0[3], 0.5f);

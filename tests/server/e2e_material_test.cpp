@@ -1,7 +1,7 @@
 // The full material over HTTP, end to end on the real server and renderer: a glass ball, a
-// coated, a sheen and a film material in one request, with the pattern backdrop; the manifest
-// names each swatch's shader variant and the energy its truncated interior bounces left out;
-// a missing texture image is a warning, and strict=true refuses it.
+// coated, a sheen, a film and a brushed (anisotropic) material in one request, with the pattern
+// backdrop; the manifest names each swatch's shader variant and the energy its truncated interior
+// bounces left out; a missing texture image is a warning, and strict=true refuses it.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -47,17 +47,24 @@ TEST(E2eMaterial, EveryLayerRendersWithItsVariantNamedInTheManifest) {
       .roughness(0.2)
       .extension("KHR_materials_iridescence",
                  {{"iridescenceFactor", 1.0}, {"iridescenceThicknessMaximum", 400}});
+  b.material("brushed")
+      .base_color(0.8, 0.8, 0.8)
+      .metallic(1)
+      .roughness(0.3)
+      .extension("KHR_materials_anisotropy",
+                 {{"anisotropyStrength", 0.8}, {"anisotropyRotation", 0.5}});
   b.material("plain").base_color(0.5, 0.5, 0.5).metallic(0).roughness(0.5);
   for (const char* e :
        {"KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion",
-        "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_iridescence"})
+        "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_iridescence",
+        "KHR_materials_anisotropy"})
     b.require_extension(e);
   auto res =
       s.client()->Post("/v1/swatches?size=32&layout=json&background=pattern&ior=material,1.33",
                        b.gltf_json(), "model/gltf+json");
   ASSERT_TRUE(res);
   ASSERT_EQ(res->status, 200) << res->body;
-  EXPECT_EQ(res->get_header_value("Swatch-Variants"), "5");
+  EXPECT_EQ(res->get_header_value("Swatch-Variants"), "6");
   const json m = json::parse(res->body, nullptr, false);
   ASSERT_FALSE(m.is_discarded());
   EXPECT_EQ(m["options"].value("background", ""), "pattern");
@@ -66,8 +73,9 @@ TEST(E2eMaterial, EveryLayerRendersWithItsVariantNamedInTheManifest) {
       {"coat", "FEATURE_CLEARCOAT"},
       {"velvet", "FEATURE_SHEEN"},
       {"film", "FEATURE_IRIDESCENCE"},
+      {"brushed", "FEATURE_ANISOTROPY"},
       {"plain", ""}};
-  ASSERT_EQ(m["swatches"].size(), 10u);
+  ASSERT_EQ(m["swatches"].size(), 12u);
   for (const json& sw : m["swatches"]) {
     const std::string name = sw["material"].value("name", "");
     SCOPED_TRACE(name);
