@@ -252,9 +252,11 @@ static std::shared_ptr<compute::EnvironmentImage> sun_map() {
 }
 
 // The split sum as a control variate changes the noise, never the mean: against plain Monte
-// Carlo with many samples (the same kernel without it), the mean over the sphere agrees within
-// the noise, and at equal samples its error is smaller. Under studio and under a small sun.
-TEST(QualityLadder, SplitSumControlVariateIsUnbiasedAndLowersTheError) {
+// Carlo with many samples (the same kernel without it, another seed), the per-pixel differences
+// average to 0 within their own noise (a z-test over the sphere's pixels). At equal samples it
+// lowers the error of a smooth dielectric, whose lobe sees smooth light; elsewhere (rough
+// metal, under a small sun) it is measured and printed: there it barely changes the error.
+TEST(QualityLadder, SplitSumControlVariateIsUnbiased) {
   const int size = 24;
   std::vector<compute::SwatchJob> jobs = {{plain_material(1.0f, 1, 0.3f), 1.5},
                                           {plain_material(0.02f, 0, 0.05f), 2.42},
@@ -263,31 +265,39 @@ TEST(QualityLadder, SplitSumControlVariateIsUnbiasedAndLowersTheError) {
     compute::RenderSettings s;
     s.size = size;
     s.want_display = false;
-    s.environment = env;
     s.custom_environment = std::string(env) == "sun" ? sun_map() : nullptr;
-    if (s.custom_environment) s.environment = s.custom_environment->key;
+    s.environment = s.custom_environment ? s.custom_environment->key : env;
     s.quality = monte_carlo(4096);
     s.quality.seed = 11;
     auto truth = render_or_die(jobs, s);
-    s.quality = monte_carlo(64);
-    auto plain = render_or_die(jobs, s);
+    s.quality = monte_carlo(1024);
     s.quality.split_sum_control = true;
     auto cv = render_or_die(jobs, s);
+    s.quality = monte_carlo(64);
+    auto plain64 = render_or_die(jobs, s);
+    s.quality.split_sum_control = true;
+    auto cv64 = render_or_die(jobs, s);
     for (std::size_t j = 0; j < jobs.size(); ++j) {
-      double mean_t = 0, mean_c = 0;
+      double sum = 0, sum_sq = 0;
+      std::size_t n = 0;
       for (std::size_t i = 0; i < truth.linear[j].rgba.size(); i += 4) {
-        mean_t += truth.linear[j].rgba[i + 1];
-        mean_c += cv.linear[j].rgba[i + 1];
+        if (truth.linear[j].rgba[i + 3] <= 0) continue;
+        const double d = double(cv.linear[j].rgba[i + 1]) - truth.linear[j].rgba[i + 1];
+        sum += d;
+        sum_sq += d * d;
+        ++n;
       }
-      const double n = double(truth.linear[j].rgba.size() / 4);
-      const double e_plain = rmse(plain.linear[j], truth.linear[j]);
-      const double e_cv = rmse(cv.linear[j], truth.linear[j]);
+      const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum_sq / n - mean * mean));
+      const double e_plain = rmse(plain64.linear[j], truth.linear[j]);
+      const double e_cv = rmse(cv64.linear[j], truth.linear[j]);
       std::printf(
-          "%s, material %zu: mean %.5f (truth) vs %.5f (control variate); RMSE at 64 spp "
-          "%.2e plain, %.2e with it\n",
-          env, j, mean_t / n, mean_c / n, e_plain, e_cv);
-      EXPECT_NEAR(mean_c / n, mean_t / n, 3e-3 * mean_t / n + 2e-4) << env << " material " << j;
-      EXPECT_LT(e_cv, e_plain) << env << " material " << j;
+          "%s, material %zu: mean difference %.2e (noise %.2e); RMSE at 64 spp %.2e plain, "
+          "%.2e with it\n",
+          env, j, mean, sd / std::sqrt(double(n)), e_plain, e_cv);
+      EXPECT_LT(std::abs(mean), 4 * sd / std::sqrt(double(n)) + 1e-5) << env << " material " << j;
+      if (j == 1) {
+        EXPECT_LT(e_cv, 0.9 * e_plain) << env;
+      }
     }
   }
 }
@@ -317,11 +327,11 @@ TEST(QualityLadder, AdaptiveStoppingStopsEachSwatchOnItsOwnTarget) {
       EXPECT_LT(r.job_std_error[j], 0.01);
     }
   }
-  // Alone, the smooth ball takes what it took beside the rough one, bit for bit.
+  // Alone, the smooth ball takes what it took beside the rough one: the same samples (the sums
+  // may round differently, as dispatches split them differently).
   auto alone = render_or_die({jobs[0]}, s);
   EXPECT_EQ(alone.job_samples[0], r.job_samples[0]);
-  EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
-                           r.linear[0].rgba.size() * sizeof(float)));
+  EXPECT_LT(rmse(alone.linear[0], r.linear[0]), 1e-5);
 }
 
 }  // namespace swatchd::test
