@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
-#include <thread>
 
 #include "compute/batch_buffers.hpp"
 #include "compute/batch_plan.hpp"
@@ -36,19 +35,14 @@ class VulkanRenderer final : public Renderer {
     auto tables = LookupTables::create(*r->device_);
     if (!tables) return tables.error();
     r->tables_ = std::move(*tables);
-    // Prefilter the default environment in the background: the renderer is ready (and the
-    // server answers /readyz) without waiting for it; a first request waits on the cache's
-    // lock until it is done (about the time start-up saves). An error here is the first
-    // request's error.
-    VulkanRenderer* raw = r.get();
-    r->warm_ = std::thread([raw] {
-      const RenderSettings defaults;
-      (void)raw->environments_.get(defaults, prefilter_settings(defaults.quality));
-    });
+    // Prefilter the default environment before the renderer counts as created: a worker says
+    // Hello (and the server turns ready) only once a default request would render at once.
+    // Done in the background before, /readyz said ready seconds before the first request could
+    // start: every request that came in the meantime waited, and a load test's first requests
+    // (wrk) all sat in the queue. An error here is the first request's error, as before.
+    const RenderSettings defaults;
+    (void)r->environments_.get(defaults, prefilter_settings(defaults.quality));
     return std::unique_ptr<Renderer>(std::move(r));
-  }
-  ~VulkanRenderer() override {
-    if (warm_.joinable()) warm_.join();
   }
 
   DeviceInfo device_info() const override { return device_->info(); }
@@ -228,7 +222,6 @@ class VulkanRenderer final : public Renderer {
   std::unique_ptr<Device> device_;
   std::unique_ptr<LookupTables> tables_;
   EnvironmentCache environments_;
-  std::thread warm_;  // the default environment's prefilter, joined before the rest goes
 };
 
 }  // namespace
