@@ -17,7 +17,8 @@ struct GlbParts {
 
 // Header, then chunks: one JSON chunk first, at most one BIN chunk right after it, unknown
 // chunks skipped. Every violation is MalformedUpload naming the chunk and its byte offset.
-// The views point into `glb`.
+// The views point into `glb`, so a temporary is refused at compile time.
 Expected<GlbParts> parse_glb(const std::string& glb);
+Expected<GlbParts> parse_glb(std::string&&) = delete;
 
 }  // namespace swatchd::api::upload

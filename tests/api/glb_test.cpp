@@ -138,21 +138,23 @@ TEST(Glb, RejectsDuplicateAndMisplacedGlbChunks) {
 TEST(Glb, ParseGlbReturnsTheJsonWithoutPaddingAndTheBinChunk) {
   const std::string json = padded(minimal_json());
   const std::string bin = "0123456789abcdef";
-  auto parts = api::upload::parse_glb(
-      test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkBin, bin}}));
+  // parse_glb's parts are views into the bytes, which must outlive them.
+  const std::string glb = test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkBin, bin}});
+  auto parts = api::upload::parse_glb(glb);
   ASSERT_TRUE(parts.ok()) << parts.error().detail;
   EXPECT_EQ(parts->json, json);
   EXPECT_TRUE(parts->has_bin);
   EXPECT_EQ(parts->bin, bin);
-  auto without_bin = api::upload::parse_glb(test::make_glb_raw({{test::kChunkJson, json}}));
+  const std::string json_only = test::make_glb_raw({{test::kChunkJson, json}});
+  auto without_bin = api::upload::parse_glb(json_only);
   ASSERT_TRUE(without_bin.ok());
   EXPECT_FALSE(without_bin->has_bin);
 }
 
 TEST(Glb, ParseGlbNamesTheChunkAndItsOffset) {
   const std::string json = padded(minimal_json());
-  auto r = api::upload::parse_glb(
-      test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkJson, json}}));
+  const std::string glb = test::make_glb_raw({{test::kChunkJson, json}, {test::kChunkJson, json}});
+  auto r = api::upload::parse_glb(glb);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::MalformedUpload);
   const std::string where = "GLB chunk 1 (at byte " + std::to_string(20 + json.size()) + ")";
