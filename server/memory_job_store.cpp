@@ -1,26 +1,13 @@
 #include "server/memory_job_store.hpp"
 
-#include <openssl/rand.h>
-
 #include <algorithm>
+
+#include "server/job_id.hpp"
 
 namespace swatchd::server {
 namespace {
 
 using SystemClock = std::chrono::system_clock;
-
-// 128 bits from OpenSSL's CSPRNG, as hex: an id no one can guess from another.
-std::string new_job_id() {
-  unsigned char raw[16];
-  if (RAND_bytes(raw, sizeof raw) != 1) return "";
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  for (unsigned char c : raw) {
-    out += kDigits[c >> 4];
-    out += kDigits[c & 15];
-  }
-  return out;
-}
 
 bool finished(JobStatus s) {
   return s == JobStatus::Done || s == JobStatus::Failed || s == JobStatus::Cancelled;

@@ -1,13 +1,12 @@
 #include "server/redis_job_store.hpp"
 
-#include <openssl/rand.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <map>
 
 #include "server/job_codec.hpp"
+#include "server/job_id.hpp"
 
 namespace swatchd::server {
 namespace {
@@ -36,18 +35,6 @@ long long number(const std::string& s) {
   long long v = 0;
   std::from_chars(s.data(), s.data() + s.size(), v);
   return v;
-}
-
-std::string new_job_id() {
-  unsigned char raw[16];
-  if (RAND_bytes(raw, sizeof raw) != 1) return "";
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  for (unsigned char c : raw) {
-    out += kDigits[c >> 4];
-    out += kDigits[c & 15];
-  }
-  return out;
 }
 
 // Ids are 32 hex digits: anything else is unknown without asking Redis (and never a key pattern).
