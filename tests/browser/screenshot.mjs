@@ -6,15 +6,15 @@ import { launchBrowser, startSwatchd } from './support.mjs';
 const out = process.argv[2] || 'upload-page.png';
 const gltf = {
   asset: { version: '2.0' },
-  extensionsUsed: ['KHR_materials_anisotropy'],
+  extensionsUsed: ['KHR_materials_diffuse_transmission'],
   materials: [
     { name: 'gold', pbrMetallicRoughness: { baseColorFactor: [1, 0.77, 0.34, 1], metallicFactor: 1, roughnessFactor: 0.3 } },
     { name: 'black glass', pbrMetallicRoughness: { baseColorFactor: [0.02, 0.02, 0.02, 1], metallicFactor: 0, roughnessFactor: 0.05 } },
     { name: 'red plastic', pbrMetallicRoughness: { baseColorFactor: [0.8, 0.05, 0.04, 1], metallicFactor: 0, roughnessFactor: 0.4 } },
     {
-      name: 'brushed steel',
-      pbrMetallicRoughness: { baseColorFactor: [0.75, 0.75, 0.77, 1], metallicFactor: 1, roughnessFactor: 0.35 },
-      extensions: { KHR_materials_anisotropy: { anisotropyStrength: 0.8 } },
+      name: 'leaf',
+      pbrMetallicRoughness: { baseColorFactor: [0.2, 0.5, 0.1, 1], metallicFactor: 0, roughnessFactor: 0.5 },
+      extensions: { KHR_materials_diffuse_transmission: { diffuseTransmissionFactor: 0.5 } },
     },
   ],
 };
