@@ -87,6 +87,11 @@ target_link_libraries(swatchd_compute
   PUBLIC swatchd_api
   PRIVATE Vulkan::Vulkan glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
           glm::glm Threads::Threads swatchd_warnings)
+# Debian builds glslang without RTTI, so UBSan's vptr check, which needs the typeinfo of the
+# classes it checks, cannot link against glslang::TShader and TProgram.
+if(SWATCHD_SANITIZE OR SWATCHD_FUZZ)
+  set_source_files_properties(compute/shader_compiler.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 
 # ---- server/: HTTP service, CLI, encoding -----------------------------------------------------
 file(GLOB SWATCHD_STATIC_FILES CONFIGURE_DEPENDS server/static/*)

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# CI job: the unit and HTTP tests under sanitizers, each sanitizer in its own build directory.
+# CI job: the unit and HTTP tests under sanitizers.
 #
-#   deploy/test-sanitizers.sh asan   build-asan/ (gcc, -DSWATCHD_SANITIZE=ON: ASan + UBSan):
-#                                    test_api, test_server (units, HTTP, e2e over lavapipe) and the
-#                                    fuzz corpus replays (fuzz_replay_*)
+#   deploy/test-sanitizers.sh asan   test_api and test_server (units, HTTP, e2e over lavapipe)
+#                                    under ASan + UBSan, from the clang fuzz build (build-fuzz/,
+#                                    tests/fuzz/run.sh build), which tests/fuzz/ci.sh then reuses
 #   deploy/test-sanitizers.sh tsan   build-tsan/ (gcc, -DSWATCHD_TSAN=ON): test_server
 #   deploy/test-sanitizers.sh        both, asan first
 #
@@ -12,11 +12,7 @@
 # (every test is a lavapipe render or sweep: physics, quality, stability, transmission,
 # textures; minutes each under a sanitizer and none of it is request-facing code), the
 # benchmarks, and under TSan the test_api suite (single-threaded code). Each gtest binary runs
-# as two shards in parallel (2 cores).
-#
-# Status: not yet in .ci/run. No run has finished on the shared development machine (the cold
-# ASan build alone took over 40 min there under load); time it on an idle runner first
-# (docs/fuzzing.md, CI).
+# as two shards in parallel (2 cores). Times per phase are printed; docs/fuzzing.md has them.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 supp=$root/tests/sanitizers
@@ -58,10 +54,9 @@ run_sharded() {
 }
 
 asan() {
-  local dir=$root/build-asan start=$SECONDS
-  extra_cmake=(-DSWATCHD_SANITIZE=ON)
-  build "$dir" test_api test_server fuzz_replay_gltf_json fuzz_replay_glb fuzz_replay_multipart \
-    fuzz_replay_options fuzz_replay_environment fuzz_replay_texture
+  local dir=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz} start=$SECONDS
+  bash "$root/deploy/install-deps.sh" --fuzz
+  SWATCHD_FUZZ_BUILD=$dir SWATCHD_FUZZ_NICE=0 bash "$root/tests/fuzz/run.sh" build test_api test_server
   echo "test-sanitizers: asan build $((SECONDS - start)) s"
   # The Vulkan loader dlcloses lavapipe at vkDestroyInstance; what the driver's globals still held
   # then looks leaked from "<unknown module>", which no suppression can name. Preloading the
@@ -76,11 +71,6 @@ asan() {
   local status=0 t0=$SECONDS
   run_sharded "$dir/tests/test_api" || status=1
   run_sharded "$dir/tests/test_server" || status=1
-  for t in gltf_json glb multipart options environment texture; do
-    local inputs=("$root/tests/fuzz/corpus/$t")
-    [ -d "$root/tests/fuzz/regressions/$t" ] && inputs+=("$root/tests/fuzz/regressions/$t")
-    "$dir/tests/fuzz/fuzz_replay_$t" "${inputs[@]}" || status=1
-  done
   echo "test-sanitizers: asan tests $((SECONDS - t0)) s, status $status"
   unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS LD_PRELOAD
   return $status
@@ -107,5 +97,5 @@ case ${1:-all} in
     asan || s=1
     tsan || s=1
     exit $s ;;
-  *) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+  *) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac

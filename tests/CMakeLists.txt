@@ -10,6 +10,9 @@ add_library(swatchd_test_support STATIC ${SWATCHD_TEST_SUPPORT})
 target_include_directories(swatchd_test_support PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(swatchd_test_support PUBLIC swatchd_api nlohmann_json::nlohmann_json GTest::gtest
                       PRIVATE swatchd_warnings)
+# Only build_paths.cpp knows where the tree and the binaries are (tests/support/build_paths.hpp).
+set_source_files_properties(support/build_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SWATCHD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";SWATCHD_BINARY=\"$<TARGET_FILE:swatchd>\";SWATCHD_FAKE_WORKER=\"$<TARGET_FILE:swatchd_fake_worker>\"")
 
 # One executable per folder under test, mirroring api/, compute/, server/. ENVIRONMENT holds one
 # variable only: gtest_discover_tests splits a list value into separate properties (CMake
@@ -28,12 +31,10 @@ function(swatchd_test_folder folder)
 endfunction()
 
 swatchd_test_folder(api swatchd_api)
-target_compile_definitions(test_api PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
 # image_io_formats_test reads WebP and AVIF back with the libraries' own decoders.
 target_link_libraries(test_server PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF)
-target_compile_definitions(test_server PRIVATE SWATCHD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_source_files_properties(server/hermetic_cache_test.cpp PROPERTIES
   COMPILE_DEFINITIONS SWATCHD_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 # tests/server/cli_health_test.cpp runs the built binary (`swatchd health`); the worker pool
@@ -42,8 +43,6 @@ set_source_files_properties(server/hermetic_cache_test.cpp PROPERTIES
 add_executable(swatchd_fake_worker server/fake_worker.cpp)
 target_link_libraries(swatchd_fake_worker PRIVATE swatchd_server swatchd_warnings)
 add_dependencies(test_server swatchd swatchd_fake_worker)
-target_compile_definitions(test_server PRIVATE SWATCHD_BINARY="$<TARGET_FILE:swatchd>"
-  SWATCHD_FAKE_WORKER="$<TARGET_FILE:swatchd_fake_worker>")
 
 # docs/architecture.md's file map is generated from the files' own header comments.
 add_test(NAME docs_file_map COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/file_map.sh --check)

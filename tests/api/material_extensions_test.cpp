@@ -292,17 +292,20 @@ TEST(MaterialExtensions, RejectsBadTextureInfosInExtensions) {
       {"KHR_materials_sheen", "sheenRoughnessTexture"},
       {"KHR_materials_anisotropy", "anisotropyTexture"},
   };
-  for (const auto& [ext, key] : slots) {
+  for (const auto& slot : slots) {
+    const auto& [ext, key] = slot;  // clang 14 cannot capture structured bindings in lambdas
     SCOPED_TRACE(std::string(ext) + "." + key);
     auto r = load_textured_material([&](MaterialBuilder& m) {
-      m.extension(ext, {{key, {{"index", 5}}}});
+      m.extension(slot.first, {{slot.second, {{"index", 5}}}});
     });
     expect_rejected(r, kM + ext + "/" + key + "/index", "index", "names no texture");
     auto r2 = load_textured_material([&](MaterialBuilder& m) {
-      m.extension(ext, {{key, {{"texCoord", 0}}}});
+      m.extension(slot.first, {{slot.second, {{"texCoord", 0}}}});
     });
     expect_rejected(r2, kM + ext + "/" + key + "/index", "index", "required");
-    auto r3 = load_textured_material([&](MaterialBuilder& m) { m.extension(ext, {{key, 0}}); });
+    auto r3 = load_textured_material([&](MaterialBuilder& m) {
+      m.extension(slot.first, {{slot.second, 0}});
+    });
     expect_rejected(r3, kM + ext + "/" + key, key, "not an object");
   }
   auto r = load_textured_material([](MaterialBuilder& m) {

@@ -11,13 +11,14 @@
 
 #include "api/option_table.hpp"
 #include "api/options.hpp"
+#include "tests/support/build_paths.hpp"
 #include "tests/support/test_env.hpp"
 
 namespace swatchd::test {
 namespace {
 
 std::string openapi() {
-  return read_file(std::string(SWATCHD_SOURCE_DIR) + "/api/openapi.yaml");
+  return read_file(std::string(swatchd::test::source_dir()) + "/api/openapi.yaml");
 }
 
 // The text of each query parameter of POST /v1/swatches, from its "- name: x" (followed by

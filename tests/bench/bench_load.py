@@ -6,7 +6,8 @@ A benchmark, not a test: every phase is bounded in time and prints one line of f
            (tests/bench/load_preview.lua): 0 crashes, 0 socket errors, every response 200 or
            503 with Retry-After; p50 / p99
   soak     --requests (10000) previews, sampling the resident memory of the HTTP process and of
-           the workers every second: flat within 10% after warm-up (the first 20%)
+           the workers every second: flat within 10% after warm-up (the first 20%); the
+           result cache is 4 MiB, so it is full by then
   sigterm  wrk as in `load`; SIGTERM after a third of it: every request the server accepted
            is answered (no read errors or resets on accepted connections), and exit 0
 Usage: nice -n 10 tests/bench/bench_load.py [--binary build/swatchd] [--workers 2]
@@ -15,6 +16,7 @@ Usage: nice -n 10 tests/bench/bench_load.py [--binary build/swatchd] [--workers 
 import argparse
 import os
 import re
+import signal
 import subprocess
 import sys
 import threading
@@ -25,8 +27,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 LUA = os.path.join(HERE, "load_preview.lua")
 
 
-def start(binary, workers):
-    proc = subprocess.Popen([binary, "serve", "--port", "0", "--workers", str(workers)],
+def start(binary, workers, extra=()):
+    proc = subprocess.Popen([binary, "serve", "--port", "0", "--workers", str(workers), *extra],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     _started.append(proc)
     log = []
@@ -49,11 +51,15 @@ def start(binary, workers):
 
 
 def children(pid):
-    try:
-        with open(f"/proc/{pid}/task/{pid}/children") as f:
-            return [int(p) for p in f.read().split()]
-    except OSError:
-        return []
+    """Every child of pid, whichever of its threads forked it."""
+    kids = []
+    for task in os.listdir(f"/proc/{pid}/task") if os.path.isdir(f"/proc/{pid}/task") else []:
+        try:
+            with open(f"/proc/{pid}/task/{task}/children") as f:
+                kids += [int(p) for p in f.read().split()]
+        except OSError:
+            pass
+    return kids
 
 
 def rss_mib(pid):
@@ -71,12 +77,21 @@ def wrk(port, connections, seconds, requests_per_thread=0, threads=2):
     env = dict(os.environ)
     if requests_per_thread:
         env["SWATCHD_WRK_REQUESTS"] = str(requests_per_thread)
-    out = subprocess.run(["wrk", "-t", str(threads), "-c", str(connections), "-d", f"{int(seconds)}s",
-                          "--timeout", "60s", "-s", LUA, f"http://127.0.0.1:{port}"],
-                         capture_output=True, text=True, env=env).stdout
-    m = re.search(r"^RESULT (.*)$", out, re.M)
+    proc = subprocess.Popen(["wrk", "-t", str(threads), "-c", str(connections), "-d",
+                             f"{int(seconds)}s", "--timeout", "60s", "-s", LUA,
+                             f"http://127.0.0.1:{port}"],
+                            stdout=subprocess.PIPE, text=True, env=env)
+    out, done = [], 0
+    for line in proc.stdout:
+        out.append(line)
+        if line.strip() == "THREAD_DONE":
+            done += 1
+            if done == threads:  # every thread reached its count: end wrk's -d sleep now
+                proc.send_signal(signal.SIGINT)
+    proc.wait()
+    m = re.search(r"^RESULT (.*)$", "".join(out), re.M)
     if not m:
-        raise SystemExit("wrk printed no RESULT:\n" + out)
+        raise SystemExit("wrk printed no RESULT:\n" + "".join(out))
     return dict(kv.split("=") for kv in m.group(1).split())
 
 
@@ -105,7 +120,10 @@ def load(a):
 
 
 def soak(a):
-    proc, port, log = start(a.binary, a.workers)
+    # A 4 MiB result cache fills within the warm-up (every request is a new material), so what
+    # is measured after it is the steady state, its evictions included; at the default 64 MiB
+    # the cache's own fill would read as growth.
+    proc, port, log = start(a.binary, a.workers, ["--result-cache-bytes", str(4 << 20)])
     samples, stop = [], threading.Event()
 
     def sample():

@@ -36,7 +36,13 @@ function response(status, headers, body)
   else
     other = other + 1
   end
-  if limit > 0 and ok + busy + busy_no_retry + other >= limit then wrk.thread:stop() end
+  if limit > 0 and ok + busy + busy_no_retry + other >= limit then
+    -- wrk's main thread sleeps for the whole -d even when every thread has stopped; this line
+    -- tells bench_load.py to end it early with SIGINT.
+    io.write("THREAD_DONE\n")
+    io.flush()
+    wrk.thread:stop()
+  end
 end
 
 function done(summary, latency, requests)

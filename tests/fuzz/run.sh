@@ -3,7 +3,7 @@
 #
 #   tests/fuzz/run.sh TARGET SECONDS   one target (gltf_json glb multipart options environment texture)
 #   tests/fuzz/run.sh all SECONDS      every target in turn, SECONDS each
-#   tests/fuzz/run.sh build            configure + build the fuzz build only
+#   tests/fuzz/run.sh build [TARGET..] configure + build the fuzz build (and TARGETs) only
 #   tests/fuzz/run.sh corpus           regenerate the seed corpus tests/fuzz/corpus (normal build)
 #   tests/fuzz/run.sh report           regenerate the runs table of docs/fuzzing.md
 #
@@ -28,13 +28,17 @@ usage() {
   exit 2
 }
 
+# The fuzz build also holds the ASan + UBSan unit and HTTP tests (deploy/test-sanitizers.sh
+# asan), so CI compiles the instrumented libraries once. -O1 -gline-tables-only: OSS-Fuzz's flags,
+# quick to build and enough for symbolized stacks. Extra arguments are more targets to build.
 build_fuzzers() {
   if [ ! -f "$build/CMakeCache.txt" ]; then
     cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-      -DSWATCHD_FUZZ=ON -DSWATCHD_BUILD_TESTS=OFF -DSWATCHD_BUILD_BENCH=OFF \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+      -DSWATCHD_FUZZ=ON -DSWATCHD_BUILD_TESTS=ON -DSWATCHD_BUILD_BENCH=OFF \
       ${CMAKE_CXX_COMPILER_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CMAKE_CXX_COMPILER_LAUNCHER} >/dev/null
   fi
-  nice -n "$nice_level" cmake --build "$build" -j2 --target "${targets[@]/#/fuzz_}" >/dev/null
+  nice -n "$nice_level" cmake --build "$build" -j2 --target "${targets[@]/#/fuzz_}" "$@" >/dev/null
 }
 
 # The runs table of docs/fuzzing.md, between its two marker lines, from tests/fuzz/runs.tsv.
@@ -99,7 +103,7 @@ fuzz_one() {
 
 [ $# -ge 1 ] || usage
 case $1 in
-  build) build_fuzzers; exit 0 ;;
+  build) shift; build_fuzzers "$@"; exit 0 ;;
   report) report; exit 0 ;;
   corpus)
     normal=${SWATCHD_BUILD:-$root/build}

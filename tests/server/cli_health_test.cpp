@@ -13,6 +13,7 @@
 
 #include "http_harness.hpp"
 #include "server/cli_health.hpp"
+#include "tests/support/build_paths.hpp"
 
 namespace {
 
@@ -85,7 +86,7 @@ int run_binary(const std::vector<std::string>& args) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::vector<char*> argv;
-    std::string bin = SWATCHD_BINARY;
+    std::string bin = swatchd::test::swatchd_binary();
     argv.push_back(bin.data());
     std::vector<std::string> copy = args;
     for (auto& a : copy) argv.push_back(a.data());

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/build_paths.hpp"
 #include "tests/support/gltf_fixtures.hpp"
 
 namespace {
@@ -61,7 +62,7 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  const std::string cmd = std::string(SWATCHD_BINARY) + " render " + args +
+  const std::string cmd = std::string(swatchd::test::swatchd_binary()) + " render " + args +
                           " --size 16 --quality draft --no-progress 2>&1";
   CliRun r;
   FILE* p = ::popen(cmd.c_str(), "r");

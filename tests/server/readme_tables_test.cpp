@@ -8,6 +8,7 @@
 
 #include "api/option_table.hpp"
 #include "server/cli_doc_tables.hpp"
+#include "tests/support/build_paths.hpp"
 #include "tests/support/test_env.hpp"
 
 namespace {
@@ -35,11 +36,12 @@ std::string readme_block(const std::string& readme, const std::string& name) {
 
 TEST(ReadmeTables, EveryBlockIsWhatTheBinaryPrints) {
   const std::string readme =
-      swatchd::test::read_file(std::string(SWATCHD_SOURCE_DIR) + "/README.md");
+      swatchd::test::read_file(std::string(swatchd::test::source_dir()) + "/README.md");
   ASSERT_FALSE(readme.empty());
   for (const auto& table : swatchd::cli::doc_tables()) {
     const std::string name(table.name);
-    const std::string printed = run(std::string(SWATCHD_BINARY) + " doc-tables " + name);
+    const std::string printed =
+        run(std::string(swatchd::test::swatchd_binary()) + " doc-tables " + name);
     EXPECT_EQ(printed, table.markdown()) << name;
     EXPECT_EQ(readme_block(readme, name), printed)
         << "README.md's " << name << " table is stale: replace the block with the output of "

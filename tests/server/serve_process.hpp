@@ -21,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/build_paths.hpp"
+
 extern char** environ;
 
 namespace swatchd::testkit {
@@ -33,7 +35,7 @@ class ServeProcess {
     const int fd = ::mkstemp(path);
     if (fd >= 0) ::close(fd);
     log_ = path;
-    std::vector<std::string> args = {SWATCHD_BINARY, "serve", "--port", "0"};
+    std::vector<std::string> args = {swatchd::test::swatchd_binary(), "serve", "--port", "0"};
     args.insert(args.end(), flags.begin(), flags.end());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());

@@ -10,6 +10,7 @@
 
 #include "http_harness.hpp"
 #include "server/static_page.hpp"
+#include "tests/support/build_paths.hpp"
 
 namespace {
 
@@ -21,7 +22,8 @@ using swatchd::server::static_files;
 using swatchd::testkit::RunningServer;
 
 std::string source_file(const std::string& name) {
-  std::ifstream in(std::string(SWATCHD_SOURCE_DIR) + "/server/static/" + name, std::ios::binary);
+  std::ifstream in(std::string(swatchd::test::source_dir()) + "/server/static/" + name,
+                   std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();

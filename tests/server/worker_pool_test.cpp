@@ -12,6 +12,7 @@
 
 #include "fake_renderer.hpp"
 #include "server/worker_pool.hpp"
+#include "tests/support/build_paths.hpp"
 
 namespace {
 
@@ -20,7 +21,7 @@ using namespace std::chrono_literals;
 
 server::WorkerPoolConfig fake_config(int workers = 1) {
   server::WorkerPoolConfig c;
-  c.command = {SWATCHD_FAKE_WORKER, "worker"};
+  c.command = {swatchd::test::fake_worker_binary(), "worker"};
   c.workers = workers;
   c.render_deadline = 20s;
   c.startup_timeout = 20s;

@@ -9,6 +9,7 @@
 
 #include "compute/renderer.hpp"
 #include "server/worker_pool.hpp"
+#include "tests/support/build_paths.hpp"
 
 namespace {
 
@@ -17,7 +18,7 @@ using namespace std::chrono_literals;
 
 server::WorkerPoolConfig real_config(const std::string& fault = {}) {
   server::WorkerPoolConfig c;
-  c.command = {SWATCHD_BINARY, "worker"};
+  c.command = {swatchd::test::swatchd_binary(), "worker"};
   c.workers = 1;
   c.render_deadline = 120s;
   c.startup_timeout = 120s;
