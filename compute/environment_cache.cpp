@@ -1,5 +1,7 @@
 #include "compute/environment_cache.hpp"
 
+#include "compute/environment_store.hpp"
+
 namespace swatchd::compute {
 
 PrefilterSettings prefilter_settings(const api::Quality& q) {
@@ -22,11 +24,21 @@ api::Expected<std::shared_ptr<const PrefilteredEnvironment>> EnvironmentCache::g
       return prefiltered_.front().second;
     }
   if (hit != nullptr) *hit = false;
-  auto image = source(s);
-  if (!image) return image.error();
-  auto pre = prefilter_environment(device_, **image, settings);
-  if (!pre) return pre.error();
-  prefiltered_.emplace_front(key, std::make_shared<const PrefilteredEnvironment>(std::move(*pre)));
+  // A built-in map is the program's own, so its prefiltered form can be kept on disk for the
+  // next start (compute/environment_store.hpp); uploaded and --env-dir maps are not kept.
+  const bool builtin_map = !s.custom_environment && !s.environment_file;
+  std::optional<PrefilteredEnvironment> stored;
+  if (builtin_map) stored = load_stored_environment(device_, environment_key(s), settings);
+  if (!stored) {
+    auto image = source(s);
+    if (!image) return image.error();
+    auto pre = prefilter_environment(device_, **image, settings);
+    if (!pre) return pre.error();
+    if (builtin_map) store_environment(device_, environment_key(s), settings, *pre);
+    stored = std::move(*pre);
+  }
+  prefiltered_.emplace_front(key,
+                             std::make_shared<const PrefilteredEnvironment>(std::move(*stored)));
   if (prefiltered_.size() > max_prefiltered_) prefiltered_.pop_back();
   return prefiltered_.front().second;
 }

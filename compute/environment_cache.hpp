@@ -2,7 +2,8 @@
 // prefilter settings, least recently used out, and the built-in maps, baked once. A source is
 // read only on a miss: an uploaded map arrives decoded in RenderSettings::custom_environment, an
 // --env-dir map is read through the renderer's EnvironmentFileLoader, so a cached map costs a
-// request nothing but a stat() in server/ (server/environment_files).
+// request nothing but a stat() in server/ (server/environment_files). A built-in map's
+// prefiltered form is also kept in the cache folder (compute/environment_store.hpp).
 #pragma once
 
 #include <cstddef>

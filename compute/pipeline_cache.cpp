@@ -1,5 +1,7 @@
 #include "compute/pipeline_cache.hpp"
 
+#include <elf.h>
+#include <link.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -78,6 +80,65 @@ std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t seed) {
   std::uint64_t h = seed;
   for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
   return h;
+}
+
+std::uint64_t checksum64(const void* data, std::size_t bytes, std::uint64_t seed) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  std::uint64_t h = seed;
+  std::size_t i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p + i, sizeof w);
+    h = (h ^ w) * 1099511628211ull;
+  }
+  return fnv1a(p + i, bytes - i, h);
+}
+
+namespace {
+
+// The NT_GNU_BUILD_ID note among the PT_NOTE segments of the first object dl_iterate_phdr
+// reports, which is the program itself.
+int find_build_id(dl_phdr_info* info, std::size_t, void* out) {
+  auto& id = *static_cast<std::string*>(out);
+  for (int i = 0; i < info->dlpi_phnum && id.empty(); ++i) {
+    const ElfW(Phdr)& ph = info->dlpi_phdr[i];
+    if (ph.p_type != PT_NOTE) continue;
+    const std::size_t align = ph.p_align == 8 ? 8 : 4;
+    const auto pad = [align](std::size_t n) { return (n + align - 1) / align * align; };
+    const char* p = reinterpret_cast<const char*>(info->dlpi_addr + ph.p_vaddr);
+    const char* end = p + ph.p_memsz;
+    while (std::size_t(end - p) >= sizeof(ElfW(Nhdr))) {
+      ElfW(Nhdr) note;
+      std::memcpy(&note, p, sizeof note);
+      const char* name = p + sizeof note;
+      if (std::size_t(end - name) < pad(note.n_namesz)) break;
+      const char* desc = name + pad(note.n_namesz);
+      if (std::size_t(end - desc) < note.n_descsz) break;
+      if (note.n_type == NT_GNU_BUILD_ID && note.n_namesz == 4 &&
+          std::memcmp(name, "GNU", 4) == 0) {
+        for (std::size_t b = 0; b < note.n_descsz; ++b) {
+          char hex[3];
+          std::snprintf(hex, sizeof hex, "%02x", unsigned(std::uint8_t(desc[b])));
+          id += hex;
+        }
+        break;
+      }
+      if (std::size_t(end - desc) < pad(note.n_descsz)) break;
+      p = desc + pad(note.n_descsz);
+    }
+  }
+  return 1;  // the program only, not the libraries after it
+}
+
+}  // namespace
+
+const std::string& program_build_id() {
+  static const std::string id = [] {
+    std::string out;
+    dl_iterate_phdr(find_build_id, &out);
+    return out;
+  }();
+  return id;
 }
 
 }  // namespace swatchd::compute

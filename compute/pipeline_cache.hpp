@@ -1,6 +1,7 @@
 // What a worker keeps on disk across restarts so that start-up does not redo its compiles: a
 // VkPipelineCache per device and the GGX table (compute/lookup_tables.cpp), in one folder
-// (SWATCHD_PIPELINE_CACHE_DIR). Every file is checked before use; a short, foreign or corrupt
+// (SWATCHD_PIPELINE_CACHE_DIR), plus the prefiltered built-in environments
+// (compute/environment_store.hpp). Every file is checked before use; a short, foreign or corrupt
 // one is ignored and rewritten.
 #pragma once
 
@@ -43,5 +44,14 @@ std::string pipeline_cache_file_name(const PipelineCacheIdentity& id);
 // FNV-1a over bytes, for cache keys (not for security).
 std::uint64_t fnv1a(const void* data, std::size_t bytes,
                     std::uint64_t seed = 1469598103934665603ull);
+// FNV-1a's step over 8-byte words (then the tail bytes): a checksum of megabytes of cached
+// texels in milliseconds, catching a damaged file (not for security).
+std::uint64_t checksum64(const void* data, std::size_t bytes,
+                         std::uint64_t seed = 1469598103934665603ull);
+
+// The running program's GNU build id in hex (the linker's hash of its code and data, embedded
+// shaders included), or "" if it was linked without one: what keys files whose content only
+// this build's code computes.
+const std::string& program_build_id();
 
 }  // namespace swatchd::compute
