@@ -100,8 +100,8 @@ paths:
           description: |
             The encoding. `png`, `webp`, `jpeg` and `avif` are tone-mapped 8-bit sRGB: `png`
             lossless; `webp` lossless (every byte, through libwebp) unless `webp_quality` is
-            given; `avif` lossy at quality 90 (libheif's AV1 encoder); `jpeg` at quality 90,
-            opaque backgrounds only (with `background=transparent` it is a 422 naming `format`).
+            given; `avif` lossy at `avif_quality` (libheif's AV1 encoder); `jpeg` at
+            `jpeg_quality`, opaque backgrounds only (with `background=transparent` it is a 422 naming `format`).
             `webp`, `avif` and `png` carry alpha only with `background=transparent`. `exr`: linear
             scene-referred half-float RGBA, no tone mapping. `auto`: png, webp, avif or jpeg as
             the `Accept` header prefers (q-values; a type named outright beats `image/*` and
@@ -112,6 +112,14 @@ paths:
           in: query
           description: "`format=webp` (or `auto` choosing webp): lossy at this quality, 1 (smallest) to 100. Without it WebP is lossless."
           schema: {type: integer, minimum: 1, maximum: 100}
+        - name: jpeg_quality
+          in: query
+          description: "`format=jpeg` (or `auto` choosing jpeg): the JPEG quality, 1 (smallest) to 100 (libjpeg's scale)."
+          schema: {type: integer, minimum: 1, maximum: 100, default: 90}
+        - name: avif_quality
+          in: query
+          description: "`format=avif` (or `auto` choosing avif): the AVIF quality, 1 (smallest) to 100 (libheif's scale)."
+          schema: {type: integer, minimum: 1, maximum: 100, default: 90}
         - name: png_compression
           in: query
           description: "PNG only: the deflate effort, 0 (stored) to 12 (smallest); 1, the fastest, is the default. Lossless at every level."

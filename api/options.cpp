@@ -334,6 +334,14 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_ranged(name, value);
       if (!v) return v.error();
       o.webp_quality = *v;
+    } else if (name == "jpeg_quality") {
+      auto v = parse_ranged(name, value);
+      if (!v) return v.error();
+      o.jpeg_quality = *v;
+    } else if (name == "avif_quality") {
+      auto v = parse_ranged(name, value);
+      if (!v) return v.error();
+      o.avif_quality = *v;
     } else if (name == "format") {
       auto v = parse_enum<Format>(name, value);
       if (!v) return v.error();

@@ -53,6 +53,8 @@ struct SwatchOptions {
   Format format = default_choice<Format>("format");
   int png_compression = default_integer("png_compression");  // libdeflate level
   int webp_quality = 0;  // 1..100 = lossy WebP at that quality; 0 = lossless
+  int jpeg_quality = default_integer("jpeg_quality");  // 1..100
+  int avif_quality = default_integer("avif_quality");  // 1..100
   Layout layout = default_choice<Layout>("layout");
   Model model = default_choice<Model>("model");
   bool strict = option("strict").default_value == "true";

@@ -85,6 +85,8 @@ std::string normalized_options(const api::SwatchOptions& o) {
          "\nformat=" + api::to_string(o.format) +
          "\npng_compression=" + std::to_string(o.png_compression) +
          "\nwebp_quality=" + std::to_string(o.webp_quality) +
+         "\njpeg_quality=" + std::to_string(o.jpeg_quality) +
+         "\navif_quality=" + std::to_string(o.avif_quality) +
          "\nlayout=" + api::to_string(o.layout) + "\nmodel=" + api::to_string(o.model) +
          "\nstrict=" + (o.strict ? "true" : "false") + "\n";
   return out + quality_line(o.quality);

@@ -64,9 +64,6 @@ std::vector<float> linear_for_output(const compute::LinearImage& img, const api:
   return px;
 }
 
-// The quality of the lossy encoders that take no option for it.
-constexpr int kFixedQuality = 90;
-
 // One display image (8-bit sRGB, straight alpha) in the request's format; alpha is kept only
 // when the background is transparent, the one background that leaves pixels uncovered.
 api::Expected<std::string> encode_display(const std::uint8_t* rgba, int w, int h,
@@ -76,9 +73,9 @@ api::Expected<std::string> encode_display(const std::uint8_t* rgba, int w, int h
     case api::Format::Webp:
       return encode_webp(rgba, w, h, alpha, o.webp_quality);
     case api::Format::Avif:
-      return encode_avif(rgba, w, h, alpha, kFixedQuality);
+      return encode_avif(rgba, w, h, alpha, o.avif_quality);
     case api::Format::Jpeg:
-      return encode_jpeg(rgba, w, h, kFixedQuality);
+      return encode_jpeg(rgba, w, h, o.jpeg_quality);
     default:
       return encode_png(rgba, w, h, {o.png_compression});
   }

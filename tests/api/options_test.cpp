@@ -155,6 +155,21 @@ TEST(Options, WebpQualityIsLosslessByDefaultOr1To100) {
   expect_error({{"webp_quality", "101"}}, ErrorCode::InvalidOption, "webp_quality", "1 to 100");
 }
 
+TEST(Options, JpegAndAvifQualityAre90ByDefaultOr1To100) {
+  auto d = parse({{"format", "jpeg"}, {"background", "#ffffff"}});
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->jpeg_quality, 90);
+  EXPECT_EQ(d->avif_quality, 90);
+  auto q = parse({{"jpeg_quality", "1"}, {"avif_quality", "100"}});
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q->jpeg_quality, 1);
+  EXPECT_EQ(q->avif_quality, 100);
+  for (const char* knob : {"jpeg_quality", "avif_quality"}) {
+    expect_error({{knob, "0"}}, ErrorCode::InvalidOption, knob, "1 to 100");
+    expect_error({{knob, "101"}}, ErrorCode::InvalidOption, knob, "1 to 100");
+  }
+}
+
 TEST(Options, EveryFormatWordParses) {
   for (const auto word : option_words::kFormat) {
     auto o = parse({{"format", std::string(word)}});

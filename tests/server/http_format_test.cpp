@@ -120,4 +120,46 @@ TEST(HttpFormat, JpegWithATransparentBackgroundIs422NamingBoth) {
   EXPECT_EQ(s.renderer().entered(), 0);
 }
 
+TEST(HttpFormat, JpegAndAvifQualityChangeTheBytesAndAreRanged) {
+  RunningServer s;
+  auto client = s.client();
+  for (const std::string format : {"jpeg", "avif"}) {
+    const std::string knob = format + "_quality";
+    std::string bodies[2], tags[2];
+    const char* qualities[] = {"20", "100"};
+    for (int i = 0; i < 2; ++i) {
+      auto res = client->Post("/v1/swatches?size=64&background=checker&format=" + format + "&" +
+                                  knob + "=" + qualities[i],
+                              kTwoMaterials, "model/gltf+json");
+      ASSERT_TRUE(res);
+      ASSERT_EQ(res->status, 200) << knob << ": " << res->body;
+      EXPECT_EQ(res->get_header_value("Content-Type"), "image/" + format);
+      bodies[i] = res->body;
+      tags[i] = res->get_header_value("ETag");
+    }
+    EXPECT_NE(bodies[0], bodies[1]) << knob << " made no difference";
+    EXPECT_LT(bodies[0].size(), bodies[1].size()) << knob << "=20 is not smaller than 100";
+    EXPECT_NE(tags[0], tags[1]) << "the result cache mixed up " << knob;
+    // The default is 90: not the bytes of either.
+    auto plain = client->Post("/v1/swatches?size=64&background=checker&format=" + format,
+                              kTwoMaterials, "model/gltf+json");
+    ASSERT_TRUE(plain);
+    ASSERT_EQ(plain->status, 200);
+    EXPECT_NE(plain->body, bodies[0]);
+    EXPECT_NE(plain->body, bodies[1]);
+    // Out of range is 422, not a whole number 400 (as for every integer option).
+    const std::pair<const char*, int> bad_values[] = {
+        {"0", 422}, {"101", 422}, {"high", 400}, {"9.5", 400}};
+    for (const auto& [bad, status] : bad_values) {
+      auto res = client->Post("/v1/swatches?format=" + format + "&" + knob + "=" + bad,
+                              kTwoMaterials, "model/gltf+json");
+      ASSERT_TRUE(res);
+      EXPECT_EQ(res->status, status) << knob << "=" << bad;
+      EXPECT_EQ(res->get_header_value("Content-Type"), "application/problem+json");
+      const json p = json::parse(res->body, nullptr, false);
+      EXPECT_EQ(p.value("field", ""), knob) << res->body;
+    }
+  }
+}
+
 }  // namespace

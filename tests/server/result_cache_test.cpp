@@ -189,6 +189,8 @@ const std::map<std::string, std::string> kOtherValue = {
     {"transmission_samples", "2"},
     {"png_compression", "9"},
     {"webp_quality", "80"},
+    {"jpeg_quality", "70"},
+    {"avif_quality", "70"},
 };
 
 TEST(ResultCacheKey, EveryOptionOfTheTableChangesTheKey) {
