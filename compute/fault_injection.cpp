@@ -18,6 +18,8 @@ const char* fault_name(Fault f) {
       return "alloc";
     case Fault::Shader:
       return "shader";
+    case Fault::Slow:
+      return "slow";
   }
   return "";
 }

@@ -211,6 +211,10 @@ const std::vector<ServeSetting>& serve_settings() {
       SWATCHD_AMOUNT_ROW("job-ttl-s", "SWATCHD_JOB_TTL_S",
                          "seconds a finished job and its result are kept, then 404",
                          c.http.jobs.ttl),
+      SWATCHD_AMOUNT_ROW("job-lease-ms", "SWATCHD_JOB_LEASE_MS",
+                         "with Redis: a running job's lease; a replica that dies holding it has "
+                         "its job queued again (once) this long after",
+                         c.http.jobs.lease),
       {"job-threads", "SWATCHD_JOB_THREADS", "N",
        "jobs rendering at once (their renders share the scheduler with /v1/swatches)",
        [](ServeConfig& c, const std::string& v) { return set_count(c.http.jobs.threads, v, 1); },

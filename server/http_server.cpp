@@ -42,10 +42,13 @@ MemoryJobStoreConfig job_store_config(const HttpConfig& c) {
 }
 
 // The in-memory store, or the Redis one when the config names a (valid) URL.
-std::unique_ptr<JobStore> make_job_store(const HttpConfig& c, JobRunner runner) {
+// A replica takes shared jobs only while its runner can render (its workers are up).
+std::unique_ptr<JobStore> make_job_store(const HttpConfig& c, JobRunner runner,
+                                         const RenderRunner& renderer) {
   if (!c.redis_url.empty()) {
     if (auto address = parse_redis_url(c.redis_url))
-      return std::make_unique<RedisJobStore>(*address, std::move(runner), job_store_config(c));
+      return std::make_unique<RedisJobStore>(*address, std::move(runner), job_store_config(c),
+                                             [&renderer] { return renderer.ready(); });
     std::fprintf(stderr, "swatchd: %s; jobs stay in memory\n", "SWATCHD_REDIS_URL is invalid");
   }
   return std::make_unique<MemoryJobStore>(std::move(runner), job_store_config(c));
@@ -72,7 +75,8 @@ struct HttpServer::Impl {
         reply(config.retry_after_seconds),
         result_cache(result_cache_config(service.config())),
         results(result_cache, renderer_version(service.device_info()), service.config()),
-        jobs(make_job_store(config, job_runner(runner, &results, jobs_stopping))) {
+        jobs(
+            make_job_store(config, job_runner(runner, &results, jobs_stopping, &metrics), runner)) {
     const std::size_t body_limit = service.config().limits.max_body_bytes;
     svr.set_payload_max_length(body_limit);
     install_guards(svr, reply, body_limit, config.auth);

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "server/etag.hpp"
+#include "server/observer.hpp"
 
 namespace swatchd::server {
 namespace {
@@ -157,8 +158,9 @@ nlohmann::json job_json(const JobState& s) {
 }
 
 JobRunner job_runner(RenderRunner& runner, CachedSwatches* results,
-                     const std::atomic<bool>& stopping) {
-  return [&runner, results, &stopping](const SwatchRequest& request) {
+                     const std::atomic<bool>& stopping, Metrics* metrics) {
+  return [&runner, results, &stopping, metrics](const SwatchRequest& request,
+                                                const RenderProgress& progress) {
     const auto probe = results ? results->probe(request) : std::nullopt;
     if (probe) {
       if (auto hit = results->cache().get(probe->key)) {
@@ -170,14 +172,15 @@ JobRunner job_runner(RenderRunner& runner, CachedSwatches* results,
         return api::Expected<SwatchResponse>(std::move(r));
       }
     }
-    auto response = runner.run(request);
+    auto response = runner.run_with_progress(request, progress);
     // A full render queue is no reason to fail a job that already waits in the job store.
     while (!response && response.error().code == ErrorCode::Busy && !stopping.load()) {
       const int wait_s = std::max(1, response.error().retry_after_s);
       std::this_thread::sleep_for(std::chrono::seconds(wait_s));
-      response = runner.run(request);
+      response = runner.run_with_progress(request, progress);
     }
     if (!response) return response;
+    if (metrics != nullptr) count_job_render(*metrics, *response);
     if (probe)
       results->cache().put(probe->key,
                            CachedResult{response->body, response->content_type, response->headers});

@@ -21,6 +21,7 @@
 #include <functional>
 
 #include "server/job_store.hpp"
+#include "server/metrics.hpp"
 #include "server/render_runner.hpp"
 #include "server/result_cache_http.hpp"
 #include "server/routes.hpp"
@@ -32,12 +33,14 @@ void install_job_routes(httplib::Server& svr, const RouteContext& context);
 // The job's status document (GET /v1/jobs/{id}, and the body of the 202).
 nlohmann::json job_json(const JobState& state);
 
-using JobRunner = std::function<api::Expected<SwatchResponse>(const SwatchRequest&)>;
+using JobRunner =
+    std::function<api::Expected<SwatchResponse>(const SwatchRequest&, const RenderProgress&)>;
 // Runs a job like POST /v1/swatches would: a result cache hit is answered from the cache, a miss
 // renders through `runner` and is stored; the response carries the ETag and Cache-Control of the
 // /v1/swatches answer. A Busy runner is retried (after its Retry-After) until `stopping`.
-// `results` may be nullptr (no cache, no ETag). Both outlive the runner.
+// `results` may be nullptr (no cache, no ETag). A render's metrics (not a cache hit's) go to
+// `metrics` (may be nullptr), as a /v1/swatches render's do. All outlive the runner.
 JobRunner job_runner(RenderRunner& runner, CachedSwatches* results,
-                     const std::atomic<bool>& stopping);
+                     const std::atomic<bool>& stopping, Metrics* metrics);
 
 }  // namespace swatchd::server

@@ -22,7 +22,9 @@ const char* to_string(JobStatus status);  // "queued", ...
 struct JobState {
   std::string id;
   JobStatus status = JobStatus::Queued;
-  int swatches_done = 0, swatches_total = 0;  // the total is known once the job has rendered
+  // Swatches rendered so far, and of how many: the total is known once the job starts rendering
+  // (server/swatch_service.hpp's RenderProgress says how done counts up).
+  int swatches_done = 0, swatches_total = 0;
   std::chrono::system_clock::time_point created, started, finished;  // unset: epoch
   std::optional<api::ApiError> problem;                              // Failed: why
 };

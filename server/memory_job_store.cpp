@@ -108,7 +108,11 @@ void MemoryJobStore::run_jobs() {
       job->state.started = SystemClock::now();
       ++running_;
     }
-    auto response = runner_(job->request);
+    auto response = runner_(job->request, [this, job](int done, int total) {
+      std::lock_guard lock(mu_);
+      job->state.swatches_done = done;
+      job->state.swatches_total = total;
+    });
     std::lock_guard lock(mu_);
     --running_;
     const std::uint64_t request_size = job->bytes;

@@ -22,11 +22,16 @@ struct MemoryJobStoreConfig {
   std::uint64_t max_bytes = 512ull << 20;  // their requests and results
   std::chrono::seconds ttl{600};           // a finished job is kept this long
   int threads = 1;                         // jobs run at once (the scheduler batches below)
+  // The Redis store: a running job's lease. Its replica renews it every quarter; one that stops
+  // renewing (it died) has its job requeued, once, by any replica.
+  std::chrono::milliseconds lease{10000};
 };
 
 class MemoryJobStore final : public JobStore {
  public:
-  using Runner = std::function<api::Expected<SwatchResponse>(const SwatchRequest&)>;
+  // Renders a job, telling the progress as it goes (on the job's thread).
+  using Runner =
+      std::function<api::Expected<SwatchResponse>(const SwatchRequest&, const RenderProgress&)>;
   MemoryJobStore(Runner runner, MemoryJobStoreConfig config);
   ~MemoryJobStore() override;  // queued jobs are dropped; running ones are waited for
 

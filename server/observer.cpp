@@ -72,6 +72,10 @@ void record_render(const SwatchResponse& response) {
   if (t_active->metrics != nullptr) count_render(*t_active->metrics, r.timings, r.stats);
 }
 
+void count_job_render(Metrics& metrics, const SwatchResponse& response) {
+  count_render(metrics, response.timings, response.stats);
+}
+
 void RequestObserver::install(httplib::Server& svr) {
   // Runs for every answer httplib writes, its own errors included, after the error handler.
   svr.set_post_routing_handler([](const httplib::Request& req, httplib::Response& res) {

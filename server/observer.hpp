@@ -37,6 +37,9 @@ class RequestObserver final : public ConnectionObserver {
 // The response of this thread's request: its render metrics now, its log line later; a no-op
 // outside a request the observer watches.
 void record_render(const SwatchResponse& response);
+// A render no request's thread watches (an async job's, server/job_routes): its render metrics,
+// counted as record_render counts a request's.
+void count_job_render(Metrics& metrics, const SwatchResponse& response);
 
 // The label of a path: its kRoutes pattern, "static" for a file of the upload page, "none".
 const char* route_label(std::string_view path);

@@ -16,10 +16,15 @@ using std::chrono::milliseconds;
 
 const std::string kQueue = "swatchd:jobs:queue";
 const std::string kIndex = "swatchd:jobs:index";
+const std::string kRunning = "swatchd:jobs:running";
+const std::string kSizes = "swatchd:jobs:sizes";
+const std::string kBytes = "swatchd:jobs:bytes";
+const std::string kJobPrefix = "swatchd:job:";
 constexpr long long kLiveScore = 1LL << 60;  // a job not finished yet never expires from the index
+constexpr int kLeasesToFail = 2;             // a job whose replica dies twice fails
 
 std::string job_key(std::string_view id) {
-  return "swatchd:job:" + std::string(id);
+  return kJobPrefix + std::string(id);
 }
 
 long long now_ms() {
@@ -50,43 +55,98 @@ api::ApiError unavailable(const std::string& why) {
   return e;
 }
 
-// KEYS: index, queue, job, request. ARGV: now, max_jobs, id, request bytes.
+// Sets the bytes a held job stores (sizes hash and their sum): a Lua helper every script that
+// changes what a job stores starts with. KEYS[s], KEYS[b]: sizes, bytes.
+constexpr const char* kResize = R"(
+local function resize(sizes, bytes, id, n)
+  local was = tonumber(redis.call('hget', sizes, id) or '0')
+  if n > 0 then redis.call('hset', sizes, id, n) else redis.call('hdel', sizes, id) end
+  if n ~= was then redis.call('incrby', bytes, n - was) end
+end
+)";
+
+// KEYS: index, queue, job, request, sizes, bytes. ARGV: now, max_jobs, id, request bytes,
+// live score, max_bytes, request size. {-1}: queued; {n, held}: refused, the jobs and bytes held.
 constexpr const char* kSubmit = R"(
+for _, old in ipairs(redis.call('zrangebyscore', KEYS[1], '-inf', ARGV[1])) do
+  resize(KEYS[5], KEYS[6], old, 0)
+end
 redis.call('zremrangebyscore', KEYS[1], '-inf', ARGV[1])
 local n = redis.call('zcard', KEYS[1])
-if n >= tonumber(ARGV[2]) then return n end
+local held = tonumber(redis.call('get', KEYS[6]) or '0')
+if n >= tonumber(ARGV[2]) or held + tonumber(ARGV[7]) > tonumber(ARGV[6]) then
+  return {n, held}
+end
 redis.call('hset', KEYS[3], 'status', 'queued', 'created', ARGV[1], 'done', 0, 'total', 0)
 redis.call('set', KEYS[4], ARGV[4])
 redis.call('zadd', KEYS[1], ARGV[5], ARGV[3])
+resize(KEYS[5], KEYS[6], ARGV[3], tonumber(ARGV[7]))
 redis.call('lpush', KEYS[2], ARGV[3])
-return -1)";
+return {-1})";
 
-// KEYS: job. ARGV: now, lease until. 1 when this replica now runs the job.
-constexpr const char* kClaim = R"(
-if redis.call('hget', KEYS[1], 'status') ~= 'queued' then return 0 end
-redis.call('hset', KEYS[1], 'status', 'running', 'started', ARGV[1], 'lease', ARGV[2])
+// KEYS: queue, running. ARGV: now, lease until, job key prefix, claim token. Pops queued ids
+// until one is still queued (a cancelled one is skipped) and claims it: its id, or nil. One
+// script, so no id is ever popped and then lost with a replica that dies before its claim.
+constexpr const char* kClaimNext = R"(
+for _ = 1, 64 do
+  local id = redis.call('rpop', KEYS[1])
+  if not id then return false end
+  local key = ARGV[3] .. id
+  if redis.call('hget', key, 'status') == 'queued' then
+    redis.call('hset', key, 'status', 'running', 'started', ARGV[1], 'lease', ARGV[2],
+               'owner', ARGV[4])
+    redis.call('zadd', KEYS[2], ARGV[2], id)
+    return id
+  end
+end
+return false)";
+
+// KEYS: job, running. ARGV: id, lease until, claim token. 0 when the job is no longer this
+// claim's (finished, cancelled and gone, or requeued and claimed again).
+constexpr const char* kRenew = R"(
+if redis.call('hget', KEYS[1], 'status') ~= 'running' then return 0 end
+if redis.call('hget', KEYS[1], 'owner') ~= ARGV[3] then return 0 end
+redis.call('hset', KEYS[1], 'lease', ARGV[2])
+redis.call('zadd', KEYS[2], ARGV[2], ARGV[1])
 return 1)";
 
-// KEYS: job, request, result, index. ARGV: status, now, ttl s, id, result, problem, done, total,
-// expiry score.
+// KEYS: job. ARGV: claim token, done, total.
+constexpr const char* kProgress = R"(
+if redis.call('hget', KEYS[1], 'status') ~= 'running' then return 0 end
+if redis.call('hget', KEYS[1], 'owner') ~= ARGV[1] then return 0 end
+redis.call('hset', KEYS[1], 'done', ARGV[2], 'total', ARGV[3])
+return 1)";
+
+// KEYS: job, request, result, index, running, sizes, bytes. ARGV: status, now, ttl s, id,
+// result, problem, done, total, expiry score, claim token, max bytes, too-big problem.
 constexpr const char* kFinish = R"(
+if redis.call('hget', KEYS[1], 'status') ~= 'running' then return 0 end
+if redis.call('hget', KEYS[1], 'owner') ~= ARGV[10] then return 0 end
 redis.call('del', KEYS[2])
-if redis.call('exists', KEYS[1]) == 0 then return 0 end
+redis.call('zrem', KEYS[5], ARGV[4])
 local status = ARGV[1]
 if redis.call('hget', KEYS[1], 'cancel') == '1' then status = 'cancelled' end
-if redis.call('hget', KEYS[1], 'status') ~= 'running' then return 0 end
-redis.call('hset', KEYS[1], 'status', status, 'finished', ARGV[2])
+resize(KEYS[6], KEYS[7], ARGV[4], 0)
 if status == 'done' then
-  redis.call('hset', KEYS[1], 'done', ARGV[7], 'total', ARGV[8])
-  redis.call('set', KEYS[3], ARGV[5], 'EX', ARGV[3])
+  local held = tonumber(redis.call('get', KEYS[7]) or '0')
+  if held + string.len(ARGV[5]) > tonumber(ARGV[11]) then
+    status = 'failed'
+    redis.call('hset', KEYS[1], 'problem', ARGV[12])
+  else
+    redis.call('hset', KEYS[1], 'done', ARGV[7], 'total', ARGV[8])
+    redis.call('set', KEYS[3], ARGV[5], 'EX', ARGV[3])
+    resize(KEYS[6], KEYS[7], ARGV[4], string.len(ARGV[5]))
+  end
 elseif status == 'failed' then
   redis.call('hset', KEYS[1], 'problem', ARGV[6])
 end
+redis.call('hset', KEYS[1], 'status', status, 'finished', ARGV[2])
+redis.call('hdel', KEYS[1], 'owner', 'lease')
 redis.call('expire', KEYS[1], ARGV[3])
 redis.call('zadd', KEYS[4], ARGV[9], ARGV[4])
 return 1)";
 
-// KEYS: job, queue, request, index. ARGV: id, now, ttl s, expiry score. 0: unknown id.
+// KEYS: job, queue, request, index, sizes, bytes. ARGV: id, now, ttl s, expiry score. 0: unknown.
 constexpr const char* kCancel = R"(
 local s = redis.call('hget', KEYS[1], 'status')
 if not s then return 0 end
@@ -94,6 +154,7 @@ if s == 'queued' then
   redis.call('hset', KEYS[1], 'status', 'cancelled', 'finished', ARGV[2])
   redis.call('lrem', KEYS[2], 0, ARGV[1])
   redis.call('del', KEYS[3])
+  resize(KEYS[5], KEYS[6], ARGV[1], 0)
   redis.call('expire', KEYS[1], ARGV[3])
   redis.call('zadd', KEYS[4], ARGV[4], ARGV[1])
 elseif s == 'running' then
@@ -101,16 +162,40 @@ elseif s == 'running' then
 end
 return 1)";
 
-// KEYS: job, request, index. ARGV: now, problem, ttl s, id, expiry score. A running job whose
-// lease ran out (its replica died) fails.
+// KEYS: job, request, index, running, queue, sizes, bytes. ARGV: now, problem, ttl s, id, expiry
+// score, leases to fail. A running job whose lease ran out (its replica died) is queued again at
+// the head of the queue, or, at its second lost lease (or when it was cancelled, or its request
+// is gone), ends failed (cancelled). 0: nothing to do, 1: ended, 2: queued again.
 constexpr const char* kExpireLease = R"(
-if redis.call('hget', KEYS[1], 'status') ~= 'running' then return 0 end
+if redis.call('hget', KEYS[1], 'status') ~= 'running' then
+  redis.call('zrem', KEYS[4], ARGV[4])
+  return 0
+end
 if tonumber(redis.call('hget', KEYS[1], 'lease') or '0') >= tonumber(ARGV[1]) then return 0 end
-redis.call('hset', KEYS[1], 'status', 'failed', 'finished', ARGV[1], 'problem', ARGV[2])
+redis.call('zrem', KEYS[4], ARGV[4])
+local lost = redis.call('hincrby', KEYS[1], 'leases_lost', 1)
+local cancelled = redis.call('hget', KEYS[1], 'cancel') == '1'
+redis.call('hdel', KEYS[1], 'owner', 'lease')
+if not cancelled and lost < tonumber(ARGV[6]) and redis.call('exists', KEYS[2]) == 1 then
+  redis.call('hset', KEYS[1], 'status', 'queued', 'done', 0, 'total', 0)
+  redis.call('hdel', KEYS[1], 'started')
+  redis.call('rpush', KEYS[5], ARGV[4])
+  return 2
+end
+if cancelled then
+  redis.call('hset', KEYS[1], 'status', 'cancelled', 'finished', ARGV[1])
+else
+  redis.call('hset', KEYS[1], 'status', 'failed', 'finished', ARGV[1], 'problem', ARGV[2])
+end
 redis.call('del', KEYS[2])
+resize(KEYS[6], KEYS[7], ARGV[4], 0)
 redis.call('expire', KEYS[1], ARGV[3])
 redis.call('zadd', KEYS[3], ARGV[5], ARGV[4])
 return 1)";
+
+std::string with_resize(const char* script) {
+  return std::string(kResize) + script;
+}
 
 std::optional<JobStatus> parse_status(const std::string& s) {
   for (JobStatus st : {JobStatus::Queued, JobStatus::Running, JobStatus::Done, JobStatus::Failed,
@@ -122,14 +207,15 @@ std::optional<JobStatus> parse_status(const std::string& s) {
 }  // namespace
 
 RedisJobStore::RedisJobStore(RedisAddress address, Runner runner, MemoryJobStoreConfig config,
-                             milliseconds lease)
+                             std::function<bool()> can_render)
     : address_(std::move(address)),
       runner_(std::move(runner)),
       config_(config),
-      lease_(lease),
+      can_render_(std::move(can_render)),
       front_(address_) {
+  config_.lease = std::max(config_.lease, milliseconds(200));
   for (int i = 0; i < std::max(1, config_.threads); ++i) threads_.emplace_back([this] { work(); });
-  threads_.emplace_back([this] { renew_leases(); });
+  threads_.emplace_back([this] { keep_leases(); });
 }
 
 RedisJobStore::~RedisJobStore() {
@@ -153,19 +239,46 @@ api::Expected<std::string> RedisJobStore::submit(SwatchRequest request) {
   const std::string id = new_job_id();
   if (id.empty()) return api::make_error(api::ErrorCode::Internal, "no random bytes for a job id");
   const long long now = now_ms();
-  auto r = call({"EVAL", kSubmit, "4", kIndex, kQueue, job_key(id), job_key(id) + ":request",
-                 std::to_string(now), std::to_string(config_.max_jobs), id,
-                 encode_job_request(request), std::to_string(kLiveScore)});
+  std::string bytes = encode_job_request(request);
+  const std::string size = std::to_string(bytes.size());
+  auto r = call({"EVAL", with_resize(kSubmit), "6", kIndex, kQueue, job_key(id),
+                 job_key(id) + ":request", kSizes, kBytes, std::to_string(now),
+                 std::to_string(config_.max_jobs), id, std::move(bytes), std::to_string(kLiveScore),
+                 std::to_string(config_.max_bytes), size});
   if (!r.ok()) return unavailable(r.str);
-  if (r.integer >= 0) {
-    auto e = api::make_error(api::ErrorCode::Busy,
-                             "the job store holds " + std::to_string(r.integer) +
-                                 " jobs; its bound is " + std::to_string(config_.max_jobs) +
-                                 " jobs (SWATCHD_MAX_JOBS)");
+  if (r.type != RedisReply::Type::Array || r.elements.empty())
+    return unavailable("an unexpected answer to the submit script");
+  if (r.elements[0].integer >= 0) {
+    const long long jobs = r.elements[0].integer;
+    const long long held = r.elements.size() > 1 ? r.elements[1].integer : 0;
+    const bool full = jobs >= config_.max_jobs;
+    auto e = api::make_error(
+        api::ErrorCode::Busy,
+        full ? "the job store holds " + std::to_string(jobs) + " jobs; its bound is " +
+                   std::to_string(config_.max_jobs) + " jobs (--max-jobs, SWATCHD_MAX_JOBS)"
+             : "the job store holds " + std::to_string(held) + " bytes and this job's " + size +
+                   " would pass its bound of " + std::to_string(config_.max_bytes) +
+                   " bytes (--max-job-bytes, SWATCHD_MAX_JOB_BYTES)");
     e.retry_after_s = 5;
     return e;
   }
   return id;
+}
+
+void RedisJobStore::expire_lease(RedisClient& redis, std::string_view id, long long now) {
+  const auto problem = api::make_error(
+      api::ErrorCode::WorkerCrashed,
+      "the replicas running this job stopped before it finished, " + std::to_string(kLeasesToFail) +
+          " times (their leases ran out); it is not queued again: submit it again");
+  const std::string key = job_key(id);
+  auto r = redis.command({"EVAL", with_resize(kExpireLease), "7", key, key + ":request", kIndex,
+                          kRunning, kQueue, kSizes, kBytes, std::to_string(now),
+                          encode_job_problem(problem), std::to_string(config_.ttl.count()),
+                          std::string(id), std::to_string(now + config_.ttl.count() * 1000),
+                          std::to_string(kLeasesToFail)});
+  if (r.ok() && r.integer == 2)
+    std::fprintf(stderr, "swatchd: job %.*s lost its replica (lease ran out): queued again\n",
+                 int(id.size()), id.data());
 }
 
 std::optional<JobState> RedisJobStore::state(std::string_view id) {
@@ -181,14 +294,11 @@ std::optional<JobState> RedisJobStore::state(std::string_view id) {
     if (!status) return std::nullopt;
     const long long now = now_ms();
     if (*status == JobStatus::Running && number(f["lease"]) < now && attempt == 0) {
-      const auto problem = api::make_error(
-          api::ErrorCode::WorkerCrashed,
-          "the replica running this job stopped before it finished (its lease ran out); "
-          "submit it again");
-      call({"EVAL", kExpireLease, "3", key, key + ":request", kIndex, std::to_string(now),
-            encode_job_problem(problem), std::to_string(config_.ttl.count()), std::string(id),
-            std::to_string(now + config_.ttl.count() * 1000)});
-      continue;  // read it again: failed now, or renewed meanwhile
+      {
+        std::lock_guard lock(front_mu_);
+        expire_lease(front_, id, now);
+      }
+      continue;  // read it again: queued or failed now, or renewed meanwhile
     }
     JobState s;
     s.id = std::string(id);
@@ -222,8 +332,8 @@ bool RedisJobStore::cancel(std::string_view id) {
   if (!plausible_id(id)) return false;
   const std::string key = job_key(id);
   const long long now = now_ms();
-  auto r = call({"EVAL", kCancel, "4", key, kQueue, key + ":request", kIndex, std::string(id),
-                 std::to_string(now), std::to_string(config_.ttl.count()),
+  auto r = call({"EVAL", with_resize(kCancel), "6", key, kQueue, key + ":request", kIndex, kSizes,
+                 kBytes, std::string(id), std::to_string(now), std::to_string(config_.ttl.count()),
                  std::to_string(now + config_.ttl.count() * 1000)});
   return r.ok() && r.integer == 1;
 }
@@ -240,35 +350,36 @@ void RedisJobStore::drain() {
 void RedisJobStore::work() {
   RedisClient redis(address_);
   while (!stopping_) {
-    if (draining_) {
+    if (draining_ || (can_render_ && !can_render_())) {
       std::this_thread::sleep_for(milliseconds(100));
       continue;
     }
-    auto r = redis.command({"BRPOP", kQueue, "1"}, milliseconds(1000));
+    const std::string token = new_job_id();  // this claim's: only it renews and finishes the job
+    const long long now = now_ms();
+    auto r = redis.command({"EVAL", kClaimNext, "2", kQueue, kRunning, std::to_string(now),
+                            std::to_string(now + config_.lease.count()), kJobPrefix, token});
+    const std::string id = r.ok() && r.type == RedisReply::Type::String ? r.str : std::string();
+    if (!id.empty()) {
+      std::lock_guard lock(running_mu_);
+      running_[id] = token;
+    }
     if (!r.ok()) {
       std::fprintf(stderr, "swatchd: job store: %s\n", r.str.c_str());
       std::this_thread::sleep_for(milliseconds(1000));
       continue;
     }
-    if (r.type != RedisReply::Type::Array || r.elements.size() != 2) continue;  // timed out
-    run_one(redis, r.elements[1].str);
+    if (id.empty()) {  // nothing queued: look again soon
+      std::this_thread::sleep_for(milliseconds(50));
+      continue;
+    }
+    run_one(redis, id, token);
+    std::lock_guard lock(running_mu_);
+    running_.erase(id);
   }
 }
 
-void RedisJobStore::run_one(RedisClient& redis, const std::string& id) {
+void RedisJobStore::run_one(RedisClient& redis, const std::string& id, const std::string& token) {
   const std::string key = job_key(id);
-  {
-    std::lock_guard lock(running_mu_);
-    running_.insert(id);  // counted (and its lease renewed) from before the claim
-  }
-  const auto forget = [&] {
-    std::lock_guard lock(running_mu_);
-    running_.erase(id);
-  };
-  const long long now = now_ms();
-  auto claimed = redis.command(
-      {"EVAL", kClaim, "1", key, std::to_string(now), std::to_string(now + lease_.count())});
-  if (!claimed.ok() || claimed.integer != 1) return forget();  // cancelled, or taken
   auto bytes = redis.command({"GET", key + ":request"});
   std::string status = "failed", output, problem;
   int swatches = 0;
@@ -279,7 +390,10 @@ void RedisJobStore::run_one(RedisClient& redis, const std::string& id) {
     problem = encode_job_problem(request.error());
   } else {
     bytes = {};
-    auto response = runner_(*request);
+    auto response = runner_(*request, [&](int done, int total) {
+      redis.command(
+          {"EVAL", kProgress, "1", key, token, std::to_string(done), std::to_string(total)});
+    });
     if (!response) {
       problem = encode_job_problem(response.error());
     } else {
@@ -289,31 +403,59 @@ void RedisJobStore::run_one(RedisClient& redis, const std::string& id) {
           {std::move(response->body), std::move(response->content_type), response->headers});
     }
   }
+  const std::string too_big = encode_job_problem(api::make_error(
+      api::ErrorCode::LimitExceeded,
+      "the result (" + std::to_string(output.size()) +
+          " bytes) does not fit in the job store (--max-job-bytes, SWATCHD_MAX_JOB_BYTES)"));
   const long long end = now_ms();
-  auto finished =
-      redis.command({"EVAL", kFinish, "4", key, key + ":request", key + ":result", kIndex, status,
-                     std::to_string(end), std::to_string(config_.ttl.count()), id, output, problem,
-                     std::to_string(swatches), std::to_string(swatches),
-                     std::to_string(end + config_.ttl.count() * 1000)});
+  auto finished = redis.command({"EVAL",
+                                 with_resize(kFinish),
+                                 "7",
+                                 key,
+                                 key + ":request",
+                                 key + ":result",
+                                 kIndex,
+                                 kRunning,
+                                 kSizes,
+                                 kBytes,
+                                 status,
+                                 std::to_string(end),
+                                 std::to_string(config_.ttl.count()),
+                                 id,
+                                 output,
+                                 problem,
+                                 std::to_string(swatches),
+                                 std::to_string(swatches),
+                                 std::to_string(end + config_.ttl.count() * 1000),
+                                 token,
+                                 std::to_string(config_.max_bytes),
+                                 too_big});
   if (!finished.ok()) std::fprintf(stderr, "swatchd: job store: %s\n", finished.str.c_str());
-  forget();
 }
 
-void RedisJobStore::renew_leases() {
+void RedisJobStore::keep_leases() {
   RedisClient redis(address_);
-  const auto every = std::max(milliseconds(50), lease_ / 4);
+  const auto every = std::max(milliseconds(50), config_.lease / 4);
   auto next = std::chrono::steady_clock::now();
   while (!stopping_) {
     std::this_thread::sleep_for(milliseconds(20));
     if (std::chrono::steady_clock::now() < next) continue;
     next = std::chrono::steady_clock::now() + every;
-    std::vector<std::string> ids;
+    std::vector<std::pair<std::string, std::string>> mine;
     {
       std::lock_guard lock(running_mu_);
-      ids.assign(running_.begin(), running_.end());
+      mine.assign(running_.begin(), running_.end());
     }
-    const std::string until = std::to_string(now_ms() + lease_.count());
-    for (const auto& id : ids) redis.command({"HSET", job_key(id), "lease", until});
+    const std::string until = std::to_string(now_ms() + config_.lease.count());
+    for (const auto& [id, token] : mine)
+      redis.command({"EVAL", kRenew, "2", job_key(id), kRunning, id, until, token});
+    // Anyone's lease that ran out: that replica died (or stalled past its lease).
+    const long long now = now_ms();
+    auto lapsed = redis.command(
+        {"ZRANGEBYSCORE", kRunning, "-inf", std::to_string(now - 1), "LIMIT", "0", "16"});
+    if (lapsed.type != RedisReply::Type::Array) continue;
+    for (const auto& e : lapsed.elements)
+      if (plausible_id(e.str)) expire_lease(redis, e.str, now);
   }
 }
 

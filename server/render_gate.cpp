@@ -58,7 +58,8 @@ int RenderGate::waiting() const {
   return waiting_;
 }
 
-api::Expected<SwatchResponse> GatedRunner::run(const SwatchRequest& request) {
+api::Expected<SwatchResponse> GatedRunner::run_with_progress(const SwatchRequest& request,
+                                                             const RenderProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   RenderGate::Ticket ticket = gate_.acquire();
   if (!ticket) {
@@ -66,7 +67,8 @@ api::Expected<SwatchResponse> GatedRunner::run(const SwatchRequest& request) {
                            "the render queue is full; retry after Retry-After seconds");
   }
   const std::chrono::duration<double, std::milli> waited = std::chrono::steady_clock::now() - t0;
-  auto response = service_.handle(request);  // the ticket is released when the render is done
+  // The ticket is released when the render is done.
+  auto response = service_.handle(request, progress);
   if (response) response->timings.queue_ms += waited.count();
   return response;
 }

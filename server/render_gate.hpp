@@ -53,7 +53,11 @@ class GatedRunner final : public RenderRunner {
               std::chrono::milliseconds max_wait)
       : service_(service), gate_(max_active, max_waiting, max_wait) {}
 
-  api::Expected<SwatchResponse> run(const SwatchRequest& request) override;
+  api::Expected<SwatchResponse> run(const SwatchRequest& request) override {
+    return run_with_progress(request, {});
+  }
+  api::Expected<SwatchResponse> run_with_progress(const SwatchRequest& request,
+                                                  const RenderProgress& progress) override;
   RenderLoad load() const override { return {gate_.active(), gate_.waiting()}; }
 
  private:

@@ -21,6 +21,12 @@ class RenderRunner {
   virtual ~RenderRunner() = default;
   // The response, the service's own error, or Busy when the request found no room.
   virtual api::Expected<SwatchResponse> run(const SwatchRequest& request) = 0;
+  // The same, telling `progress` as the swatches are rendered (an async job's status); a runner
+  // that cannot tell runs it plainly.
+  virtual api::Expected<SwatchResponse> run_with_progress(const SwatchRequest& request,
+                                                          const RenderProgress& /*progress*/) {
+    return run(request);
+  }
   virtual RenderLoad load() const = 0;
   // /readyz asks this too: false while no renderer can take work (no worker is up yet).
   virtual bool ready() const { return true; }

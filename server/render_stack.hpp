@@ -70,6 +70,10 @@ class StackRunner final : public RenderRunner {
   api::Expected<SwatchResponse> run(const SwatchRequest& request) override {
     return service_.handle(request);
   }
+  api::Expected<SwatchResponse> run_with_progress(const SwatchRequest& request,
+                                                  const RenderProgress& progress) override {
+    return service_.handle(request, progress);
+  }
   RenderLoad load() const override;
   bool ready() const override { return stack_.ready(); }
   int retry_after_s() const override;

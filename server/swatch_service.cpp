@@ -12,6 +12,7 @@
 #include "server/environment_files.hpp"
 #include "server/image_io.hpp"
 #include "server/output_format.hpp"
+#include "server/scheduler.hpp"
 #include "server/texture_decode.hpp"
 
 namespace swatchd::server {
@@ -81,6 +82,34 @@ api::Expected<std::string> encode_display(const std::uint8_t* rgba, int w, int h
   }
 }
 
+// One part's images and figures after the earlier parts': images in job order, times and counts
+// summed, the variants' union.
+void append(compute::RenderResult& all, compute::RenderResult part) {
+  const auto move_into = [](auto& to, auto& from) {
+    to.insert(to.end(), std::make_move_iterator(from.begin()), std::make_move_iterator(from.end()));
+  };
+  move_into(all.linear, part.linear);
+  move_into(all.display, part.display);
+  move_into(all.job_variants, part.job_variants);
+  move_into(all.truncation_max, part.truncation_max);
+  move_into(all.truncation, part.truncation);
+  all.render_ms += part.render_ms;
+  all.tonemap_ms += part.tonemap_ms;
+  all.prepare_ms += part.prepare_ms;
+  all.compile_ms += part.compile_ms;
+  all.queue_ms += part.queue_ms;
+  all.dispatches += part.dispatches;
+  all.variants_compiled += part.variants_compiled;
+  all.environment_hits += part.environment_hits;
+  all.environment_misses += part.environment_misses;
+  all.samples = part.samples;
+  all.std_error_rms = std::max(all.std_error_rms, part.std_error_rms);
+  all.std_error_max = std::max(all.std_error_max, part.std_error_max);
+  std::set<std::string> variants(all.variants.begin(), all.variants.end());
+  variants.insert(part.variants.begin(), part.variants.end());
+  all.variants.assign(variants.begin(), variants.end());
+}
+
 }  // namespace
 
 std::string server_timing(const Timings& t) {
@@ -128,7 +157,39 @@ api::Status SwatchService::resolve_environment(const api::SwatchOptions& options
                          "environment");
 }
 
-api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& request) {
+api::Expected<compute::RenderResult> SwatchService::render_batch(
+    const compute::RenderBatch& batch, std::optional<Clock::time_point> end,
+    const RenderProgress& progress) {
+  const auto dispatch = [&](const compute::RenderBatch& b) {
+    return end ? renderer_.render(b, *end) : renderer_.render(b);
+  };
+  const int total = static_cast<int>(batch.jobs.size());
+  if (progress) progress(0, total);
+  if (!progress || total < 2 || !batch_coalescible(batch)) {
+    auto images = dispatch(batch);
+    if (images && progress) progress(total, total);
+    return images;
+  }
+  // Every swatch renders alike alone or beside others: in parts, each told when it is done.
+  const int part = (total + kProgressParts - 1) / kProgressParts;
+  compute::RenderResult all;
+  for (int at = 0; at < total; at += part) {
+    const int upto = std::min(total, at + part);
+    compute::RenderBatch piece;
+    piece.settings = batch.settings;
+    piece.textures = batch.textures;
+    piece.deadline = batch.deadline;
+    piece.jobs.assign(batch.jobs.begin() + at, batch.jobs.begin() + upto);
+    auto images = dispatch(piece);
+    if (!images) return images.error();
+    append(all, std::move(*images));
+    progress(upto, total);
+  }
+  return all;
+}
+
+api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& request,
+                                                      const RenderProgress& progress) {
   const auto t0 = Clock::now();
   RenderedSwatches r;
   auto options = api::parse_options(request.params, config_.limits);
@@ -175,9 +236,11 @@ api::Expected<RenderedSwatches> SwatchService::render(const SwatchRequest& reque
   r.timings.parse_ms = ms_since(t0);
 
   // timeout_ms counts from here, once the body has been read; the scheduler caps it.
-  auto images = r.options.timeout_ms > 0
-                    ? renderer_.render(batch, t0 + std::chrono::milliseconds(r.options.timeout_ms))
-                    : renderer_.render(batch);
+  auto images = render_batch(
+      batch,
+      r.options.timeout_ms > 0 ? std::optional(t0 + std::chrono::milliseconds(r.options.timeout_ms))
+                               : std::nullopt,
+      progress);
   if (!images) return images.error();
   r.images = std::move(*images);
   r.timings.render_ms = r.images.prepare_ms + r.images.render_ms;
@@ -219,8 +282,9 @@ api::Expected<std::string> SwatchService::encode_sheet(const RenderedSwatches& r
   return png ? encode_display(sheet8.data(), w, h, r.options) : encode_exr(sheetf.data(), w, h);
 }
 
-api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request) {
-  auto rendered = render(request);
+api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request,
+                                                    const RenderProgress& progress) {
+  auto rendered = render(request, progress);
   if (!rendered) return rendered.error();
   const RenderedSwatches& r = *rendered;
   const auto t_encode = Clock::now();

@@ -2,6 +2,8 @@
 // (the HTTP server and `swatchd render`) call this; neither touches Vulkan.
 #pragma once
 
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,6 +27,13 @@ struct ServiceConfig {
   // --result-cache-dir: rendered answers kept across restarts (server/result_cache.hpp)
   std::string result_cache_dir;
 };
+
+// Told as a request's swatches are rendered: (done, total), done from 0 up to total. Empty: no one
+// asks. With one, a split-sum request without transmission (whose swatches render alike alone
+// or together, server/scheduler's batch_coalescible) renders in up to kProgressParts dispatches,
+// so that done counts up while it runs; any other request tells 0 and then total.
+using RenderProgress = std::function<void(int done, int total)>;
+inline constexpr int kProgressParts = 8;
 
 struct SwatchRequest {
   api::Upload upload;
@@ -70,8 +79,10 @@ class SwatchService {
  public:
   SwatchService(compute::Renderer& renderer, ServiceConfig config);
 
-  api::Expected<RenderedSwatches> render(const SwatchRequest& request);
-  api::Expected<SwatchResponse> handle(const SwatchRequest& request);
+  api::Expected<RenderedSwatches> render(const SwatchRequest& request,
+                                         const RenderProgress& progress = {});
+  api::Expected<SwatchResponse> handle(const SwatchRequest& request,
+                                       const RenderProgress& progress = {});
 
   // Encodes one swatch (index into plan.swatches) or the whole sheet in the request's format.
   api::Expected<std::string> encode_swatch(const RenderedSwatches& r, std::size_t index) const;
@@ -85,6 +96,11 @@ class SwatchService {
   // Sets the lighting of `settings` (compute::RenderSettings::environment) from the options.
   api::Status resolve_environment(const api::SwatchOptions& options, const SwatchRequest& request,
                                   compute::RenderSettings& settings) const;
+
+  // The batch in one dispatch, or in parts telling `progress` (see RenderProgress).
+  api::Expected<compute::RenderResult> render_batch(
+      const compute::RenderBatch& batch, std::optional<std::chrono::steady_clock::time_point> end,
+      const RenderProgress& progress);
 
   compute::Renderer& renderer_;
   ServiceConfig config_;

@@ -3,6 +3,7 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <limits>
 #include <new>
 #include <string>
+#include <thread>
 
 #include "compute/fault_injection.hpp"
 #include "server/worker_channel.hpp"
@@ -30,6 +32,8 @@ bool send(int fd, wire::MessageType type, const std::string& payload) {
 wire::Reply render_one(compute::Renderer& renderer, const wire::RenderRequest& request) {
   wire::Reply reply;
   reply.id = request.id;
+  if (compute::fault_active(compute::Fault::Slow))  // tests: SWATCHD_FAULT=slow
+    std::this_thread::sleep_for(std::chrono::milliseconds(compute::kSlowRenderMs));
   try {
     auto result = renderer.render(request.batch);
     reply.ok = result.ok();

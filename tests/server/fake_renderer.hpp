@@ -1,6 +1,7 @@
 // A compute::Renderer without Vulkan for the server tests: every swatch is a flat disc of the
 // material's base colour on transparent black. It can be told to block inside render() until
-// released (to hold the single render slot) or to fail with a given error.
+// released (to hold the single render slot), to let some renders through and hold the next
+// one, or to fail with a given error.
 #pragma once
 
 #include <algorithm>
@@ -23,9 +24,9 @@ class FakeRenderer final : public compute::Renderer {
   api::Expected<compute::RenderResult> render(const compute::RenderBatch& batch) override {
     {
       std::unique_lock lock(mutex_);
-      ++entered_;
+      const int mine = ++entered_;
       cv_.notify_all();
-      cv_.wait(lock, [&] { return !blocking_; });
+      cv_.wait(lock, [&] { return !blocking_ && (hold_from_ == 0 || mine < hold_from_); });
       if (fail_with_) return *fail_with_;
       if (throw_what_) throw std::runtime_error(*throw_what_);
     }
@@ -79,10 +80,16 @@ class FakeRenderer final : public compute::Renderer {
     std::lock_guard lock(mutex_);
     blocking_ = true;
   }
+  // The first n - 1 render() calls run; the n-th and later wait until unblock().
+  void hold_from(int n) {
+    std::lock_guard lock(mutex_);
+    hold_from_ = n;
+  }
   void unblock() {
     {
       std::lock_guard lock(mutex_);
       blocking_ = false;
+      hold_from_ = 0;
     }
     cv_.notify_all();
   }
@@ -113,6 +120,7 @@ class FakeRenderer final : public compute::Renderer {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   bool blocking_ = false;
+  int hold_from_ = 0;
   int entered_ = 0, completed_ = 0;
   std::optional<api::ApiError> fail_with_;
   std::optional<std::string> throw_what_;

@@ -81,7 +81,8 @@ TEST(HttpJobs, SubmitPollAndFetchTheBytesSwatchesAnswers) {
   auto direct = c->Post((std::string("/v1/swatches") + kQuery).c_str(), kRed, "model/gltf+json");
   ASSERT_TRUE(direct);
   ASSERT_EQ(direct->status, 200);
-  EXPECT_EQ(s.renderer().completed(), 2) << "the job and /v1/swatches each rendered";
+  // The job renders its 4 swatches in 4 parts (its progress), /v1/swatches in one.
+  EXPECT_EQ(s.renderer().completed(), 5) << "the job and /v1/swatches did not each render";
   EXPECT_EQ(result->body, direct->body);
   EXPECT_EQ(result->get_header_value("Content-Type"), "image/png");
   EXPECT_EQ(result->get_header_value("Content-Type"), direct->get_header_value("Content-Type"));
@@ -120,11 +121,57 @@ TEST(HttpJobs, ResultWhileRunningIs409AndCancelDropsIt) {
   s.renderer().unblock();
   const auto end = wait_finished(*c, location);
   EXPECT_EQ(end.value("status", ""), "cancelled") << end;
-  EXPECT_EQ(s.renderer().completed(), 1) << "it rendered; its result is dropped";
+  EXPECT_EQ(s.renderer().completed(), 2) << "it rendered (2 parts); its result is dropped";
   auto gone = c->Get((location + "/result").c_str());
   ASSERT_TRUE(gone);
   EXPECT_EQ(gone->status, 409);
   EXPECT_NE(gone->body.find("\"job_cancelled\""), std::string::npos) << gone->body;
+}
+
+TEST(HttpJobs, ProgressCountsTheSwatchesWhileTheJobRuns) {
+  RunningServer s({}, no_cache());
+  auto c = s.client();
+  // 2 materials x 3 IORs: 6 swatches, rendered one part each; the third part is held.
+  s.renderer().hold_from(3);
+  auto submitted = c->Post("/v1/jobs?size=32&ior=1.0,1.5,2.0", kRed, "model/gltf+json");
+  ASSERT_TRUE(submitted);
+  ASSERT_EQ(submitted->status, 202) << submitted->body;
+  const std::string location = submitted->get_header_value("Location");
+  ASSERT_TRUE(s.renderer().wait_entered(3));
+  auto mid = body_json(c->Get(location.c_str()));
+  EXPECT_EQ(mid.value("status", ""), "running") << mid;
+  EXPECT_EQ(mid["progress"]["done"], 2) << mid;
+  EXPECT_EQ(mid["progress"]["total"], 6) << mid;
+  s.renderer().unblock();
+  const auto done = wait_finished(*c, location);
+  ASSERT_EQ(done.value("status", ""), "done") << done;
+  EXPECT_EQ(done["progress"]["done"], 6);
+  EXPECT_EQ(done["progress"]["total"], 6);
+  // In parts or not, the bytes are those of /v1/swatches.
+  auto result = c->Get((location + "/result").c_str());
+  auto direct = c->Post("/v1/swatches?size=32&ior=1.0,1.5,2.0", kRed, "model/gltf+json");
+  ASSERT_TRUE(result && direct);
+  ASSERT_EQ(result->status, 200);
+  ASSERT_EQ(direct->status, 200);
+  EXPECT_EQ(result->body, direct->body);
+  EXPECT_EQ(result->get_header_value("ETag"), direct->get_header_value("ETag"));
+
+  // Monte Carlo swatches do not render alike alone and together: one dispatch, 0 then all.
+  s.renderer().block();
+  const int before = s.renderer().entered();
+  auto mc = c->Post("/v1/jobs?size=32&ior=1.0,1.5&integrator=monte-carlo", kRed, "model/gltf+json");
+  ASSERT_TRUE(mc);
+  ASSERT_EQ(mc->status, 202) << mc->body;
+  ASSERT_TRUE(s.renderer().wait_entered(before + 1))
+      << c->Get(mc->get_header_value("Location").c_str())->body;
+  auto held = body_json(c->Get(mc->get_header_value("Location").c_str()));
+  EXPECT_EQ(held["progress"]["done"], 0) << held;
+  EXPECT_EQ(held["progress"]["total"], 4) << held;
+  s.renderer().unblock();
+  const auto mc_done = wait_finished(*c, mc->get_header_value("Location"));
+  ASSERT_EQ(mc_done.value("status", ""), "done") << mc_done;
+  EXPECT_EQ(mc_done["progress"]["done"], 4);
+  EXPECT_EQ(s.renderer().entered(), before + 1) << "a Monte Carlo job was split";
 }
 
 TEST(HttpJobs, AQueuedJobCancelledNeverRuns) {
@@ -148,7 +195,7 @@ TEST(HttpJobs, AQueuedJobCancelledNeverRuns) {
   s.renderer().unblock();
   EXPECT_EQ(wait_finished(*c, first->get_header_value("Location")).value("status", ""), "done");
   std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(s.renderer().entered(), 1) << "the cancelled job rendered";
+  EXPECT_EQ(s.renderer().entered(), 2) << "the cancelled job rendered (the first has 2 parts)";
 }
 
 TEST(HttpJobs, UnknownIdIs404NamingItOnEveryJobRoute) {

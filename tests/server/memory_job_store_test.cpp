@@ -75,7 +75,8 @@ sv::JobState wait_for(sv::JobStore& store, const std::string& id, sv::JobStatus 
 
 TEST(MemoryJobStore, AJobGoesFromQueuedToDoneWithTheRunnersExactAnswer) {
   GatedRunner runner;
-  sv::MemoryJobStore store([&](const sv::SwatchRequest& r) { return runner.run(r); }, {});
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return runner.run(r); }, {});
   auto id = store.submit(request("a"));
   ASSERT_TRUE(id.ok());
   runner.wait_entered(1);
@@ -95,10 +96,34 @@ TEST(MemoryJobStore, AJobGoesFromQueuedToDoneWithTheRunnersExactAnswer) {
   EXPECT_EQ(out->headers.size(), 1u);
 }
 
+TEST(MemoryJobStore, TheStateShowsTheProgressTheRunnerTells) {
+  GatedRunner runner;
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress& progress) {
+        progress(0, 3);
+        progress(1, 3);
+        return runner.run(r);
+      },
+      {});
+  auto id = store.submit(request("a"));
+  ASSERT_TRUE(id.ok());
+  runner.wait_entered(1);
+  const auto mid = store.state(*id);
+  ASSERT_TRUE(mid);
+  EXPECT_EQ(mid->status, sv::JobStatus::Running);
+  EXPECT_EQ(mid->swatches_done, 1);
+  EXPECT_EQ(mid->swatches_total, 3);
+  runner.open();
+  const auto done = wait_for(store, *id, sv::JobStatus::Done);
+  EXPECT_EQ(done.swatches_done, 3);
+  EXPECT_EQ(done.swatches_total, 3);
+}
+
 TEST(MemoryJobStore, AFailedJobKeepsItsProblem) {
   GatedRunner runner;
   runner.open();
-  sv::MemoryJobStore store([&](const sv::SwatchRequest& r) { return runner.run(r); }, {});
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return runner.run(r); }, {});
   auto id = store.submit(request("fail"));
   ASSERT_TRUE(id.ok());
   const auto s = wait_for(store, *id, sv::JobStatus::Failed);
@@ -111,7 +136,8 @@ TEST(MemoryJobStore, AFailedJobKeepsItsProblem) {
 
 TEST(MemoryJobStore, CancelEndsAQueuedJobAtOnceAndARunningOneWithoutItsResult) {
   GatedRunner runner;
-  sv::MemoryJobStore store([&](const sv::SwatchRequest& r) { return runner.run(r); }, {});
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return runner.run(r); }, {});
   auto running = store.submit(request("a"));
   runner.wait_entered(1);
   auto queued = store.submit(request("b"));
@@ -129,7 +155,8 @@ TEST(MemoryJobStore, CountAndByteBoundsAnswerBusy) {
   GatedRunner runner;
   sv::MemoryJobStoreConfig c;
   c.max_jobs = 2;
-  sv::MemoryJobStore store([&](const sv::SwatchRequest& r) { return runner.run(r); }, c);
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return runner.run(r); }, c);
   ASSERT_TRUE(store.submit(request("a")).ok());
   ASSERT_TRUE(store.submit(request("b")).ok());
   auto third = store.submit(request("c"));
@@ -141,7 +168,9 @@ TEST(MemoryJobStore, CountAndByteBoundsAnswerBusy) {
   GatedRunner small_runner;
   sv::MemoryJobStoreConfig b;
   b.max_bytes = 10;
-  sv::MemoryJobStore small([&](const sv::SwatchRequest& r) { return small_runner.run(r); }, b);
+  sv::MemoryJobStore small(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return small_runner.run(r); },
+      b);
   auto big = small.submit(request(std::string(11, 'x')));
   ASSERT_FALSE(big.ok());
   EXPECT_EQ(big.error().code, ErrorCode::Busy);
@@ -154,7 +183,8 @@ TEST(MemoryJobStore, FinishedJobsAreForgottenAfterTheTtl) {
   sv::MemoryJobStoreConfig c;
   c.ttl = 0s;
   c.max_jobs = 1;
-  sv::MemoryJobStore store([&](const sv::SwatchRequest& r) { return runner.run(r); }, c);
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return runner.run(r); }, c);
   auto id = store.submit(request("a"));
   ASSERT_TRUE(id.ok());
   const auto end = std::chrono::steady_clock::now() + 10s;
@@ -170,7 +200,8 @@ TEST(MemoryJobStore, IdsAre128BitHexAndNeverRepeat) {
   runner.open();
   sv::MemoryJobStoreConfig c;
   c.max_jobs = 200;
-  sv::MemoryJobStore store([&](const sv::SwatchRequest& r) { return runner.run(r); }, c);
+  sv::MemoryJobStore store(
+      [&](const sv::SwatchRequest& r, const sv::RenderProgress&) { return runner.run(r); }, c);
   std::set<std::string> ids;
   for (int i = 0; i < 100; ++i) {
     auto id = store.submit(request("x"));

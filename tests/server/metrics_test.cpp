@@ -127,6 +127,42 @@ TEST(Metrics, CountsSwatchesByPresetAndObservesEachStage) {
   EXPECT_GT(delta("swatchd_encode_seconds_sum"), 0);
 }
 
+TEST(Metrics, CountsTheRendersOfAsyncJobs) {
+  RunningServer s(quiet());
+  auto c = s.client();
+  const Series before = scrape(*c);
+  // 2 materials x 3 IORs under draft, rendered by a job thread, not by a request's.
+  auto submitted =
+      c->Post("/v1/jobs?size=16&quality=draft&ior=1,1.5,2", kTwoMaterials, "model/gltf+json");
+  ASSERT_TRUE(submitted);
+  ASSERT_EQ(submitted->status, 202) << submitted->body;
+  const std::string location = submitted->get_header_value("Location");
+  ASSERT_TRUE(eventually([&] {
+    auto r = c->Get(location.c_str());
+    return r && r->body.find("\"status\":\"done\"") != std::string::npos;
+  }));
+  const Series after = scrape(*c);
+  auto delta = [&](const std::string& k) { return at(after, k) - at(before, k); };
+  EXPECT_EQ(delta(R"(swatchd_swatches_rendered_total{preset="draft"})"), 6);
+  for (const char* h :
+       {"swatchd_render_queue_wait_seconds", "swatchd_render_seconds", "swatchd_encode_seconds"})
+    EXPECT_EQ(delta(std::string(h) + "_count"), 1) << h;
+  // The job renders in 6 parts (one per swatch, its progress), 0.3 ms each from the fake.
+  EXPECT_NEAR(delta("swatchd_render_seconds_sum"), 6 * 0.0003, 1e-9);
+  // The same request again is a result cache hit: nothing rendered, nothing counted.
+  auto again =
+      c->Post("/v1/jobs?size=16&quality=draft&ior=1,1.5,2", kTwoMaterials, "model/gltf+json");
+  ASSERT_TRUE(again);
+  ASSERT_EQ(again->status, 202);
+  const std::string second = again->get_header_value("Location");
+  ASSERT_TRUE(eventually([&] {
+    auto r = c->Get(second.c_str());
+    return r && r->body.find("\"status\":\"done\"") != std::string::npos;
+  }));
+  EXPECT_EQ(at(scrape(*c), R"(swatchd_swatches_rendered_total{preset="draft"})"),
+            at(after, R"(swatchd_swatches_rendered_total{preset="draft"})"));
+}
+
 TEST(Metrics, GaugesShowTheRenderInFlightAndTheOneQueued) {
   swatchd::server::HttpConfig http = quiet();
   http.max_concurrent_renders = 1;

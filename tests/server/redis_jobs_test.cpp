@@ -1,7 +1,9 @@
 // The Redis job store against a real redis-server on a free loopback port (skipped, saying so,
 // when Debian's redis-server is not installed): two servers sharing it see each other's jobs
 // (submit on one, poll, fetch and cancel on the other), in-process over the fake renderer and as
-// two `swatchd serve` processes; plus the byte codec of the stored jobs.
+// two `swatchd serve` processes; the store's bound in bytes; a replica SIGKILLed mid-render has
+// its job finished by another, and a job that loses two replicas fails with worker_crashed;
+// plus the byte codec of the stored jobs.
 #include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
@@ -176,7 +178,8 @@ TEST(RedisJobs, TwoServersShareTheJobs) {
   EXPECT_EQ(result->body, direct->body);
   EXPECT_EQ(result->get_header_value("ETag"), direct->get_header_value("ETag"));
   EXPECT_EQ(result->get_header_value("Content-Type"), "image/png");
-  EXPECT_EQ(a.renderer().completed() + b.renderer().completed(), 2);
+  // The job in 2 parts (one per swatch: its progress), /v1/swatches in one.
+  EXPECT_EQ(a.renderer().completed() + b.renderer().completed(), 3);
 
   // Both job threads (one per server) held by blocked renders: a third job stays queued in
   // Redis, is cancelled from the other server, and never runs.
@@ -187,9 +190,10 @@ TEST(RedisJobs, TwoServersShareTheJobs) {
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202);
   }
-  for (int i = 0; i < 500 && a.renderer().entered() + b.renderer().entered() < 4; ++i)
+  // 3 renders so far (the job's 2 parts, /v1/swatches' 1), and now one each.
+  for (int i = 0; i < 500 && a.renderer().entered() + b.renderer().entered() < 5; ++i)
     std::this_thread::sleep_for(10ms);
-  ASSERT_EQ(a.renderer().entered() + b.renderer().entered(), 4);
+  ASSERT_EQ(a.renderer().entered() + b.renderer().entered(), 5);
   auto queued = ca->Post("/v1/jobs?size=18", kRed, "model/gltf+json");
   ASSERT_TRUE(queued);
   ASSERT_EQ(queued->status, 202);
@@ -200,7 +204,7 @@ TEST(RedisJobs, TwoServersShareTheJobs) {
   a.renderer().unblock();
   b.renderer().unblock();
   std::this_thread::sleep_for(200ms);
-  EXPECT_EQ(a.renderer().entered() + b.renderer().entered(), 4) << "the cancelled job ran";
+  EXPECT_EQ(a.renderer().entered() + b.renderer().entered(), 5) << "the cancelled job ran";
   auto unknown = cb->Get("/v1/jobs/0123456789abcdef0123456789abcdef");
   ASSERT_TRUE(unknown);
   EXPECT_EQ(unknown->status, 404);
@@ -231,6 +235,185 @@ TEST(RedisJobs, TwoServeProcessesShareTheJobs) {
   ASSERT_TRUE(direct);
   EXPECT_EQ(result->get_header_value("ETag"), direct->get_header_value("ETag"));
   EXPECT_EQ(result->body, direct->body);
+}
+
+TEST(RedisJobs, ProgressIsInTheHashWhileTheJobRuns) {
+  SKIP_WITHOUT_REDIS();
+  sv::HttpConfig http;
+  http.redis_url = redis.url();
+  sv::ServiceConfig service;
+  service.limits.result_cache_bytes = 0;
+  RunningServer a(http, service), b(http, service);
+  // Either server's job thread may take it: both hold their second render.
+  a.renderer().hold_from(2);
+  b.renderer().hold_from(2);
+  auto submitted = a.client()->Post("/v1/jobs?size=16&ior=1.0,1.5,2.0", kRed, "model/gltf+json");
+  ASSERT_TRUE(submitted);
+  ASSERT_EQ(submitted->status, 202) << submitted->body;
+  const std::string location = submitted->get_header_value("Location");
+  for (int i = 0; i < 500 && a.renderer().entered() + b.renderer().entered() < 2; ++i)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(a.renderer().entered() + b.renderer().entered(), 2);
+  const auto mid = nlohmann::json::parse(b.client()->Get(location.c_str())->body);
+  EXPECT_EQ(mid.value("status", ""), "running") << mid;
+  EXPECT_EQ(mid["progress"]["done"], 1) << mid;
+  EXPECT_EQ(mid["progress"]["total"], 3) << mid;
+  a.renderer().unblock();
+  b.renderer().unblock();
+  const auto done = poll_until_finished(*b.client(), location);
+  ASSERT_EQ(done.value("status", ""), "done") << done;
+  EXPECT_EQ(done["progress"]["done"], 3);
+  EXPECT_EQ(done["progress"]["total"], 3);
+}
+
+TEST(RedisJobs, TheStoreIsBoundedInBytes) {
+  SKIP_WITHOUT_REDIS();
+  sv::HttpConfig http;
+  http.redis_url = redis.url();
+  http.jobs.max_bytes = 6000;
+  sv::ServiceConfig service;
+  service.limits.result_cache_bytes = 0;
+  RunningServer a(http, service);
+  auto c = a.client();
+  // 4000 bytes of upload (the glTF padded with spaces): one fits the 6000 bytes, two do not.
+  const std::string big = std::string(kRed) + std::string(4000, ' ');
+  a.renderer().block();
+  auto first = c->Post("/v1/jobs?size=16", big, "model/gltf+json");
+  ASSERT_TRUE(first);
+  ASSERT_EQ(first->status, 202) << first->body;
+  ASSERT_TRUE(a.renderer().wait_entered(1));
+  auto refused = c->Post("/v1/jobs?size=17", big, "model/gltf+json");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 503) << refused->body;
+  EXPECT_EQ(refused->get_header_value("Content-Type"), "application/problem+json");
+  EXPECT_FALSE(refused->get_header_value("Retry-After").empty());
+  const auto problem = nlohmann::json::parse(refused->body, nullptr, false);
+  EXPECT_EQ(problem.value("code", ""), "busy") << refused->body;
+  EXPECT_NE(problem.value("detail", "").find("SWATCHD_MAX_JOB_BYTES"), std::string::npos)
+      << refused->body;
+  EXPECT_NE(problem.value("detail", "").find("6000 bytes"), std::string::npos) << refused->body;
+  // A small job still fits beside the big one.
+  auto small = c->Post("/v1/jobs?size=18", kRed, "model/gltf+json");
+  ASSERT_TRUE(small);
+  EXPECT_EQ(small->status, 202) << small->body;
+  // Once the big one has run, its upload is released and only its (small) result is held.
+  a.renderer().unblock();
+  ASSERT_EQ(poll_until_finished(*c, first->get_header_value("Location")).value("status", ""),
+            "done");
+  ASSERT_EQ(poll_until_finished(*c, small->get_header_value("Location")).value("status", ""),
+            "done");
+  sv::RedisClient direct(*sv::parse_redis_url(redis.url()));
+  auto held = direct.command({"GET", "swatchd:jobs:bytes"});
+  ASSERT_EQ(held.type, sv::RedisReply::Type::String);
+  EXPECT_LT(std::stoll(held.str), 2000) << "the uploads' bytes are still counted";
+  auto again = c->Post("/v1/jobs?size=19", big, "model/gltf+json");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 202) << again->body;
+}
+
+// The flags of a replica in the kill tests: one job thread, a short lease, and renders that wait
+// 3 s in the worker (SWATCHD_FAULT=slow) so that the test can kill the replica mid-render.
+std::vector<std::pair<std::string, std::string>> replica_env(const RedisServer& redis) {
+  return {{"SWATCHD_REDIS_URL", redis.url()},
+          {"SWATCHD_FAULT", "slow"},
+          {"SWATCHD_JOB_LEASE_MS", "1000"}};
+}
+const std::vector<std::string> kReplicaFlags = {"--workers", "1", "--job-threads", "1"};
+
+// Polls until the job's status is `status` (or the timeout): the last document seen.
+nlohmann::json poll_until(httplib::Client& c, const std::string& location,
+                          const std::string& status, std::chrono::seconds timeout = 60s) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  nlohmann::json j;
+  while (std::chrono::steady_clock::now() < end) {
+    auto r = c.Get(location.c_str());
+    if (r && r->status == 200) {
+      j = nlohmann::json::parse(r->body, nullptr, false);
+      if (j.value("status", "") == status) return j;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return j;
+}
+
+// SIGKILL, then reap: true when it died of the signal.
+bool kill_replica(ServeProcess& p) {
+  ::kill(p.pid(), SIGKILL);
+  const int st = p.wait_exit(10s);
+  return st != -1 && WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL;
+}
+
+TEST(RedisJobs, AJobWhoseReplicaIsKilledMidRenderIsFinishedByAnother) {
+  SKIP_WITHOUT_REDIS();
+  std::string location;
+  {
+    ServeProcess one(kReplicaFlags, replica_env(redis));
+    ASSERT_GT(one.wait_for_port(), 0) << one.log();
+    ASSERT_TRUE(one.wait_ready()) << one.log();
+    auto submitted = one.client()->Post("/v1/jobs?size=32&ior=1.0,1.5", swatchd::testkit::kRedGltf,
+                                        "model/gltf+json");
+    ASSERT_TRUE(submitted);
+    ASSERT_EQ(submitted->status, 202) << submitted->body;
+    location = submitted->get_header_value("Location");
+    const auto running = poll_until(*one.client(), location, "running");
+    ASSERT_EQ(running.value("status", ""), "running") << running << one.log();
+    ASSERT_TRUE(kill_replica(one)) << "the replica did not die of SIGKILL";
+  }
+  // No replica is left: the job still says running until its lease runs out, never lost.
+  ServeProcess two(kReplicaFlags, replica_env(redis));
+  ASSERT_GT(two.wait_for_port(), 0) << two.log();
+  ASSERT_TRUE(two.wait_ready()) << two.log();
+  const auto done = poll_until_finished(*two.client(), location, 120s);
+  ASSERT_EQ(done.value("status", ""), "done") << done << two.log();
+  EXPECT_EQ(done["progress"]["done"], 2);
+  EXPECT_NE(two.log().find("queued again"), std::string::npos) << two.log();
+  auto result = two.client()->Get((location + "/result").c_str());
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  EXPECT_EQ(result->get_header_value("Content-Type"), "image/png");
+  auto direct = two.client()->Post("/v1/swatches?size=32&ior=1.0,1.5", swatchd::testkit::kRedGltf,
+                                   "model/gltf+json");
+  ASSERT_TRUE(direct);
+  ASSERT_EQ(direct->status, 200) << direct->body;
+  EXPECT_EQ(result->body, direct->body);
+}
+
+TEST(RedisJobs, AJobThatLosesTwoReplicasFailsWithAProblem) {
+  SKIP_WITHOUT_REDIS();
+  std::string location;
+  for (int life = 0; life < 2; ++life) {
+    ServeProcess replica(kReplicaFlags, replica_env(redis));
+    ASSERT_GT(replica.wait_for_port(), 0) << replica.log();
+    ASSERT_TRUE(replica.wait_ready()) << replica.log();
+    if (life == 0) {
+      auto submitted =
+          replica.client()->Post("/v1/jobs?size=32", swatchd::testkit::kRedGltf, "model/gltf+json");
+      ASSERT_TRUE(submitted);
+      ASSERT_EQ(submitted->status, 202) << submitted->body;
+      location = submitted->get_header_value("Location");
+    }
+    // The second replica takes the job the first one lost (its lease ran out), and dies too.
+    if (life == 1) {
+      const auto end = std::chrono::steady_clock::now() + 60s;
+      while (replica.log().find("queued again") == std::string::npos &&
+             std::chrono::steady_clock::now() < end)
+        std::this_thread::sleep_for(20ms);
+      ASSERT_NE(replica.log().find("queued again"), std::string::npos) << replica.log();
+    }
+    const auto running = poll_until(*replica.client(), location, "running");
+    ASSERT_EQ(running.value("status", ""), "running") << running << replica.log();
+    ASSERT_TRUE(kill_replica(replica));
+  }
+  ServeProcess last(kReplicaFlags, replica_env(redis));
+  ASSERT_GT(last.wait_for_port(), 0) << last.log();
+  const auto failed = poll_until_finished(*last.client(), location, 60s);
+  ASSERT_EQ(failed.value("status", ""), "failed") << failed << last.log();
+  EXPECT_EQ(failed["problem"].value("code", ""), "worker_crashed") << failed;
+  EXPECT_NE(failed["problem"].value("detail", "").find("lease"), std::string::npos) << failed;
+  auto result = last.client()->Get((location + "/result").c_str());
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 500) << result->body;
+  EXPECT_EQ(result->get_header_value("Content-Type"), "application/problem+json");
 }
 
 TEST(RedisJobs, ServeRefusesToStartWhenRedisIsDown) {
