@@ -3,8 +3,14 @@
 
 namespace swatchd::test {
 
-const char* source_dir() { return SWATCHD_SOURCE_DIR; }
-const char* swatchd_binary() { return SWATCHD_BINARY; }
-const char* fake_worker_binary() { return SWATCHD_FAKE_WORKER; }
+const char* source_dir() {
+  return SWATCHD_SOURCE_DIR;
+}
+const char* swatchd_binary() {
+  return SWATCHD_BINARY;
+}
+const char* fake_worker_binary() {
+  return SWATCHD_FAKE_WORKER;
+}
 
 }  // namespace swatchd::test
