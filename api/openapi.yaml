@@ -153,7 +153,7 @@ paths:
         - name: quality
           in: query
           description: "Preset of the speed/accuracy ladder (fastest first); GET /v1/info lists their parameters; docs/quality.md their measured cost and error."
-          schema: {type: string, enum: [draft, preview, final, reference], default: preview}
+          schema: {type: string, enum: [draft, preview, balanced, final, reference], default: preview}
         - name: integrator
           in: query
           description: Overrides the preset's lighting integral.
@@ -530,6 +530,8 @@ components:
               warnings: {type: array, items: {$ref: "#/components/schemas/Warning"}}
               variant: {type: string, description: "The shader variant (feature set) the swatch rendered with, e.g. FEATURE_TRANSMISSION,FEATURE_VOLUME; empty for a plain material."}
               transmission_truncated: {type: number, description: "Split sum, transmissive materials: the largest per-pixel radiance a white furnace would lose to the truncated interior bounces (see the bounces option); 0 otherwise."}
+              samples_taken: {type: integer, description: "Monte Carlo: samples per pixel this swatch took (with a target error each swatch stops on its own)."}
+              std_error: {type: number, description: "Monte Carlo: the RMS over its pixels of the relative standard error of the pixel means (0 with one batch)."}
               image:
                 type: object
                 properties:

@@ -50,7 +50,8 @@ inline constexpr std::string_view kFormat[] = {"png", "exr", "webp", "jpeg", "av
 inline constexpr std::string_view kLayout[] = {"sheet", "json"};
 inline constexpr std::string_view kModel[] = {"physical", "gltf"};
 inline constexpr std::string_view kBool[] = {"true", "false"};
-inline constexpr std::string_view kQuality[] = {"draft", "preview", "final", "reference"};
+inline constexpr std::string_view kQuality[] = {"draft", "preview", "balanced", "final",
+                                                "reference"};
 inline constexpr std::string_view kIntegrator[] = {"split-sum", "monte-carlo"};
 inline constexpr std::string_view kLighting[] = {"full", "draft"};
 inline constexpr std::string_view kPrecision[] = {"fp32", "fp64"};

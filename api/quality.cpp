@@ -15,11 +15,22 @@ const std::vector<Quality>& quality_presets() {
 
     Quality preview;  // the defaults of Quality
 
+    Quality balanced;  // Monte Carlo around the split sum: a few samples of the difference
+    balanced.preset = "balanced";
+    balanced.integrator = Integrator::MonteCarlo;
+    balanced.samples = 64;
+    balanced.bounces = 32;
+    balanced.split_sum_control = true;
+
     Quality final_q;
     final_q.preset = "final";
     final_q.integrator = Integrator::MonteCarlo;
     final_q.samples = 1024;
     final_q.bounces = 64;
+    final_q.split_sum_control = true;
+    // Each swatch stops once its RMS relative standard error is below 0.4 % (checked from 8
+    // batches of 64 on), 1024 samples at most.
+    final_q.target_error = 0.004;
 
     Quality reference;
     reference.preset = "reference";
@@ -29,7 +40,7 @@ const std::vector<Quality>& quality_presets() {
     reference.target_error = 0.003;
     reference.irradiance_width = 128;
     reference.bounces = 128;
-    return std::vector<Quality>{draft, preview, final_q, reference};
+    return std::vector<Quality>{draft, preview, balanced, final_q, reference};
   }();
   return presets;
 }
@@ -57,6 +68,7 @@ nlohmann::json quality_json(const Quality& q) {
           {"irradiance_width", q.irradiance_width},
           {"precision", std::string(option_words::kPrecision[static_cast<int>(q.precision)])},
           {"target_error", q.target_error},
+          {"split_sum_control", q.split_sum_control},
           {"bounces", q.bounces},
           {"transmission_samples", q.transmission_samples},
           {"seed", q.seed}};

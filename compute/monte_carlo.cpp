@@ -22,6 +22,7 @@ struct MonteCarloPush {
   std::int32_t size, job_base, background;
   std::uint32_t seed, first_sample, sample_count, batch;
   std::int32_t bounces;
+  std::int32_t slot_base, pad[3];  // the first job's slot in its chunk's buffers
   std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
@@ -45,45 +46,53 @@ api::Status allocate_accumulators(Device& device, std::size_t pixels, std::size_
 }
 
 // The standard error of each pixel mean (luminance, from the spread of its n batch means),
-// relative to max(mean, 0.05): returns (root mean square over pixels, largest).
+// relative to max(mean, 0.05), of slot `j` of chunk `c` with `n` batches: (sum of squares over
+// its pixels, largest).
 template <class Real>
-std::pair<double, double> std_errors(const std::vector<Chunk>& chunks, std::size_t pixels,
-                                     std::uint32_t n) {
+std::pair<double, double> slot_errors(const Chunk& c, std::size_t j, std::size_t pixels,
+                                      std::uint32_t n) {
+  const Real* acc = c.accumulator->as<Real>();
+  const Real* mom = c.moments->as<Real>();
   double sum_sq = 0, worst = 0;
-  std::size_t count = 0;
-  for (const Chunk& c : chunks) {
-    const Real* acc = c.accumulator->as<Real>();
-    const Real* mom = c.moments->as<Real>();
-    for (std::size_t i = 0; i < c.span.count * pixels; ++i) {
-      const double sum = 0.2126 * double(acc[i * 4]) + 0.7152 * double(acc[i * 4 + 1]) +
-                         0.0722 * double(acc[i * 4 + 2]);
-      const double mean = sum / n;
-      const double var = std::max(0.0, (double(mom[i]) - sum * mean) / (n - 1));
-      const double e = std::sqrt(var / n) / std::max(mean, 0.05);
-      sum_sq += e * e;
-      worst = std::max(worst, e);
-      ++count;
-    }
+  for (std::size_t i = j * pixels; i < (j + 1) * pixels; ++i) {
+    const double sum = 0.2126 * double(acc[i * 4]) + 0.7152 * double(acc[i * 4 + 1]) +
+                       0.0722 * double(acc[i * 4 + 2]);
+    const double mean = sum / n;
+    const double var = std::max(0.0, (double(mom[i]) - sum * mean) / (n - 1));
+    const double e = std::sqrt(var / n) / std::max(mean, 0.05);
+    sum_sq += e * e;
+    worst = std::max(worst, e);
   }
-  return {std::sqrt(sum_sq / double(std::max<std::size_t>(count, 1))), worst};
+  return {sum_sq, worst};
 }
 
-std::pair<double, double> std_errors(bool fp64, const std::vector<Chunk>& chunks,
-                                     std::size_t pixels, std::uint32_t batches) {
-  return fp64 ? std_errors<double>(chunks, pixels, batches)
-              : std_errors<float>(chunks, pixels, batches);
+std::pair<double, double> slot_errors(bool fp64, const Chunk& c, std::size_t j, std::size_t pixels,
+                                      std::uint32_t batches) {
+  return fp64 ? slot_errors<double>(c, j, pixels, batches)
+              : slot_errors<float>(c, j, pixels, batches);
 }
+
+// Per job of a chunk: the samples taken so far, and whether it still takes more.
+struct SlotState {
+  std::uint32_t done = 0;
+  bool active = true;
+  double sum_sq = 0, worst = 0;  // of its last error estimate
+};
 
 // The mean of the batch means is the linear image (premultiplied by coverage). A pixel can come
 // out a hair below 0 only through the gltf model's negative residual near N.V = 0 (noise);
 // radiance cannot be negative, so it is clamped.
-void resolve(const RenderSettings& s, bool fp64, std::size_t pixels, std::uint32_t batches,
-             std::vector<Chunk>& chunks) {
-  for (Chunk& c : chunks) {
+void resolve(const RenderSettings& s, bool fp64, std::size_t pixels, std::uint32_t batch,
+             const std::vector<std::vector<SlotState>>& slots, std::vector<Chunk>& chunks) {
+  for (std::size_t k = 0; k < chunks.size(); ++k) {
+    Chunk& c = chunks[k];
     float* out = c.linear->as<float>();
-    for (std::size_t i = 0; i < c.span.count * pixels * 4; ++i)
-      out[i] = std::max(0.0f, fp64 ? float(c.accumulator->as<double>()[i] / batches)
-                                   : c.accumulator->as<float>()[i] / float(batches));
+    for (std::size_t j = 0; j < c.span.count; ++j) {
+      const std::uint32_t batches = std::max<std::uint32_t>(slots[k][j].done / batch, 1);
+      for (std::size_t i = j * pixels * 4; i < (j + 1) * pixels * 4; ++i)
+        out[i] = std::max(0.0f, fp64 ? float(c.accumulator->as<double>()[i] / batches)
+                                     : c.accumulator->as<float>()[i] / float(batches));
+    }
     if (s.background.kind != api::Background::Kind::Transparent &&
         s.background.kind != api::Background::Kind::Color)
       for (std::size_t i = 0; i < c.span.count * pixels; ++i) out[i * 4 + 3] = 1.0f;
@@ -103,19 +112,30 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   for (const Chunk& c : chunks) {
     Defines defines = kernel_defines(s.model, c.span);
     if (fp64) defines["PRECISION_FP64"] = "1";
+    if (s.quality.split_sum_control) defines["SPLIT_SUM_CONTROL"] = "1";
     auto kernel = device.kernel("swatch_mc.comp", defines, spec);
     if (!kernel) return kernel.error();
     kernels.push_back(*kernel);
   }
   if (auto st = allocate_accumulators(device, pixels, fp64 ? 8 : 4, chunks); !st) return st;
   const int bounces = std::clamp(s.quality.bounces, 1, 256);
-  const SampleSchedule schedule = plan_samples(s.quality.samples, bounces);
+  SampleSchedule schedule = plan_samples(s.quality.samples, bounces);
+  // Stopping on a target needs a spread of batch means: at least 8 batches within the cap.
+  const bool adaptive = s.quality.target_error > 0;
+  if (adaptive)
+    while (schedule.batch > 1 && schedule.total / schedule.batch < 8) schedule.batch /= 2;
   std::uint64_t chunk_pixels = 0;
-  for (const Chunk& c : chunks)
+  std::vector<std::vector<SlotState>> slots;
+  for (const Chunk& c : chunks) {
     chunk_pixels = std::max<std::uint64_t>(chunk_pixels, std::uint64_t(c.span.count) * pixels);
+    slots.emplace_back(c.span.count);
+  }
+  // Each job stops on its own target: the jobs still taking samples are dispatched in runs of
+  // consecutive slots (the samples of a job do not depend on which others run beside it).
   std::uint32_t done = 0;
+  bool any_active = true;
   std::chrono::steady_clock::duration slowest_round{0};
-  while (done < schedule.total) {
+  while (done < schedule.total && any_active) {
     const auto round_start = std::chrono::steady_clock::now();
     if (deadline - round_start < slowest_round)
       return api::make_error(api::ErrorCode::DeadlineExceeded,
@@ -126,35 +146,79 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
     std::vector<Dispatch> round;
     for (std::size_t k = 0; k < chunks.size(); ++k) {
       const Chunk& c = chunks[k];
-      std::vector<BufferBinding> buffers = table_bindings(t);
-      buffers.push_back({Binding::EnvCdf, t.env.cdf.get()});
-      buffers.push_back({Binding::Accumulator, c.accumulator.get()});
-      buffers.push_back({Binding::Moments, c.moments.get()});
-      buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
-      round.push_back({kernels[k], std::move(buffers),
-                       push_bytes(MonteCarloPush{
-                           s.size, int(c.span.first), background_code(s.background), s.quality.seed,
-                           done, step, schedule.batch, bounces, environment_frame(s)}),
-                       groups_for(s.size, kSwatchWorkgroup.x),
-                       groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(c.span.count)});
+      for (std::size_t j = 0; j < c.span.count;) {
+        if (!slots[k][j].active) {
+          ++j;
+          continue;
+        }
+        std::size_t end = j;
+        while (end < c.span.count && slots[k][end].active) ++end;
+        std::vector<BufferBinding> buffers = table_bindings(t);
+        buffers.push_back({Binding::EnvCdf, t.env.cdf.get()});
+        buffers.push_back({Binding::Accumulator, c.accumulator.get()});
+        buffers.push_back({Binding::Moments, c.moments.get()});
+        buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
+        round.push_back({kernels[k], std::move(buffers),
+                         push_bytes(MonteCarloPush{s.size,
+                                                   int(c.span.first + j),
+                                                   background_code(s.background),
+                                                   s.quality.seed,
+                                                   done,
+                                                   step,
+                                                   schedule.batch,
+                                                   bounces,
+                                                   int(j),
+                                                   {0, 0, 0},
+                                                   environment_frame(s)}),
+                         groups_for(s.size, kSwatchWorkgroup.x),
+                         groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(end - j)});
+        j = end;
+      }
     }
     if (auto st = device.run(round); !st) return st;
     slowest_round = std::max(slowest_round, std::chrono::steady_clock::now() - round_start);
     result.dispatches += int(round.size());
     done += step;
+    any_active = false;
     const std::uint32_t batches = done / schedule.batch;
-    if (s.quality.target_error > 0 && done % schedule.batch == 0 && batches >= 8) {
-      std::tie(result.std_error_rms, result.std_error_max) =
-          std_errors(fp64, chunks, pixels, batches);
-      if (result.std_error_rms < s.quality.target_error) break;
-    }
+    const bool closed = done % schedule.batch == 0;
+    for (std::size_t k = 0; k < chunks.size(); ++k)
+      for (std::size_t j = 0; j < chunks[k].span.count; ++j) {
+        SlotState& slot = slots[k][j];
+        if (!slot.active) continue;
+        slot.done = done;
+        if (closed && batches >= 2 && (batches >= 8 || done >= schedule.total))
+          std::tie(slot.sum_sq, slot.worst) = slot_errors(fp64, chunks[k], j, pixels, batches);
+        if (adaptive && closed && batches >= 8 &&
+            std::sqrt(slot.sum_sq / double(pixels)) < s.quality.target_error)
+          slot.active = false;
+        any_active = any_active || slot.active;
+      }
   }
-  const std::uint32_t batches = done / schedule.batch;
-  if (s.quality.target_error <= 0 && batches > 1)
-    std::tie(result.std_error_rms, result.std_error_max) =
-        std_errors(fp64, chunks, pixels, batches);
-  result.samples = int(done);
-  resolve(s, fp64, pixels, batches, chunks);
+  double sum_sq = 0, worst = 0;
+  std::uint32_t most = 0;
+  for (std::size_t k = 0; k < chunks.size(); ++k)
+    for (std::size_t j = 0; j < chunks[k].span.count; ++j) {
+      const SlotState& slot = slots[k][j];
+      sum_sq += slot.sum_sq;
+      worst = std::max(worst, slot.worst);
+      most = std::max(most, slot.done);
+    }
+  std::size_t jobs = 0;
+  for (const Chunk& c : chunks) jobs += c.span.count;
+  result.job_samples.assign(jobs, 0);
+  result.job_std_error.assign(jobs, 0);
+  for (std::size_t k = 0; k < chunks.size(); ++k)
+    for (std::size_t j = 0; j < chunks[k].span.count; ++j) {
+      const std::size_t job = chunks[k].span.first + j;  // sorted position (the caller reorders)
+      if (job >= jobs) continue;
+      result.job_samples[job] = int(slots[k][j].done);
+      result.job_std_error[job] = std::sqrt(slots[k][j].sum_sq / double(pixels));
+    }
+  result.std_error_rms = std::sqrt(sum_sq / double(std::max<std::size_t>(jobs * pixels, 1)));
+  result.std_error_max = worst;
+  result.samples = int(most);
+  resolve(s, fp64, pixels, schedule.batch, slots, chunks);
   return api::ok_status();
 }
 

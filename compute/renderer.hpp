@@ -121,6 +121,10 @@ struct RenderResult {
   // Monte Carlo (2+ batches): standard error of the pixel means relative to max(mean, 0.05),
   // root mean square over the pixels (what target_error bounds) and the largest.
   double std_error_rms = 0, std_error_max = 0;
+  // Monte Carlo, per job in job order: the samples per pixel it took (with a target error, each
+  // swatch stops on its own) and its own RMS relative standard error (0 with one batch).
+  std::vector<int> job_samples;
+  std::vector<double> job_std_error;
 };
 
 struct DeviceInfo {

@@ -190,6 +190,15 @@ class VulkanRenderer final : public Renderer {
     result.truncation_max.assign(n, 0.0f);
     if (s.want_truncation && s.quality.integrator != api::Integrator::MonteCarlo)
       result.truncation.resize(n);
+    // Monte Carlo's per-job figures come in sorted positions.
+    if (result.job_samples.size() == n) {
+      const auto samples = result.job_samples;
+      const auto errors = result.job_std_error;
+      for (std::size_t i = 0; i < n; ++i) {
+        result.job_samples[order[i]] = samples[i];
+        result.job_std_error[order[i]] = errors[i];
+      }
+    }
     for (const Chunk& c : chunks) {
       for (std::size_t j = 0; j < c.span.count; ++j) {
         const std::size_t job = order[c.span.first + j];

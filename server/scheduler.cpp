@@ -39,6 +39,8 @@ compute::RenderResult slice_result(const compute::RenderResult& all, std::size_t
   r.job_variants = range(all.job_variants);
   r.truncation_max = range(all.truncation_max);
   r.truncation = range(all.truncation);
+  r.job_samples = range(all.job_samples);
+  r.job_std_error = range(all.job_std_error);
   r.variants = r.job_variants;
   std::sort(r.variants.begin(), r.variants.end());
   r.variants.erase(std::unique(r.variants.begin(), r.variants.end()), r.variants.end());

@@ -317,18 +317,25 @@ api::Expected<SwatchResponse> SwatchService::handle(const SwatchRequest& request
       const auto& m = r.asset.materials[s.material];
       auto image = encode_swatch(r, i);
       if (!image) return image.error();
-      swatches.push_back(
-          {{"row", s.row},
-           {"column", s.column},
-           {"material", {{"index", m.index}, {"name", m.name}}},
-           {"ior", s.ior},
-           {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
-           {"f0", s.f0},
-           {"warnings", warnings_json(s.warnings)},
-           {"variant", i < r.images.job_variants.size() ? r.images.job_variants[i] : ""},
-           {"transmission_truncated",
-            i < r.images.truncation_max.size() ? r.images.truncation_max[i] : 0.0f},
-           {"image", {{"media_type", image_type}, {"base64", api::base64_encode(*image)}}}});
+      nlohmann::json item = {
+          {"row", s.row},
+          {"column", s.column},
+          {"material", {{"index", m.index}, {"name", m.name}}},
+          {"ior", s.ior},
+          {"ior_mode", s.ior == api::kInfiniteIorMode ? "infinite" : "finite"},
+          {"f0", s.f0},
+          {"warnings", warnings_json(s.warnings)},
+          {"variant", i < r.images.job_variants.size() ? r.images.job_variants[i] : ""},
+          {"transmission_truncated",
+           i < r.images.truncation_max.size() ? r.images.truncation_max[i] : 0.0f},
+          {"image", {{"media_type", image_type}, {"base64", api::base64_encode(*image)}}}};
+      // Monte Carlo: what this swatch took (each stops on its own target) and its estimated
+      // RMS relative standard error (0: one batch, no estimate).
+      if (i < r.images.job_samples.size()) {
+        item["samples_taken"] = r.images.job_samples[i];
+        item["std_error"] = r.images.job_std_error[i];
+      }
+      swatches.push_back(std::move(item));
     }
     manifest["swatches"] = std::move(swatches);
     resp.body = manifest.dump();

@@ -26,7 +26,7 @@ SWATCHD_SERIALISED(compute::TextureImage, 56);
 SWATCHD_SERIALISED(compute::SwatchJob, 936);
 SWATCHD_SERIALISED(compute::RenderSettings, 272);
 SWATCHD_SERIALISED(compute::RenderBatch, 328);
-SWATCHD_SERIALISED(compute::RenderResult, 224);  // all but queue_ms, the scheduler's (HTTP side)
+SWATCHD_SERIALISED(compute::RenderResult, 272);  // all but queue_ms, the scheduler's (HTTP side)
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
 SWATCHD_SERIALISED(api::ApiError, 112);
 
@@ -197,6 +197,7 @@ void put(Writer& w, const api::Quality& q) {
   w.i32(q.bounces);
   w.i32(q.transmission_samples);
   w.f64(q.target_error);
+  w.boolean(q.split_sum_control);
   w.u32(q.seed);
 }
 void get(Reader& r, api::Quality& q) {
@@ -213,6 +214,7 @@ void get(Reader& r, api::Quality& q) {
   r.i32(q.bounces);
   r.i32(q.transmission_samples);
   r.f64(q.target_error);
+  r.boolean(q.split_sum_control);
   r.u32(q.seed);
 }
 
@@ -359,6 +361,8 @@ void put(Writer& w, const compute::RenderResult& x) {
   put_list(w, x.truncation);
   w.f64(x.std_error_rms);
   w.f64(x.std_error_max);
+  w.pod_vector(x.job_samples);
+  w.pod_vector(x.job_std_error);
 }
 void get(Reader& r, compute::RenderResult& x) {
   get_list(r, x.linear, 16);
@@ -378,6 +382,8 @@ void get(Reader& r, compute::RenderResult& x) {
   get_list(r, x.truncation, 8);
   r.f64(x.std_error_rms);
   r.f64(x.std_error_max);
+  r.pod_vector(x.job_samples);
+  r.pod_vector(x.job_std_error);
 }
 
 void put(Writer& w, const compute::DeviceInfo& d) {

@@ -62,6 +62,8 @@ layout(push_constant) uniform Push {
   uint sample_count;  // this dispatch; <= 1024
   uint batch;         // samples per batch (a power of two)
   int bounces;        // interior chords traced through a transmissive ball
+  int slot_base;      // job_base's slot in this chunk's buffers (each job may stop on its own)
+  int pad0, pad1, pad2;
   vec4 env_frame;     // world -> the environment map's frame (environment.glsl)
 } pc;
 
@@ -167,8 +169,9 @@ real coat_lobe(vec3 v, vec3 l, float cc, float alpha) {
   return real(cc) * f * ggx_dv(real(v.z), real(l.z), real(h.z), real(alpha));
 }
 
-// `base_scale` is what the sheen leaves of the whole base material (1 without sheen).
-real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale) {
+// `base_scale` is what the sheen leaves of the whole base material (1 without sheen). `lobe`:
+// the single-scattering GGX part of the result (what the split-sum control variate covers).
+real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale, out real3 lobe) {
   real mu_v = max(real(v.z), 1e-4), mu_l = real(l.z);
   vec3 h = normalize(v + l);
   real v_dot_h = clamp(real(dot(v, h)), 0.0, 1.0);
@@ -207,6 +210,7 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
   real3 metal = f_m * spec;
 #endif
   real3 result = mix(dielectric, metal, real(t.metallic)) * real(base_scale);
+  lobe = mix(f_d, f_m, real(t.metallic)) * (spec * real(base_scale));
 #if defined(FEATURE_SHEEN)
   if (mu_l > 0.0) {
     float r = sheen_roughness_clamped(m.sheen.a);
@@ -322,6 +326,18 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
     vec3 f = mix(f_d, f_m, t.metallic) * base_scale;
     result += real3(f * env_radiance(reflect(-v_world, n)));
   }
+  // SPLIT_SUM_CONTROL: the split sum's specular term is a second control variate. Its integrand
+  // is the single-scattering GGX lobe times one constant radiance C (the prefiltered level at
+  // the mirror direction and this roughness, as swatch.comp lights it), so its integral is the
+  // lobe's directional albedo (the lookup table) times C, added exactly; the two techniques
+  // below estimate only lobe x (L - C), small wherever the light is smooth across the lobe.
+  vec3 cv_light = vec3(0.0);
+#if defined(SPLIT_SUM_CONTROL)
+  if (!mirror) {
+    cv_light = env_specular(reflect(-v_world, n), t.roughness);
+    result += real3(mix(t.ss_dielectric, t.ss_metal, t.metallic) * base_scale * cv_light);
+  }
+#endif
   real p_spec = 0.0;
   if (!mirror) {
     float ls = luminance(e_spec), lr = luminance(e_rest);
@@ -343,9 +359,16 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
       vec2 uv = env_uv(lw);
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
       real pdf_e = real(env_pdf_uv(uv));
-      if (pdf_b > 0.0)
-        result += eval_bsdf(t, m, v, l, mirror, base_scale) * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) *
-                  (mis_weight(pdf_b, pdf_e) / pdf_b);
+      if (pdf_b > 0.0) {
+        real3 lobe;
+        real3 f = eval_bsdf(t, m, v, l, mirror, base_scale, lobe);
+#if defined(SPLIT_SUM_CONTROL)
+        result += (f * real3(env_bilinear_uv(env_layout.spec[0], uv)) - lobe * real3(cv_light)) *
+                  real(l.z) * (mis_weight(pdf_b, pdf_e) / pdf_b);
+#else
+        result += f * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) * (mis_weight(pdf_b, pdf_e) / pdf_b);
+#endif
+      }
     }
   }
   // Technique 2: sample the environment.
@@ -356,8 +379,14 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
     real pdf_e = real(pdf_e_f);
     if (l.z > 0.0 && pdf_e > 0.0) {
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
-      result += eval_bsdf(t, m, v, l, mirror, base_scale) * real(l.z) * real3(env_radiance(lw)) *
+      real3 lobe;
+      real3 f = eval_bsdf(t, m, v, l, mirror, base_scale, lobe);
+#if defined(SPLIT_SUM_CONTROL)
+      result += (f * real3(env_radiance(lw)) - lobe * real3(cv_light)) * real(l.z) *
                 (mis_weight(pdf_e, pdf_b) / pdf_e);
+#else
+      result += f * real(l.z) * real3(env_radiance(lw)) * (mis_weight(pdf_e, pdf_b) / pdf_e);
+#endif
     }
   }
   result = result * real(sf.occlusion) + real3(m.emissive.rgb);
@@ -421,7 +450,7 @@ void main() {
   real4 sum = real4(0.0);
   uint count = min(pc.sample_count, 1024u);
   uint batch_size = max(pc.batch, 1u);
-  uint index = id.z * uint(size * size) + id.y * uint(size) + id.x;  // this dispatch's chunk
+  uint index = (uint(pc.slot_base) + id.z) * uint(size * size) + id.y * uint(size) + id.x;  // in the chunk
   for (uint i = 0u; i < count; ++i) {
     uint k = pc.first_sample + i;
     Sampler rng = sampler_start(pc.seed, id.xy, job, k / batch_size, k % batch_size, batch_size);

@@ -2,7 +2,11 @@
 // swatch (256 x 256, in a batch of the whole panel and alone) and the error of every panel
 // material against the `reference` preset of the same material model, environment and size.
 //   build/tests/bench/bench_quality [--shared DIR] [--error-size N] [--runs N] [--out DIR]
+//       [--cache DIR] [--quick]
 // Writes DIR/quality.md and DIR/quality.csv; tests/bench/plot_quality.py draws DIR/quality.png.
+// --cache DIR keeps each reference image (keyed by environment, model, size, material and the
+// reference preset's parameters) so that a rerun after changing a faster rung does not pay for
+// the reference again; clear it after changing the reference's own kernel path.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -109,10 +113,43 @@ std::shared_ptr<compute::EnvironmentImage> load_hdr(const std::string& path) {
   return *img;
 }
 
+// A cached reference image: width, height, the batch's samples per pixel and standard errors,
+// linear floats, display bytes.
+bool read_cached(const std::string& path, compute::LinearImage& lin, compute::DisplayImage& disp,
+                 compute::RenderResult& r) {
+  std::ifstream in(path, std::ios::binary);
+  int wh[3];
+  double se[2];
+  if (!in.read(reinterpret_cast<char*>(wh), sizeof wh) || wh[0] <= 0 || wh[1] <= 0) return false;
+  if (!in.read(reinterpret_cast<char*>(se), sizeof se)) return false;
+  r.samples = wh[2];
+  r.std_error_rms = se[0];
+  r.std_error_max = se[1];
+  lin.width = disp.width = wh[0];
+  lin.height = disp.height = wh[1];
+  lin.rgba.resize(std::size_t(wh[0]) * wh[1] * 4);
+  disp.rgba.resize(lin.rgba.size());
+  in.read(reinterpret_cast<char*>(lin.rgba.data()), std::streamsize(lin.rgba.size() * 4));
+  in.read(reinterpret_cast<char*>(disp.rgba.data()), std::streamsize(disp.rgba.size()));
+  return bool(in);
+}
+
+void write_cached(const std::string& path, const compute::LinearImage& lin,
+                  const compute::DisplayImage& disp, const compute::RenderResult& r) {
+  std::ofstream out(path, std::ios::binary);
+  const int wh[3] = {lin.width, lin.height, r.samples};
+  const double se[2] = {r.std_error_rms, r.std_error_max};
+  out.write(reinterpret_cast<const char*>(wh), sizeof wh);
+  out.write(reinterpret_cast<const char*>(se), sizeof se);
+  out.write(reinterpret_cast<const char*>(lin.rgba.data()), std::streamsize(lin.rgba.size() * 4));
+  out.write(reinterpret_cast<const char*>(disp.rgba.data()), std::streamsize(disp.rgba.size()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string shared = "../shared", out = "docs";
+  std::string shared = "../shared", out = "docs", cache, only;
+  std::vector<std::string> sets;
   int error_size = 96, runs = 3, time_size = 256;
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--shared"))
@@ -123,7 +160,14 @@ int main(int argc, char** argv) {
       runs = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--out"))
       out = argv[++i];
+    else if (!std::strcmp(argv[i], "--cache"))
+      cache = argv[++i];
+    else if (!std::strcmp(argv[i], "--presets"))
+      only = argv[++i];
+    else if (!std::strcmp(argv[i], "--set"))
+      sets.push_back(argv[++i]);
   }
+  if (!cache.empty()) std::filesystem::create_directories(cache);
   // --quick: studio and model=physical only (for trying a change; the published run has both).
   bool quick = false;
   for (int i = 1; i < argc; ++i) quick = quick || !std::strcmp(argv[i], "--quick");
@@ -142,13 +186,38 @@ int main(int argc, char** argv) {
   };
   std::vector<Env> envs = {{"studio", nullptr}};
   const std::string hdr = shared + "/assets/env/empty_warehouse_01_1k.hdr";
-  if (quick) {
+  // --hdr-only: the HDRI without studio, model=physical (with --quick: for trying a change).
+  bool hdr_only = false;
+  for (int i = 1; i < argc; ++i) hdr_only = hdr_only || !std::strcmp(argv[i], "--hdr-only");
+  if (hdr_only) envs.clear();
+  if (quick && !hdr_only) {
   } else if (std::filesystem::exists(hdr))
     envs.push_back({"empty_warehouse_01_1k.hdr", load_hdr(hdr)});
   else
     std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
 
-  const auto& presets = api::quality_presets();
+  // --presets a,b: only these rungs (the reference is always measured); --set preset.samples=N
+  // or preset.target_error=E or preset.split_sum_control=0|1: try a rung's parameter.
+  std::vector<api::Quality> presets;
+  for (const auto& q : api::quality_presets())
+    if (q.preset == "reference" || only.empty() ||
+        ("," + only + ",").find("," + q.preset + ",") != std::string::npos)
+      presets.push_back(q);
+  for (const auto& kv : sets) {
+    const auto dot = kv.find('.'), eq = kv.find('=');
+    for (auto& q : presets) {
+      if (dot == std::string::npos || eq == std::string::npos || kv.substr(0, dot) != q.preset)
+        continue;
+      const std::string key = kv.substr(dot + 1, eq - dot - 1);
+      const double v = std::atof(kv.c_str() + eq + 1);
+      if (key == "samples") q.samples = int(v);
+      if (key == "target_error") q.target_error = v;
+      if (key == "split_sum_control") q.split_sum_control = v != 0;
+    }
+  }
+  bool measure_time = true;
+  for (int i = 1; i < argc; ++i) measure_time = measure_time && std::strcmp(argv[i], "--no-timing");
+  if (envs.empty()) return 1;
   auto settings_for = [&](const api::Quality& q, api::Model model, const Env& env, int size) {
     compute::RenderSettings s;
     s.size = size;
@@ -176,6 +245,7 @@ int main(int argc, char** argv) {
   };
   std::map<std::string, Timing> timing;
   for (const auto& q : presets) {
+    if (!measure_time) break;
     auto s = settings_for(q, api::Model::Physical, envs[0], time_size);
     const bool reference = q.preset == "reference";
     std::vector<double> batch, alone;
@@ -214,7 +284,26 @@ int main(int argc, char** argv) {
     for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
       if (quick && model == api::Model::Gltf) continue;
       const auto t0 = std::chrono::steady_clock::now();
-      auto ref = render(jobs, settings_for(presets.back(), model, env, error_size));
+      const auto ref_settings = settings_for(presets.back(), model, env, error_size);
+      std::vector<std::string> cached(jobs.size());
+      bool all_cached = !cache.empty();
+      compute::RenderResult ref;
+      ref.linear.resize(jobs.size());
+      ref.display.resize(jobs.size());
+      for (std::size_t m = 0; m < jobs.size() && !cache.empty(); ++m) {
+        const std::string key = env.name + "|" + api::to_string(model) + "|" +
+                                std::to_string(error_size) + "|" + materials[m].name + "|" +
+                                api::quality_json(presets.back()).dump();
+        char name[32];
+        std::snprintf(name, sizeof name, "/%016zx.ref", std::hash<std::string>{}(key));
+        cached[m] = cache + name;
+        all_cached = all_cached && read_cached(cached[m], ref.linear[m], ref.display[m], ref);
+      }
+      if (!all_cached) {
+        ref = render(jobs, ref_settings);
+        for (std::size_t m = 0; m < jobs.size() && !cache.empty(); ++m)
+          write_cached(cached[m], ref.linear[m], ref.display[m], ref);
+      }
       const double ref_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::fprintf(stderr, "reference %s/%s: %d spp, RMS standard error %.4f (max %.3f), %.1f s\n",
@@ -241,7 +330,12 @@ int main(int argc, char** argv) {
               << presets[p].preset << "," << t.batch_ms << "," << t.alone_ms << "," << e.rmse_linear
               << "," << e.max_linear << "," << e.rmse8 << "," << e.psnr8 << "," << e.share_off
               << "\n";
+          std::fprintf(stderr, "  %-9s %-32s %6.2f/255\n", presets[p].preset.c_str(),
+                       materials[m].name.c_str(), e.rmse8);
         }
+        std::fprintf(stderr, "%s %s/%s: %d spp, standard error %.4f, %.1f ms\n",
+                     presets[p].preset.c_str(), env.name.c_str(), api::to_string(model), r.samples,
+                     r.std_error_rms, r.prepare_ms + r.render_ms);
       }
       for (std::size_t m = 0; m < jobs.size(); ++m) {
         detail << "| " << materials[m].name << " |";
@@ -258,11 +352,13 @@ int main(int argc, char** argv) {
           }
         }
         detail << "\n";
-        if (errs[2][m].rmse8 > 1.0) {
-          final_ok = false;
-          ladder_notes += "- " + env.name + "/" + api::to_string(model) + ", " + materials[m].name +
-                          ": final's 8-bit RMSE is " + std::to_string(errs[2][m].rmse8) + "/255\n";
-        }
+        for (std::size_t p = 0; p + 1 < presets.size(); ++p)
+          if (presets[p].preset == "final" && errs[p][m].rmse8 > 1.0) {
+            final_ok = false;
+            ladder_notes += "- " + env.name + "/" + api::to_string(model) + ", " +
+                            materials[m].name + ": final's 8-bit RMSE is " +
+                            std::to_string(errs[p][m].rmse8) + "/255\n";
+          }
       }
       for (std::size_t p = 0; p + 1 < presets.size(); ++p) {
         double w = 0;

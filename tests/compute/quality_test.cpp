@@ -17,6 +17,7 @@ api::Quality monte_carlo(int samples, api::Precision precision = api::Precision:
   q.samples = samples;
   q.target_error = 0;
   q.precision = precision;
+  q.split_sum_control = false;  // plain Monte Carlo (the control variate has its own tests)
   return q;
 }
 
@@ -64,13 +65,18 @@ double rmse(const compute::LinearImage& a, const compute::LinearImage& b, double
 
 TEST(QualityLadder, PresetsAreOrderedFastestFirstAndSelectable) {
   const auto& presets = api::quality_presets();
-  ASSERT_EQ(presets.size(), 4u);
+  ASSERT_EQ(presets.size(), 5u);
   EXPECT_EQ(presets[0].preset, "draft");
   EXPECT_EQ(presets[1].preset, "preview");
-  EXPECT_EQ(presets[2].preset, "final");
-  EXPECT_EQ(presets[3].preset, "reference");
-  EXPECT_EQ(presets[3].precision, api::Precision::Fp64);
-  EXPECT_GT(presets[3].target_error, 0.0);
+  EXPECT_EQ(presets[2].preset, "balanced");
+  EXPECT_EQ(presets[3].preset, "final");
+  EXPECT_EQ(presets[4].preset, "reference");
+  EXPECT_EQ(presets[4].precision, api::Precision::Fp64);
+  EXPECT_GT(presets[4].target_error, 0.0);
+  // The yardstick shares no variance reduction with the rungs it measures.
+  EXPECT_FALSE(presets[4].split_sum_control);
+  EXPECT_TRUE(presets[2].split_sum_control);
+  EXPECT_TRUE(presets[3].split_sum_control);
   EXPECT_FALSE(api::quality_preset("ultra").ok());
 }
 
@@ -227,6 +233,105 @@ TEST(QualityLadder, Fp32AndFp64AgreeWhereTheyShould) {
       EXPECT_LT(worst / scale, std::string(env) == "sun" ? 1e-3 : 1e-4);
     }
   }
+}
+
+// A map with a small, very bright sun over a dim sky gradient: the hard case for sampling.
+static std::shared_ptr<compute::EnvironmentImage> sun_map() {
+  auto env = std::make_shared<compute::EnvironmentImage>();
+  env->width = 128, env->height = 64, env->key = "test:sun-and-sky";
+  env->rgb.assign(128 * 64 * 3, 0.0f);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 128; ++x)
+      for (int c = 0; c < 3; ++c)
+        env->rgb[(y * 128 + x) * 3 + c] =
+            0.2f + 0.6f * float(64 - y) / 64.0f * (c == 2 ? 1.0f : 0.6f);
+  for (int y = 20; y < 23; ++y)
+    for (int x = 40; x < 43; ++x)
+      for (int c = 0; c < 3; ++c) env->rgb[(y * 128 + x) * 3 + c] = 300.0f;
+  return env;
+}
+
+// The split sum as a control variate changes the noise, never the mean: against plain Monte
+// Carlo with many samples (the same kernel without it, another seed), the per-pixel differences
+// average to 0 within their own noise (a z-test over the sphere's pixels). At equal samples it
+// lowers the error of a smooth dielectric, whose lobe sees smooth light; elsewhere (rough
+// metal, under a small sun) it is measured and printed: there it barely changes the error.
+TEST(QualityLadder, SplitSumControlVariateIsUnbiased) {
+  const int size = 24;
+  std::vector<compute::SwatchJob> jobs = {{plain_material(1.0f, 1, 0.3f), 1.5},
+                                          {plain_material(0.02f, 0, 0.05f), 2.42},
+                                          {plain_material(0.8f, 0, 1.0f), 1.5}};
+  for (const char* env : {"studio", "sun"}) {
+    compute::RenderSettings s;
+    s.size = size;
+    s.want_display = false;
+    s.custom_environment = std::string(env) == "sun" ? sun_map() : nullptr;
+    s.environment = s.custom_environment ? s.custom_environment->key : env;
+    s.quality = monte_carlo(4096);
+    s.quality.seed = 11;
+    auto truth = render_or_die(jobs, s);
+    s.quality = monte_carlo(1024);
+    s.quality.split_sum_control = true;
+    auto cv = render_or_die(jobs, s);
+    s.quality = monte_carlo(64);
+    auto plain64 = render_or_die(jobs, s);
+    s.quality.split_sum_control = true;
+    auto cv64 = render_or_die(jobs, s);
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      double sum = 0, sum_sq = 0;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < truth.linear[j].rgba.size(); i += 4) {
+        if (truth.linear[j].rgba[i + 3] <= 0) continue;
+        const double d = double(cv.linear[j].rgba[i + 1]) - truth.linear[j].rgba[i + 1];
+        sum += d;
+        sum_sq += d * d;
+        ++n;
+      }
+      const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum_sq / n - mean * mean));
+      const double e_plain = rmse(plain64.linear[j], truth.linear[j]);
+      const double e_cv = rmse(cv64.linear[j], truth.linear[j]);
+      std::printf(
+          "%s, material %zu: mean difference %.2e (noise %.2e); RMSE at 64 spp %.2e plain, "
+          "%.2e with it\n",
+          env, j, mean, sd / std::sqrt(double(n)), e_plain, e_cv);
+      EXPECT_LT(std::abs(mean), 4 * sd / std::sqrt(double(n)) + 1e-5) << env << " material " << j;
+      if (j == 1) {
+        EXPECT_LT(e_cv, 0.9 * e_plain) << env;
+      }
+    }
+  }
+}
+
+// Adaptive stopping: with a target, each swatch stops on its own estimated error. A smooth
+// mirror-like ball (noise only from the pixel footprint) stops long before a rough metal, and
+// each reports the samples it took and an estimate below the target (or it hit the cap).
+TEST(QualityLadder, AdaptiveStoppingStopsEachSwatchOnItsOwnTarget) {
+  compute::RenderSettings s;
+  s.size = 32;
+  s.want_display = false;
+  s.quality = monte_carlo(2048);
+  s.quality.target_error = 0.01;
+  std::vector<compute::SwatchJob> jobs = {{plain_material(0.02f, 0, 0.0f), 1.5},
+                                          {plain_material(1.0f, 1, 0.5f), 1.5}};
+  auto r = render_or_die(jobs, s);
+  ASSERT_EQ(r.job_samples.size(), 2u);
+  ASSERT_EQ(r.job_std_error.size(), 2u);
+  std::printf("smooth: %d spp, error %.4f; rough: %d spp, error %.4f\n", r.job_samples[0],
+              r.job_std_error[0], r.job_samples[1], r.job_std_error[1]);
+  EXPECT_LT(r.job_samples[0], r.job_samples[1]);
+  EXPECT_EQ(r.samples, r.job_samples[1]);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_GT(r.job_samples[j], 0);
+    EXPECT_GT(r.job_std_error[j], 0.0);
+    if (r.job_samples[j] < 2048) {
+      EXPECT_LT(r.job_std_error[j], 0.01);
+    }
+  }
+  // Alone, the smooth ball takes what it took beside the rough one: the same samples (the sums
+  // may round differently, as dispatches split them differently).
+  auto alone = render_or_die({jobs[0]}, s);
+  EXPECT_EQ(alone.job_samples[0], r.job_samples[0]);
+  EXPECT_LT(rmse(alone.linear[0], r.linear[0]), 1e-5);
 }
 
 }  // namespace swatchd::test

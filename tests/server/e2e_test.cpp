@@ -610,9 +610,9 @@ TEST(E2eQuality, InfoListsThePresetsFastestFirstWithTheirParameters) {
   ASSERT_TRUE(j.contains("quality")) << j.dump();
   EXPECT_EQ(j["quality"]["default"], "preview");
   const auto& presets = j["quality"]["presets"];
-  ASSERT_EQ(presets.size(), 4u);
-  const char* names[] = {"draft", "preview", "final", "reference"};
-  for (int i = 0; i < 4; ++i) {
+  ASSERT_EQ(presets.size(), 5u);
+  const char* names[] = {"draft", "preview", "balanced", "final", "reference"};
+  for (int i = 0; i < 5; ++i) {
     EXPECT_EQ(presets[i]["name"], names[i]);
     for (const char* key : {"integrator", "samples", "aa", "env_width", "precision"})
       EXPECT_TRUE(presets[i].contains(key)) << names[i] << " lacks " << key;
@@ -624,9 +624,9 @@ TEST(E2eQuality, EveryPresetAndAKnobOverrideRender) {
   GltfBuilder b;
   b.material("grey").base_color(0.8, 0.8, 0.8, 1).metallic(0).roughness(0.3);
   const std::string doc = b.gltf_json();
-  for (const char* q :
-       {"quality=draft", "quality=preview", "quality=final&samples=16",
-        "quality=reference&samples=64", "integrator=monte-carlo&samples=8&precision=fp64"}) {
+  for (const char* q : {"quality=draft", "quality=preview", "quality=balanced&samples=8",
+                        "quality=final&samples=16", "quality=reference&samples=64",
+                        "integrator=monte-carlo&samples=8&precision=fp64"}) {
     auto res = s.client()->Post((std::string("/v1/swatches?size=16&") + q).c_str(), doc,
                                 "model/gltf+json");
     ASSERT_TRUE(res) << q;
@@ -640,7 +640,7 @@ TEST(E2eQuality, EveryPresetAndAKnobOverrideRender) {
   auto unknown = s.client()->Post("/v1/swatches?size=16&quality=ultra", doc, "model/gltf+json");
   ASSERT_TRUE(unknown);
   EXPECT_EQ(unknown->status, 422);
-  EXPECT_NE(unknown->body.find("draft, preview, final, reference"), std::string::npos);
+  EXPECT_NE(unknown->body.find("draft, preview, balanced, final, reference"), std::string::npos);
 }
 
 }  // namespace

@@ -54,7 +54,8 @@ TEST(Metrics, ScrapeIsPrometheusTextWithEveryFamily) {
         << body;
   }
   const Series m = swatchd::testkit::parse_scrape(body);
-  for (const char* preset : {"draft", "preview", "final", "reference"}) {  // 0 before any render
+  for (const char* preset :
+       {"draft", "preview", "balanced", "final", "reference"}) {  // 0 before any render
     const std::string key =
         std::string("swatchd_swatches_rendered_total{preset=\"") + preset + "\"}";
     EXPECT_EQ(m.count(key), 1u) << key;

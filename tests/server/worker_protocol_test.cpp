@@ -87,6 +87,7 @@ compute::RenderBatch full_batch() {
   s.quality.bounces = 5;
   s.quality.transmission_samples = 8;
   s.quality.target_error = 0.01;
+  s.quality.split_sum_control = true;
   s.quality.seed = 99;
   s.want_truncation = true;
   s.all_features = true;
@@ -122,6 +123,8 @@ compute::RenderResult full_result() {
   r.truncation = {{0.1f, 0.2f}, {}};
   r.std_error_rms = 0.003;
   r.std_error_max = 0.02;
+  r.job_samples = {64, 1024};
+  r.job_std_error = {0.004, 0.009};
   return r;
 }
 
@@ -211,6 +214,7 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.quality.bounces, 5);
   EXPECT_EQ(s.quality.transmission_samples, 8);
   EXPECT_EQ(s.quality.target_error, 0.01);
+  EXPECT_TRUE(s.quality.split_sum_control);
   EXPECT_EQ(s.quality.seed, 99u);
   EXPECT_TRUE(s.want_truncation);
   EXPECT_TRUE(s.all_features);
@@ -250,6 +254,8 @@ TEST(WorkerProtocol, RoundTripsAResultAndAnError) {
   EXPECT_EQ(r.truncation, want.truncation);
   EXPECT_EQ(r.std_error_rms, 0.003);
   EXPECT_EQ(r.std_error_max, 0.02);
+  EXPECT_EQ(r.job_samples, (std::vector<int>{64, 1024}));
+  EXPECT_EQ(r.job_std_error, (std::vector<double>{0.004, 0.009}));
 
   wire::Reply bad;
   bad.id = 6;
