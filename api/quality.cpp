@@ -15,19 +15,17 @@ const std::vector<Quality>& quality_presets() {
 
     Quality preview;  // the defaults of Quality
 
-    Quality balanced;  // Monte Carlo around the split sum: a few samples of the difference
+    Quality balanced;  // Monte Carlo at a few samples per pixel
     balanced.preset = "balanced";
     balanced.integrator = Integrator::MonteCarlo;
     balanced.samples = 64;
     balanced.bounces = 32;
-    balanced.split_sum_control = true;
 
     Quality final_q;
     final_q.preset = "final";
     final_q.integrator = Integrator::MonteCarlo;
     final_q.samples = 1024;
     final_q.bounces = 64;
-    final_q.split_sum_control = true;
     // Each swatch stops once its RMS relative standard error is below 0.4 % (checked from 8
     // batches of 64 on), 1024 samples at most.
     final_q.target_error = 0.004;
@@ -68,7 +66,7 @@ nlohmann::json quality_json(const Quality& q) {
           {"irradiance_width", q.irradiance_width},
           {"precision", std::string(option_words::kPrecision[static_cast<int>(q.precision)])},
           {"target_error", q.target_error},
-          {"split_sum_control", q.split_sum_control},
+          {"light_samples", q.light_samples},
           {"bounces", q.bounces},
           {"transmission_samples", q.transmission_samples},
           {"seed", q.seed}};

@@ -43,9 +43,9 @@ struct Quality {
   // luminance, relative to max(value, 0.05)), root mean square over the image, is below this
   // (or `samples` is reached); 0 = exactly `samples`.
   double target_error = 0;
-  // Monte Carlo: the split sum's specular term as a control variate (samples estimate only the
-  // difference from it; swatch_mc.comp). Never on `reference`, the yardstick it is checked by.
-  bool split_sum_control = false;
+  // Monte Carlo: environment samples per path (MIS with the path's one BSDF sample, counted in
+  // the weights; swatch_mc.comp). 1 on `reference`, the yardstick the others are checked by.
+  int light_samples = 1;
   // Monte Carlo sequences are seeded: deterministic output. No preset changes it.
   unsigned seed = static_cast<unsigned>(default_integer("seed"));
 };

@@ -22,7 +22,9 @@ struct MonteCarloPush {
   std::int32_t size, job_base, background;
   std::uint32_t seed, first_sample, sample_count, batch;
   std::int32_t bounces;
-  std::int32_t slot_base, pad[3];  // the first job's slot in its chunk's buffers
+  std::int32_t slot_base;      // the first job's slot in its chunk's buffers
+  std::int32_t light_samples;  // environment samples per path
+  std::int32_t pad[2];
   std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
@@ -112,14 +114,16 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   for (const Chunk& c : chunks) {
     Defines defines = kernel_defines(s.model, c.span);
     if (fp64) defines["PRECISION_FP64"] = "1";
-    if (s.quality.split_sum_control) defines["SPLIT_SUM_CONTROL"] = "1";
     auto kernel = device.kernel("swatch_mc.comp", defines, spec);
     if (!kernel) return kernel.error();
     kernels.push_back(*kernel);
   }
   if (auto st = allocate_accumulators(device, pixels, fp64 ? 8 : 4, chunks); !st) return st;
   const int bounces = std::clamp(s.quality.bounces, 1, 256);
-  SampleSchedule schedule = plan_samples(s.quality.samples, bounces);
+  const int light_samples = std::clamp(s.quality.light_samples, 1, 16);
+  // Each sample's loops: its interior chords and its environment samples (both nest in the
+  // sample loop; see plan_samples).
+  SampleSchedule schedule = plan_samples(s.quality.samples, bounces + light_samples - 1);
   // Stopping on a target needs a spread of batch means: at least 8 batches within the cap.
   const bool adaptive = s.quality.target_error > 0;
   if (adaptive)
@@ -168,7 +172,8 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
                                                    schedule.batch,
                                                    bounces,
                                                    int(j),
-                                                   {0, 0, 0},
+                                                   light_samples,
+                                                   {0, 0},
                                                    environment_frame(s)}),
                          groups_for(s.size, kSwatchWorkgroup.x),
                          groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(end - j)});

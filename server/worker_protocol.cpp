@@ -197,7 +197,7 @@ void put(Writer& w, const api::Quality& q) {
   w.i32(q.bounces);
   w.i32(q.transmission_samples);
   w.f64(q.target_error);
-  w.boolean(q.split_sum_control);
+  w.i32(q.light_samples);
   w.u32(q.seed);
 }
 void get(Reader& r, api::Quality& q) {
@@ -214,7 +214,7 @@ void get(Reader& r, api::Quality& q) {
   r.i32(q.bounces);
   r.i32(q.transmission_samples);
   r.f64(q.target_error);
-  r.boolean(q.split_sum_control);
+  r.i32(q.light_samples);
   r.u32(q.seed);
 }
 

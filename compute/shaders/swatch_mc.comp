@@ -2,8 +2,8 @@
 // Monte Carlo integration of the same material model as swatch.comp (material.glsl), for the
 // accurate end of the quality ladder. Per sample: a jittered camera ray over the pixel (a box
 // filter), and at a hit one BSDF sample (GGX visible normals or cosine, chosen by lobe albedo)
-// plus one environment sample (luminance CDF), combined by multiple importance sampling with the
-// power heuristic. Below roughness 0.01 (alpha 1e-4) the specular lobe is a delta: it is
+// plus `light_samples` environment samples (luminance CDF), combined by multiple importance
+// sampling with the power heuristic (sample counts in the weights). Below roughness 0.01 (alpha 1e-4) the specular lobe is a delta: it is
 // evaluated exactly along the mirror direction, the other lobes still by MIS.
 // Variance reduction: the diffuse base is a control variate. Its integral against the
 // environment is the irradiance level (a brute-force cosine convolution), added exactly; Monte
@@ -63,7 +63,8 @@ layout(push_constant) uniform Push {
   uint batch;         // samples per batch (a power of two)
   int bounces;        // interior chords traced through a transmissive ball
   int slot_base;      // job_base's slot in this chunk's buffers (each job may stop on its own)
-  int pad0, pad1, pad2;
+  int light_samples;  // environment samples per path (technique 2), >= 1
+  int pad1, pad2;
   vec4 env_frame;     // world -> the environment map's frame (environment.glsl)
 } pc;
 
@@ -169,9 +170,8 @@ real coat_lobe(vec3 v, vec3 l, float cc, float alpha) {
   return real(cc) * f * ggx_dv(real(v.z), real(l.z), real(h.z), real(alpha));
 }
 
-// `base_scale` is what the sheen leaves of the whole base material (1 without sheen). `lobe`:
-// the single-scattering GGX part of the result (what the split-sum control variate covers).
-real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale, out real3 lobe) {
+// `base_scale` is what the sheen leaves of the whole base material (1 without sheen).
+real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float base_scale) {
   real mu_v = max(real(v.z), 1e-4), mu_l = real(l.z);
   vec3 h = normalize(v + l);
   real v_dot_h = clamp(real(dot(v, h)), 0.0, 1.0);
@@ -210,7 +210,6 @@ real3 eval_bsdf(ViewTerms t, GpuMaterial m, vec3 v, vec3 l, bool mirror, float b
   real3 metal = f_m * spec;
 #endif
   real3 result = mix(dielectric, metal, real(t.metallic)) * real(base_scale);
-  lobe = mix(f_d, f_m, real(t.metallic)) * (spec * real(base_scale));
 #if defined(FEATURE_SHEEN)
   if (mu_l > 0.0) {
     float r = sheen_roughness_clamped(m.sheen.a);
@@ -326,19 +325,8 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
     vec3 f = mix(f_d, f_m, t.metallic) * base_scale;
     result += real3(f * env_radiance(reflect(-v_world, n)));
   }
-  // SPLIT_SUM_CONTROL: the split sum's specular term is a second control variate. Its integrand
-  // is the single-scattering GGX lobe times one constant radiance C (the prefiltered level at
-  // the mirror direction and this roughness, as swatch.comp lights it), so its integral is the
-  // lobe's directional albedo (the lookup table) times C, added exactly; the two techniques
-  // below estimate only lobe x (L - C), small wherever the light is smooth across the lobe.
-  vec3 cv_light = vec3(0.0);
-#if defined(SPLIT_SUM_CONTROL)
-  if (!mirror) {
-    cv_light = env_specular(reflect(-v_world, n), t.roughness);
-    result += real3(mix(t.ss_dielectric, t.ss_metal, t.metallic) * base_scale * cv_light);
-  }
-#endif
   real p_spec = 0.0;
+  real n_light = real(pc.light_samples);
   if (!mirror) {
     float ls = luminance(e_spec), lr = luminance(e_rest);
     p_spec = real(ls + lr > 0.0 ? clamp(ls / (ls + lr), 0.1, 0.9) : 0.5);
@@ -360,33 +348,22 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
       real pdf_e = real(env_pdf_uv(uv));
       if (pdf_b > 0.0) {
-        real3 lobe;
-        real3 f = eval_bsdf(t, m, v, l, mirror, base_scale, lobe);
-#if defined(SPLIT_SUM_CONTROL)
-        result += (f * real3(env_bilinear_uv(env_layout.spec[0], uv)) - lobe * real3(cv_light)) *
-                  real(l.z) * (mis_weight(pdf_b, pdf_e) / pdf_b);
-#else
-        result += f * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) * (mis_weight(pdf_b, pdf_e) / pdf_b);
-#endif
+        real3 f = eval_bsdf(t, m, v, l, mirror, base_scale);
+        result += f * real(l.z) * real3(env_bilinear_uv(env_layout.spec[0], uv)) * (mis_weight(pdf_b, n_light * pdf_e) / pdf_b);
       }
     }
   }
-  // Technique 2: sample the environment.
-  {
+  // Technique 2: sample the environment, light_samples times (MIS counts them: the power
+  // heuristic of n_light pdf_e against pdf_b, each sample weighted 1 / n_light).
+  for (int i = 0; i < pc.light_samples; ++i) {
     float pdf_e_f;
     vec3 lw = sample_environment(sample_2d(rng), pdf_e_f);
     vec3 l = vec3(dot(lw, tx), dot(lw, ty), dot(lw, n));
     real pdf_e = real(pdf_e_f);
     if (l.z > 0.0 && pdf_e > 0.0) {
       real pdf_b = bsdf_pdf(t, v, l, p_spec);
-      real3 lobe;
-      real3 f = eval_bsdf(t, m, v, l, mirror, base_scale, lobe);
-#if defined(SPLIT_SUM_CONTROL)
-      result += (f * real3(env_radiance(lw)) - lobe * real3(cv_light)) * real(l.z) *
-                (mis_weight(pdf_e, pdf_b) / pdf_e);
-#else
-      result += f * real(l.z) * real3(env_radiance(lw)) * (mis_weight(pdf_e, pdf_b) / pdf_e);
-#endif
+      real3 f = eval_bsdf(t, m, v, l, mirror, base_scale);
+      result += f * real(l.z) * real3(env_radiance(lw)) * (mis_weight(n_light * pdf_e, pdf_b) / (n_light * pdf_e));
     }
   }
   result = result * real(sf.occlusion) + real3(m.emissive.rgb);

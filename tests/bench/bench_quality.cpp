@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
 
   // --presets a,b: only these rungs (the reference is always measured); --set preset.samples=N
-  // or preset.target_error=E or preset.split_sum_control=0|1: try a rung's parameter.
+  // or preset.target_error=E or preset.light_samples=K: try a rung's parameter.
   std::vector<api::Quality> presets;
   for (const auto& q : api::quality_presets())
     if (q.preset == "reference" || only.empty() ||
@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
       const double v = std::atof(kv.c_str() + eq + 1);
       if (key == "samples") q.samples = int(v);
       if (key == "target_error") q.target_error = v;
-      if (key == "split_sum_control") q.split_sum_control = v != 0;
+      if (key == "light_samples") q.light_samples = int(v);
     }
   }
   bool measure_time = true;

@@ -17,7 +17,7 @@ api::Quality monte_carlo(int samples, api::Precision precision = api::Precision:
   q.samples = samples;
   q.target_error = 0;
   q.precision = precision;
-  q.split_sum_control = false;  // plain Monte Carlo (the control variate has its own tests)
+  q.light_samples = 1;  // one environment sample per path (more have their own test)
   return q;
 }
 
@@ -74,9 +74,7 @@ TEST(QualityLadder, PresetsAreOrderedFastestFirstAndSelectable) {
   EXPECT_EQ(presets[4].precision, api::Precision::Fp64);
   EXPECT_GT(presets[4].target_error, 0.0);
   // The yardstick shares no variance reduction with the rungs it measures.
-  EXPECT_FALSE(presets[4].split_sum_control);
-  EXPECT_TRUE(presets[2].split_sum_control);
-  EXPECT_TRUE(presets[3].split_sum_control);
+  EXPECT_EQ(presets[4].light_samples, 1);
   EXPECT_FALSE(api::quality_preset("ultra").ok());
 }
 
@@ -251,12 +249,14 @@ static std::shared_ptr<compute::EnvironmentImage> sun_map() {
   return env;
 }
 
-// The split sum as a control variate changes the noise, never the mean: against plain Monte
-// Carlo with many samples (the same kernel without it, another seed), the per-pixel differences
-// average to 0 within their own noise (a z-test over the sphere's pixels). At equal samples it
-// lowers the error of a smooth dielectric, whose lobe sees smooth light; elsewhere (rough
-// metal, under a small sun) it is measured and printed: there it barely changes the error.
-TEST(QualityLadder, SplitSumControlVariateIsUnbiased) {
+// More environment samples per path (MIS counts them) change the noise, never the mean: against
+// 4096 paths of one environment sample each (another seed), the per-pixel differences of 1024
+// paths of four average to 0 within their own noise (a z-test over the sphere's pixels). At
+// equal paths, four lower the error of every material under studio (measured: by 3-11 %).
+// Under the small sun they are measured and printed only: the environment technique already
+// takes the sun almost exactly, what is left is the highlight's variation over the pixel, and
+// gold r0.3 came out worse there at this seed (0.31 -> 0.51, a few bright pixels).
+TEST(QualityLadder, MoreLightSamplesKeepTheMeanAndLowerTheNoise) {
   const int size = 24;
   std::vector<compute::SwatchJob> jobs = {{plain_material(1.0f, 1, 0.3f), 1.5},
                                           {plain_material(0.02f, 0, 0.05f), 2.42},
@@ -271,32 +271,32 @@ TEST(QualityLadder, SplitSumControlVariateIsUnbiased) {
     s.quality.seed = 11;
     auto truth = render_or_die(jobs, s);
     s.quality = monte_carlo(1024);
-    s.quality.split_sum_control = true;
-    auto cv = render_or_die(jobs, s);
+    s.quality.light_samples = 4;
+    auto more = render_or_die(jobs, s);
     s.quality = monte_carlo(64);
-    auto plain64 = render_or_die(jobs, s);
-    s.quality.split_sum_control = true;
-    auto cv64 = render_or_die(jobs, s);
+    auto one64 = render_or_die(jobs, s);
+    s.quality.light_samples = 4;
+    auto more64 = render_or_die(jobs, s);
     for (std::size_t j = 0; j < jobs.size(); ++j) {
       double sum = 0, sum_sq = 0;
       std::size_t n = 0;
       for (std::size_t i = 0; i < truth.linear[j].rgba.size(); i += 4) {
         if (truth.linear[j].rgba[i + 3] <= 0) continue;
-        const double d = double(cv.linear[j].rgba[i + 1]) - truth.linear[j].rgba[i + 1];
+        const double d = double(more.linear[j].rgba[i + 1]) - truth.linear[j].rgba[i + 1];
         sum += d;
         sum_sq += d * d;
         ++n;
       }
       const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum_sq / n - mean * mean));
-      const double e_plain = rmse(plain64.linear[j], truth.linear[j]);
-      const double e_cv = rmse(cv64.linear[j], truth.linear[j]);
+      const double e_one = rmse(one64.linear[j], truth.linear[j]);
+      const double e_more = rmse(more64.linear[j], truth.linear[j]);
       std::printf(
-          "%s, material %zu: mean difference %.2e (noise %.2e); RMSE at 64 spp %.2e plain, "
-          "%.2e with it\n",
-          env, j, mean, sd / std::sqrt(double(n)), e_plain, e_cv);
+          "%s, material %zu: mean difference %.2e (noise %.2e); RMSE at 64 paths %.2e with one "
+          "environment sample, %.2e with four\n",
+          env, j, mean, sd / std::sqrt(double(n)), e_one, e_more);
       EXPECT_LT(std::abs(mean), 4 * sd / std::sqrt(double(n)) + 1e-5) << env << " material " << j;
-      if (j == 1) {
-        EXPECT_LT(e_cv, 0.9 * e_plain) << env;
+      if (std::string(env) == "studio") {
+        EXPECT_LT(e_more, e_one) << "material " << j;
       }
     }
   }

@@ -87,7 +87,7 @@ compute::RenderBatch full_batch() {
   s.quality.bounces = 5;
   s.quality.transmission_samples = 8;
   s.quality.target_error = 0.01;
-  s.quality.split_sum_control = true;
+  s.quality.light_samples = 3;
   s.quality.seed = 99;
   s.want_truncation = true;
   s.all_features = true;
@@ -214,7 +214,7 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.quality.bounces, 5);
   EXPECT_EQ(s.quality.transmission_samples, 8);
   EXPECT_EQ(s.quality.target_error, 0.01);
-  EXPECT_TRUE(s.quality.split_sum_control);
+  EXPECT_EQ(s.quality.light_samples, 3);
   EXPECT_EQ(s.quality.seed, 99u);
   EXPECT_TRUE(s.want_truncation);
   EXPECT_TRUE(s.all_features);
