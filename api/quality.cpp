@@ -20,6 +20,9 @@ const std::vector<Quality>& quality_presets() {
     balanced.integrator = Integrator::MonteCarlo;
     balanced.samples = 64;
     balanced.bounces = 32;
+    // Four environment samples per path: under the warehouse map (64 x 64, physical) the worst
+    // panel error fell from 11.45 to 6.54/255 for 1.5x the CPU time (docs/quality.md).
+    balanced.light_samples = 4;
 
     Quality final_q;
     final_q.preset = "final";
