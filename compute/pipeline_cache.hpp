@@ -1,8 +1,8 @@
 // What a worker keeps on disk across restarts so that start-up does not redo its compiles: a
 // VkPipelineCache per device and the GGX table (compute/lookup_tables.cpp), in one folder
 // (SWATCHD_PIPELINE_CACHE_DIR), plus the prefiltered built-in environments
-// (compute/environment_store.hpp). Every file is checked before use; a short, foreign or corrupt
-// one is ignored and rewritten.
+// (compute/environment_store.hpp) and the kernels' SPIR-V (compute/spirv_cache.hpp). Every file is
+// checked before use; a short, foreign or corrupt one is ignored and rewritten.
 #pragma once
 
 #include <array>

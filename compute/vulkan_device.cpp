@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <future>
+#include <optional>
 
 #include "compute/fault_injection.hpp"
 #include "compute/pipeline_cache.hpp"
 #include "compute/shader_interface.hpp"
+#include "compute/spirv_cache.hpp"
 
 namespace swatchd::compute {
 namespace {
@@ -267,8 +269,17 @@ api::Expected<const Kernel*> Device::kernel(const std::string& shader, const Def
 api::Expected<std::unique_ptr<Kernel>> Device::build_kernel(
     const std::string& key, const std::string& shader, const Defines& defines,
     const KernelSpec& spec, const std::map<std::uint32_t, std::int32_t>& constants) {
-  auto spirv = compile_compute_shader(shader, defines);
-  if (!spirv) return spirv.error();
+  // The module from the cache folder if an earlier start compiled it (not while a shader fault
+  // is injected: the tests count on meeting it), else glslang's, stored for the next start.
+  const std::string variant = variant_key(shader, defines);
+  std::optional<std::vector<std::uint32_t>> spirv;
+  if (!fault_active(Fault::Shader)) spirv = load_cached_spirv(cache_dir_, variant);
+  if (!spirv) {
+    auto compiled = compile_compute_shader(shader, defines);
+    if (!compiled) return compiled.error();
+    store_cached_spirv(cache_dir_, variant, *compiled);
+    spirv = std::move(*compiled);
+  }
   auto interface = read_shader_interface(*spirv, shader);
   if (!interface) return interface.error();
   for (std::uint32_t id : interface->spec_constants)
