@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <new>
 #include <string>
@@ -51,6 +52,19 @@ wire::Reply render_one(compute::Renderer& renderer, const wire::RenderRequest& r
   return reply;
 }
 
+// Compiles the variant most first requests need while the worker waits for its first frame: a
+// smallest-size swatch of the default material with display pixels only, as a PNG preview asks
+// for it. Renders are thread-safe, and a request that needs this variant meanwhile waits for
+// this one compile instead of starting its own. The image is dropped, and an error is left to
+// the request that needs the variant.
+void compile_first_variant(compute::Renderer& renderer) {
+  compute::RenderBatch batch;
+  batch.jobs.push_back({});
+  batch.settings.size = api::kSizeRange.min;
+  batch.settings.want_linear = false;
+  (void)renderer.render(batch);
+}
+
 }  // namespace
 
 int run_worker(compute::Renderer& renderer, int fd) {
@@ -61,6 +75,17 @@ int run_worker(compute::Renderer& renderer, int fd) {
   hello.environments = renderer.builtin_environments();
   if (!send(fd, wire::MessageType::Hello, wire::encode(hello))) return 0;
   compute::arm_render_faults();
+  // Not with faults injected: the tests that inject them count on their requests meeting them.
+  std::thread warm;
+  if (!compute::fault_active(compute::Fault::Alloc) &&
+      !compute::fault_active(compute::Fault::Shader))
+    warm = std::thread(compile_first_variant, std::ref(renderer));
+  struct Join {
+    std::thread& t;
+    ~Join() {
+      if (t.joinable()) t.join();
+    }
+  } join{warm};
   for (;;) {
     ReceivedFrame frame;
     const IoOutcome in = receive_frame(fd, kMaxRequestBytes, Clock::time_point::max(), frame);
