@@ -53,6 +53,22 @@ run_sharded() {
   return $status
 }
 
+# test_server tests left out under ASan, each for its reason:
+asan_skip=(
+  # time bounds set for an optimized build: a cache hit >= 10x faster than a render, a stopped
+  # or spinning worker killed within 100 ms of its deadline, a deadline answered in time
+  '*AtLeastTenTimesFaster'
+  'WorkerPool.AStoppedWorkerIsKilledAtTheDeadlineAndOthersAreUnaffected'
+  'WorkerPool.ASpinningWorkerIsFreedWithin100MsOfTheDeadline'
+  'ServeProcess.TimeoutMsEndsASlowRenderWith503DeadlineExceededByTheDeadline'
+  # checks that the HTTP process maps no Vulkan driver, and LD_PRELOAD (below) maps lavapipe
+  # into every process
+  'ServeProcess.RendersInAWorkerAndTheHttpProcessLoadsNoVulkanDriver'
+  # the long GPU sweep over every Khronos sample in ../shared (6.5 min here); the Release suite
+  # runs it
+  'E2eShared.*'
+)
+
 asan() {
   local dir=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz} start=$SECONDS
   bash "$root/deploy/install-deps.sh" --fuzz
@@ -70,7 +86,8 @@ asan() {
   export UBSAN_OPTIONS=suppressions=$supp/ubsan.supp:halt_on_error=1:print_stacktrace=1
   local status=0 t0=$SECONDS
   run_sharded "$dir/tests/test_api" || status=1
-  run_sharded "$dir/tests/test_server" || status=1
+  run_sharded "$dir/tests/test_server" --gtest_filter="-$(IFS=:; echo "${asan_skip[*]}")" ||
+    status=1
   echo "test-sanitizers: asan tests $((SECONDS - t0)) s, status $status"
   unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS LD_PRELOAD
   return $status
