@@ -15,25 +15,14 @@
 
 #include "compute/environment_cache.hpp"
 #include "compute/pipeline_cache.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace swatchd::compute {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("swatchd-environment-store-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using test::TempDir;
 
 std::unique_ptr<Device> device_with_cache(const std::string& dir) {
   auto d = Device::create("", dir);
@@ -99,7 +88,7 @@ TEST(ProgramBuildId, IsTheLinkersNoteInHex) {
 }
 
 TEST(EnvironmentStore, AStoredEnvironmentIsTheComputedOneReadWithoutAPrefilter) {
-  TempDir dir;
+  TempDir dir{"swatchd-environment-store-"};
   auto plain = device_with_cache("");
   ASSERT_TRUE(plain);
   EXPECT_EQ(stored_environment_path(*plain, "builtin:sky", small()), "") << "no folder, no file";
@@ -121,7 +110,7 @@ TEST(EnvironmentStore, AStoredEnvironmentIsTheComputedOneReadWithoutAPrefilter) 
 }
 
 TEST(EnvironmentStore, ATruncatedDamagedLongerOrForeignFileIsIgnoredAndRewritten) {
-  TempDir dir;
+  TempDir dir{"swatchd-environment-store-"};
   std::vector<std::uint8_t> expected, good;
   fs::path file, studio_file;
   {

@@ -14,25 +14,14 @@
 #include "compute/lookup_tables.hpp"
 #include "compute/pipeline_cache.hpp"
 #include "compute/vulkan_device.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace swatchd::compute {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("swatchd-pipeline-cache-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using test::TempDir;
 
 std::unique_ptr<Device> device_with_cache(const std::string& dir) {
   auto d = Device::create("", dir);
@@ -115,7 +104,7 @@ TEST(PipelineCacheHeader, AcceptsOnlyAWholeHeaderOfThisDevice) {
 }
 
 TEST(DevicePipelineCache, WritesItsFileAndReadsItBackAtTheNextStart) {
-  TempDir dir;
+  TempDir dir{"swatchd-pipeline-cache-"};
   {
     auto d = device_with_cache(dir.path.string());
     ASSERT_TRUE(d);
@@ -134,7 +123,7 @@ TEST(DevicePipelineCache, WritesItsFileAndReadsItBackAtTheNextStart) {
 }
 
 TEST(DevicePipelineCache, ATruncatedOrForeignFileIsIgnoredAndReplaced) {
-  TempDir dir;
+  TempDir dir{"swatchd-pipeline-cache-"};
   {
     auto d = device_with_cache(dir.path.string());
     ASSERT_TRUE(d);
@@ -171,7 +160,7 @@ std::vector<std::uint8_t> ggx_bytes(const LookupTables& t) {
 }
 
 TEST(GgxTableCache, ACachedTableIsTheComputedOneAndABadFileIsRecomputed) {
-  TempDir dir;
+  TempDir dir{"swatchd-pipeline-cache-"};
   auto computed_dev = device_with_cache("");
   ASSERT_TRUE(computed_dev);
   auto computed = LookupTables::create(*computed_dev);

@@ -14,26 +14,14 @@
 #include "compute/pipeline_cache.hpp"
 #include "compute/shader_compiler.hpp"
 #include "compute/vulkan_device.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace swatchd::compute {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("swatchd-spirv-cache-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using test::TempDir;
 
 void write_bytes(const std::string& p, const std::vector<std::uint8_t>& data) {
   std::ofstream(p, std::ios::binary | std::ios::trunc)
@@ -43,7 +31,7 @@ void write_bytes(const std::string& p, const std::vector<std::uint8_t>& data) {
 const std::string kVariant = variant_key("fma_probe.comp", {});
 
 TEST(SpirvCache, AStoredModuleIsTheCompiledOne) {
-  TempDir dir;
+  TempDir dir{"swatchd-spirv-cache-", true};
   EXPECT_EQ(spirv_cache_path("", kVariant), "") << "no folder, no file";
   auto spirv = compile_compute_shader("fma_probe.comp", {});
   ASSERT_TRUE(spirv) << spirv.error().detail;
@@ -57,7 +45,7 @@ TEST(SpirvCache, AStoredModuleIsTheCompiledOne) {
 }
 
 TEST(SpirvCache, ADeviceStoresTheModulesItCompiles) {
-  TempDir dir;
+  TempDir dir{"swatchd-spirv-cache-", true};
   auto d = Device::create("", dir.path.string());
   ASSERT_TRUE(d) << d.error().detail;
   ASSERT_TRUE((*d)->kernel("fma_probe.comp", {}, {{64, 1}, 8, {}}));
@@ -71,7 +59,7 @@ TEST(SpirvCache, ADeviceStoresTheModulesItCompiles) {
 }
 
 TEST(SpirvCache, ATruncatedDamagedLongerOrForeignFileIsIgnored) {
-  TempDir dir;
+  TempDir dir{"swatchd-spirv-cache-", true};
   auto spirv = compile_compute_shader("fma_probe.comp", {});
   ASSERT_TRUE(spirv) << spirv.error().detail;
   store_cached_spirv(dir.path.string(), kVariant, *spirv);
