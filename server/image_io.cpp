@@ -1,5 +1,7 @@
 #include "server/image_io.hpp"
 
+#include "server/exr_header.hpp"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
@@ -27,46 +29,6 @@ api::Expected<std::string> encode(const char* fake_name, const OIIO::ImageSpec& 
   if (!out->open(fake_name, spec) || !out->write_image(data_type, data, xstride) || !out->close())
     return api::make_error(api::ErrorCode::Internal, "encoding failed: " + out->geterror());
   return std::string(bytes.begin(), bytes.end());
-}
-
-// Where the C string starting at `pos` ends (its NUL), if it does within max_len characters.
-std::optional<std::size_t> cstring_end(const std::string& b, std::size_t pos, std::size_t max_len) {
-  const std::size_t stop = std::min(b.size(), pos + max_len + 1);
-  for (std::size_t i = pos; i < stop; ++i)
-    if (b[i] == '\0') return i;
-  return std::nullopt;
-}
-
-// OpenEXR allocates every header attribute's declared size before reading its value (800 MB for
-// a 40-byte file: found by the environment fuzz target, docs/fuzzing.md). So the header is walked
-// here first: version 2, single part (an environment is one image), and every attribute's size
-// within the bytes. Returns what is wrong, or nothing.
-std::optional<std::string> exr_header_problem(const std::string& b) {
-  if (b.size() < 8) return "shorter than an OpenEXR header";
-  const auto* u = reinterpret_cast<const unsigned char*>(b.data());
-  const std::uint32_t version = u[4] | (u[5] << 8) | (u[6] << 16) | (std::uint32_t(u[7]) << 24);
-  if ((version & 0xFF) != 2) return "OpenEXR version " + std::to_string(version & 0xFF) + ", not 2";
-  if (version & 0x1800) return "a multi-part or deep OpenEXR file; only single-part images";
-  const std::size_t max_name = (version & 0x400) ? 255 : 31;
-  std::size_t pos = 8;
-  for (int count = 0; count <= 1024; ++count) {
-    const auto name_end = cstring_end(b, pos, max_name);
-    if (!name_end) return "a header attribute name is unterminated or too long";
-    if (*name_end == pos) return std::nullopt;  // the empty name ends the header
-    const auto type_end = cstring_end(b, *name_end + 1, max_name);
-    if (!type_end) return "a header attribute type is unterminated or too long";
-    pos = *type_end + 1;
-    if (b.size() - pos < 4) return "the header ends inside an attribute";
-    const auto* s = u + pos;
-    const std::int32_t size =
-        static_cast<std::int32_t>(s[0] | (s[1] << 8) | (s[2] << 16) | (std::uint32_t(s[3]) << 24));
-    pos += 4;
-    if (size < 0 || std::size_t(size) > b.size() - pos)
-      return "a header attribute declares " + std::to_string(size) +
-             " bytes, past the end of the file";
-    pos += std::size_t(size);
-  }
-  return "more than 1024 header attributes";
 }
 
 }  // namespace
@@ -107,7 +69,7 @@ api::Expected<std::shared_ptr<compute::EnvironmentImage>> decode_environment(
                            "those two formats are accepted, detected by their magic bytes",
                            field);
   if (name == std::string("environment.exr")) {
-    if (auto problem = exr_header_problem(bytes))
+    if (auto problem = exr_header_problem(bytes, limits.max_environment_side))
       return api::make_error(api::ErrorCode::InvalidOption,
                              "environment: not a valid OpenEXR header (" + *problem + ")", field);
   }

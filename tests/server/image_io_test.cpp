@@ -66,4 +66,42 @@ TEST(DecodeEnvironment, MultiPartExrIsRefusedFromTheHeader) {
   EXPECT_NE(env.error().detail.find("single-part"), std::string::npos) << env.error().detail;
 }
 
+// The environment fuzz target's second out-of-memory finding: a channel list whose entries run
+// past the size it declares. OpenEXR reads a chlist entry by entry, not by its size, so it then
+// read the next attribute from the wrong offset and allocated the 1.7 GB that "size" said.
+TEST(DecodeEnvironment, ExrChannelListLongerThanItsSizeIsRefusedFromTheHeader) {
+  std::string exr("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+  exr += std::string("channels\0chlist\0", 16);
+  exr += std::string("\x12\x00\x00\x00", 4);  // 18 bytes, but the entry and its end take 19
+  exr += std::string("R\0", 2) + std::string(16, '\x01') + std::string("\0", 1);
+  exr += std::string("\0", 1);
+  auto env = decode_environment(exr, {}, "k");
+  ASSERT_FALSE(env.ok());
+  EXPECT_EQ(env.error().code, ErrorCode::InvalidOption);
+  EXPECT_NE(env.error().detail.find("attribute channels"), std::string::npos) << env.error().detail;
+}
+
+// A fixed-size type is read by its layout whatever the attribute declares: a box2i of 4 bytes
+// would shift every later attribute by 12.
+TEST(DecodeEnvironment, ExrFixedSizeAttributeOfTheWrongSizeIsRefused) {
+  std::string exr("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+  exr += std::string("dataWindow\0box2i\0", 17);
+  exr += std::string("\x04\x00\x00\x00", 4) + std::string(4, '\0') + std::string("\0", 1);
+  auto env = decode_environment(exr, {}, "k");
+  ASSERT_FALSE(env.ok());
+  EXPECT_NE(env.error().detail.find("a box2i attribute of 4 bytes, not 16"), std::string::npos)
+      << env.error().detail;
+}
+
+// OpenEXR sizes its offset table from the data window before OIIO sees the image's size.
+TEST(DecodeEnvironment, ExrDataWindowPastTheSideLimitIsRefusedFromTheHeader) {
+  swatchd::api::Limits limits;
+  limits.max_environment_side = 4;
+  auto env = decode_environment(tiny_exr(), limits, "k");  // 8 x 4
+  ASSERT_FALSE(env.ok());
+  EXPECT_EQ(env.error().code, ErrorCode::InvalidOption);
+  EXPECT_NE(env.error().detail.find("a data window of 8 x 4 pixels"), std::string::npos)
+      << env.error().detail;
+}
+
 }  // namespace
