@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -239,25 +240,37 @@ Status apply_knob(Quality& q, const std::string& name, const std::string& value)
   }
   auto v = parse_ranged(name, value);
   if (!v) return v.error();
-  if (name == "samples") {
+  // The integer knobs that are plain fields of Quality.
+  static const std::map<std::string, int Quality::*, std::less<>> fields = {
+      {"aa", &Quality::aa},
+      {"env_width", &Quality::env_width},
+      {"prefilter_samples", &Quality::prefilter_samples},
+      {"specular_levels", &Quality::specular_levels},
+      {"bounces", &Quality::bounces},
+      {"transmission_samples", &Quality::transmission_samples}};
+  if (auto f = fields.find(name); f != fields.end()) {
+    q.*(f->second) = *v;
+  } else if (name == "samples") {
     q.samples = *v;
     q.target_error = 0;  // an explicit count is exact, not progressive
-  } else if (name == "aa") {
-    q.aa = *v;
-  } else if (name == "env_width") {
-    q.env_width = *v;
-  } else if (name == "prefilter_samples") {
-    q.prefilter_samples = *v;
-  } else if (name == "specular_levels") {
-    q.specular_levels = *v;
-  } else if (name == "bounces") {
-    q.bounces = *v;
-  } else if (name == "transmission_samples") {
-    q.transmission_samples = *v;
   } else if (name == "seed") {
     q.seed = static_cast<unsigned>(*v);
+  } else {
+    return make_error(ErrorCode::Internal, name + ": a quality knob that is not applied", name);
   }
   return ok_status();
+}
+
+// The Integer options that are plain fields of SwatchOptions.
+const std::map<std::string, int SwatchOptions::*, std::less<>>& integer_fields() {
+  static const std::map<std::string, int SwatchOptions::*, std::less<>> fields = {
+      {"size", &SwatchOptions::size},
+      {"png_compression", &SwatchOptions::png_compression},
+      {"webp_quality", &SwatchOptions::webp_quality},
+      {"jpeg_quality", &SwatchOptions::jpeg_quality},
+      {"avif_quality", &SwatchOptions::avif_quality},
+      {"timeout_ms", &SwatchOptions::timeout_ms}};
+  return fields;
 }
 
 bool valid_environment_name(const std::string& s) {
@@ -297,7 +310,11 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
                         name + ": value longer than " + std::to_string(kMaxParamLength) + " bytes",
                         name);
 
-    if (name == "ior") {
+    if (auto f = integer_fields().find(name); f != integer_fields().end()) {
+      auto v = parse_ranged(name, value);
+      if (!v) return v.error();
+      o.*(f->second) = *v;
+    } else if (name == "ior") {
       auto v = parse_iors(value, limits);
       if (!v) return v.error();
       o.iors = std::move(*v);
@@ -305,10 +322,6 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_materials(value, limits);
       if (!v) return v.error();
       o.materials = std::move(*v);
-    } else if (name == "size") {
-      auto v = parse_ranged(name, value);
-      if (!v) return v.error();
-      o.size = *v;
     } else if (name == "environment") {
       if (!valid_environment_name(value))
         return invalid(
@@ -326,22 +339,6 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_enum<Tonemap>(name, value);
       if (!v) return v.error();
       o.tonemap = *v;
-    } else if (name == "png_compression") {
-      auto v = parse_ranged(name, value);
-      if (!v) return v.error();
-      o.png_compression = *v;
-    } else if (name == "webp_quality") {
-      auto v = parse_ranged(name, value);
-      if (!v) return v.error();
-      o.webp_quality = *v;
-    } else if (name == "jpeg_quality") {
-      auto v = parse_ranged(name, value);
-      if (!v) return v.error();
-      o.jpeg_quality = *v;
-    } else if (name == "avif_quality") {
-      auto v = parse_ranged(name, value);
-      if (!v) return v.error();
-      o.avif_quality = *v;
     } else if (name == "format") {
       auto v = parse_enum<Format>(name, value);
       if (!v) return v.error();
@@ -358,10 +355,6 @@ Expected<SwatchOptions> parse_options(const Params& params, const Limits& limits
       auto v = parse_choice(option(name), value);
       if (!v) return v.error();
       o.strict = option(name).choices[*v] == "true";
-    } else if (name == "timeout_ms") {
-      auto v = parse_ranged(name, value);
-      if (!v) return v.error();
-      o.timeout_ms = *v;
     } else if (name == "quality") {
       auto q = quality_preset(value);
       if (!q) return q.error();
