@@ -3,41 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "api/srgb.hpp"
+#include "api/box_filter.hpp"
+#include "api/srgb8.hpp"
 
 namespace swatchd::compute {
 namespace {
 
-const std::array<float, 256>& srgb_table() {
-  static const std::array<float, 256> t = [] {
-    std::array<float, 256> out{};
-    for (int i = 0; i < 256; ++i) {
-      const double c = i / 255.0;
-      out[std::size_t(i)] = float(api::srgb_decode(c));
-    }
-    return out;
-  }();
-  return t;
-}
-
-// thresholds[k] = linear value of the sRGB code k + 0.5: codes below it round to k or less.
-const std::array<float, 255>& srgb_thresholds() {
-  static const std::array<float, 255> t = [] {
-    std::array<float, 255> out{};
-    for (int k = 0; k < 255; ++k) {
-      const double c = (k + 0.5) / 255.0;
-      out[std::size_t(k)] = float(api::srgb_decode(c));
-    }
-    return out;
-  }();
-  return t;
-}
-
-std::uint8_t linear_to_unorm8(float v) {
-  if (!(v > 0.0f)) return 0;
-  if (v >= 1.0f) return 255;
-  return std::uint8_t(std::lround(v * 255.0f));
-}
+using api::box_taps;
+using api::linear_to_srgb8;
+using api::linear_to_unorm8;
 
 int sanitize_filter(int f, bool mag) {
   if (f == kFilterNearest || f == kFilterLinear) return f;
@@ -51,29 +25,6 @@ int sanitize_wrap(int w) {
 
 float finite_or(float v, float fallback) {
   return std::isfinite(v) ? v : fallback;
-}
-
-// Per destination index: the source range and the weights (area of overlap / footprint).
-struct Taps {
-  int first = 0;
-  std::vector<float> w;
-};
-
-std::vector<Taps> box_taps(int n, int m) {
-  std::vector<Taps> out(std::size_t(std::max(m, 0)));
-  const double ratio = double(n) / double(m);
-  for (int i = 0; i < m; ++i) {
-    const double a = i * ratio, b = (i + 1) * ratio;
-    const int j0 = int(std::floor(a));
-    const int j1 = std::min(n, int(std::ceil(b)));
-    Taps& t = out[std::size_t(i)];
-    t.first = j0;
-    for (int j = j0; j < j1; ++j) {
-      const double overlap = std::min(b, double(j + 1)) - std::max(a, double(j));
-      t.w.push_back(float(std::max(overlap, 0.0) / ratio));
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -97,29 +48,6 @@ bool texture_image_valid(const TextureImage& image) {
          image.rgba.size() == std::size_t(image.width) * std::size_t(image.height) * 4;
 }
 
-float srgb8_to_linear(std::uint8_t code) {
-  return srgb_table()[code];
-}
-
-std::uint8_t linear_to_srgb8(float linear) {
-  if (!(linear > 0.0f)) return 0;
-  if (linear >= 1.0f) return 255;
-  // A coarse table gives the code at the bucket's lower end; the exact thresholds finish it
-  // (at most a step or two: the steepest part, the linear segment, is 0.8 codes per bucket).
-  static const std::array<std::uint8_t, 4097> coarse = [] {
-    std::array<std::uint8_t, 4097> out{};
-    const auto& t = srgb_thresholds();
-    for (int i = 0; i <= 4096; ++i)
-      out[std::size_t(i)] =
-          std::uint8_t(std::upper_bound(t.begin(), t.end(), float(i) / 4096.0f) - t.begin());
-    return out;
-  }();
-  const auto& t = srgb_thresholds();
-  int code = coarse[std::size_t(linear * 4096.0f)];
-  while (code < 255 && linear >= t[std::size_t(code)]) ++code;
-  return std::uint8_t(code);
-}
-
 std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, int nw, int nh) {
   if (w == 2 * nw && h == 2 * nh) {  // the usual mip step: plain 2x2 means
     std::vector<float> out(std::size_t(nw) * nh * 4);
@@ -138,7 +66,7 @@ std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, i
   std::vector<float> rows(std::size_t(nw) * h * 4, 0.0f);  // horizontal pass
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < nw; ++x) {
-      const Taps& t = tx[std::size_t(x)];
+      const api::BoxTaps& t = tx[std::size_t(x)];
       float acc[4] = {0, 0, 0, 0};
       for (std::size_t k = 0; k < t.w.size(); ++k) {
         const float* p = &src[(std::size_t(y) * w + std::size_t(t.first) + k) * 4];
@@ -148,7 +76,7 @@ std::vector<float> box_downsample(const std::vector<float>& src, int w, int h, i
     }
   std::vector<float> out(std::size_t(nw) * nh * 4, 0.0f);  // vertical pass
   for (int y = 0; y < nh; ++y) {
-    const Taps& t = ty[std::size_t(y)];
+    const api::BoxTaps& t = ty[std::size_t(y)];
     for (std::size_t k = 0; k < t.w.size(); ++k) {
       const float* row = &rows[(std::size_t(t.first) + k) * nw * 4];
       float* dst = &out[std::size_t(y) * nw * 4];
@@ -178,7 +106,7 @@ void append_mip_chain(const TextureImage& image, std::vector<std::uint32_t>& out
   // Level 1 straight from the bytes (no float copy of level 0: its pages dominate otherwise).
   std::array<float, 256> unit{};
   for (int i = 0; i < 256; ++i) unit[std::size_t(i)] = float(i) / 255.0f;
-  const std::array<float, 256>& colour = image.srgb ? srgb_table() : unit;
+  const std::array<float, 256>& colour = image.srgb ? api::srgb8_to_linear_table() : unit;
   int w = image.width, h = image.height;
   std::vector<float> cur;
   const int w1 = std::max(1, w >> 1), h1 = std::max(1, h >> 1);

@@ -87,11 +87,6 @@ constexpr std::uint32_t pack_rgba8(std::uint8_t r, std::uint8_t g, std::uint8_t 
          (std::uint32_t(a) << 24);
 }
 
-// The piecewise sRGB transfer (IEC 61966-2-1), exact for every 8-bit code.
-float srgb8_to_linear(std::uint8_t code);
-// Linear [0, 1] -> the nearest 8-bit sRGB code (rounding in the encoded domain); NaN -> 0.
-std::uint8_t linear_to_srgb8(float linear);
-
 // Every level of a valid image, level 0 first (the words as stored in TextureTables::texels).
 std::vector<std::uint32_t> build_mip_chain(const TextureImage& image);
 void append_mip_chain(const TextureImage& image,

@@ -1,6 +1,7 @@
 #include "server/texture_decode.hpp"
 
-#include "api/srgb.hpp"
+#include "api/box_filter.hpp"
+#include "api/srgb8.hpp"
 #include "server/image_io.hpp"
 
 #include <OpenImageIO/filesystem.h>
@@ -94,57 +95,6 @@ std::uint32_t be32(const std::string& s, std::size_t at) {
          std::uint32_t(p[3]);
 }
 
-const std::array<float, 256>& srgb_table() {
-  static const std::array<float, 256> t = [] {
-    std::array<float, 256> out{};
-    for (int i = 0; i < 256; ++i) {
-      const double c = i / 255.0;
-      out[std::size_t(i)] = float(api::srgb_decode(c));
-    }
-    return out;
-  }();
-  return t;
-}
-
-std::uint8_t encode_srgb8(float v) {
-  static const std::array<float, 255> thresholds = [] {
-    std::array<float, 255> out{};
-    for (int k = 0; k < 255; ++k) {
-      const double c = (k + 0.5) / 255.0;
-      out[std::size_t(k)] = float(api::srgb_decode(c));
-    }
-    return out;
-  }();
-  if (!(v > 0.0f)) return 0;
-  return std::uint8_t(std::upper_bound(thresholds.begin(), thresholds.end(), v) -
-                      thresholds.begin());
-}
-
-std::uint8_t encode_unorm8(float v) {
-  if (!(v > 0.0f)) return 0;
-  if (v >= 1.0f) return 255;
-  return std::uint8_t(std::lround(v * 255.0f));
-}
-
-// Exact-area box weights of one axis, n -> m (m <= n).
-struct Taps {
-  int first = 0;
-  std::vector<float> w;
-};
-std::vector<Taps> box_taps(int n, int m) {
-  std::vector<Taps> out(static_cast<std::size_t>(m));
-  const double ratio = double(n) / double(m);
-  for (int i = 0; i < m; ++i) {
-    const double a = i * ratio, b = (i + 1) * ratio;
-    const int j0 = int(std::floor(a)), j1 = std::min(n, int(std::ceil(b)));
-    out[std::size_t(i)].first = j0;
-    for (int j = j0; j < j1; ++j)
-      out[std::size_t(i)].w.push_back(
-          float(std::max(std::min(b, double(j + 1)) - std::max(a, double(j)), 0.0) / ratio));
-  }
-  return out;
-}
-
 std::size_t mip_texels(int w, int h) {
   std::size_t n = 0;
   for (int k = 0; k < 15; ++k) {
@@ -174,10 +124,10 @@ std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba,
                                           int nw, int nh, bool srgb) {
   // Streams over destination rows: each source row is converted to float (linear light for
   // colour), filtered horizontally, and accumulated into the destination row it overlaps.
-  std::array<float, 256> to_lin = srgb_table(), to_unit{};
+  std::array<float, 256> to_lin = api::srgb8_to_linear_table(), to_unit{};
   for (int i = 0; i < 256; ++i) to_unit[std::size_t(i)] = float(i) / 255.0f;
   if (!srgb) to_lin = to_unit;
-  const auto tx = box_taps(w, nw), ty = box_taps(h, nh);
+  const auto tx = api::box_taps(w, nw), ty = api::box_taps(h, nh);
   const bool integer_x = w % nw == 0;  // every tap weight 1 / r
   const int rx = w / nw;
   std::vector<float> src_row(std::size_t(w) * 4), h_row(std::size_t(nw) * 4),
@@ -185,7 +135,7 @@ std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba,
   std::vector<std::uint8_t> out(std::size_t(nw) * nh * 4);
   for (int y = 0; y < nh; ++y) {
     std::fill(acc.begin(), acc.end(), 0.0f);
-    const Taps& ty_taps = ty[std::size_t(y)];
+    const api::BoxTaps& ty_taps = ty[std::size_t(y)];
     for (std::size_t k = 0; k < ty_taps.w.size(); ++k) {
       const std::uint8_t* p = &rgba[(std::size_t(ty_taps.first) + k) * w * 4];
       for (int x = 0; x < w; ++x) {
@@ -205,7 +155,7 @@ std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba,
         }
       } else {
         for (int x = 0; x < nw; ++x) {
-          const Taps& t = tx[std::size_t(x)];
+          const api::BoxTaps& t = tx[std::size_t(x)];
           float c4[4] = {0, 0, 0, 0};
           for (std::size_t j = 0; j < t.w.size(); ++j)
             for (int c = 0; c < 4; ++c)
@@ -219,8 +169,9 @@ std::vector<std::uint8_t> downscale_rgba8(const std::vector<std::uint8_t>& rgba,
     std::uint8_t* d = &out[std::size_t(y) * nw * 4];
     for (int x = 0; x < nw; ++x) {
       const float* c4 = &acc[std::size_t(x) * 4];
-      for (int c = 0; c < 3; ++c) d[x * 4 + c] = srgb ? encode_srgb8(c4[c]) : encode_unorm8(c4[c]);
-      d[x * 4 + 3] = encode_unorm8(c4[3]);
+      for (int c = 0; c < 3; ++c)
+        d[x * 4 + c] = srgb ? api::linear_to_srgb8(c4[c]) : api::linear_to_unorm8(c4[c]);
+      d[x * 4 + 3] = api::linear_to_unorm8(c4[3]);
     }
   }
   return out;

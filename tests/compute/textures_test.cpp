@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "api/gltf_upload.hpp"
+#include "api/srgb8.hpp"
 #include "compute/textures.hpp"
 
 namespace glsl {
@@ -15,6 +16,8 @@ namespace glsl {
 namespace swatchd::compute {
 namespace {
 
+using api::linear_to_srgb8;
+using api::srgb8_to_linear;
 using api::TextureSlot;
 
 // ---- the GLSL constants are api's -------------------------------------------------------------
