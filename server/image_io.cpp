@@ -31,6 +31,32 @@ api::Expected<std::string> encode(const char* fake_name, const OIIO::ImageSpec& 
   return std::string(bytes.begin(), bytes.end());
 }
 
+// OIIO 2.4's IOMemReader checks a read's end against the buffer by adding the offset, as
+// unsigned, to the size, so a negative offset (OpenEXR seeks to whatever its line offset table
+// says) copies from before the buffer: found by the environment fuzz target as a heap overflow
+// (docs/fuzzing.md, finding 5). This one refuses to seek outside the bytes and reads only
+// inside them.
+class BoundedMemReader final : public IOMemReader {
+ public:
+  using IOMemReader::IOMemReader;
+  bool seek(int64_t offset) override {
+    if (offset < 0 || offset > int64_t(m_buf.size())) return false;
+    m_pos = offset;
+    return true;
+  }
+  size_t read(void* buf, size_t size) override {
+    const size_t n = pread(buf, size, m_pos);
+    m_pos += int64_t(n);
+    return n;
+  }
+  size_t pread(void* buf, size_t size, int64_t offset) override {
+    if (offset < 0 || offset >= int64_t(m_buf.size())) return 0;
+    const size_t n = std::min(size, size_t(int64_t(m_buf.size()) - offset));
+    std::memcpy(buf, m_buf.data() + offset, n);
+    return n;
+  }
+};
+
 }  // namespace
 
 api::Expected<std::string> encode_exr(const float* rgba, int width, int height) {
@@ -146,7 +172,7 @@ api::Expected<DecodedImage> decode_image(const std::string& bytes) {
 MemoryImageInput open_image_in_memory(const std::string& bytes, const char* name,
                                       const OIIO::ImageSpec& config) {
   MemoryImageInput r;
-  r.proxy = std::make_unique<IOMemReader>(bytes.data(), bytes.size());
+  r.proxy = std::make_unique<BoundedMemReader>(bytes.data(), bytes.size());
   r.in = OIIO::ImageInput::create(name, false, &config, r.proxy.get());
   if (!r.in) {
     (void)OIIO::geterror();  // clear the thread's pending error

@@ -3,10 +3,13 @@
 // found by the environment fuzz target, docs/fuzzing.md).
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
 #include "server/image_io.hpp"
+#include "tests/support/build_paths.hpp"
 
 namespace {
 
@@ -102,6 +105,22 @@ TEST(DecodeEnvironment, ExrDataWindowPastTheSideLimitIsRefusedFromTheHeader) {
   EXPECT_EQ(env.error().code, ErrorCode::InvalidOption);
   EXPECT_NE(env.error().detail.find("a data window of 8 x 4 pixels"), std::string::npos)
       << env.error().detail;
+}
+
+// The environment fuzz target's heap overflow (docs/fuzzing.md, finding 5): line offsets that
+// OpenEXR follows to before the file, which OIIO 2.4's IOMemReader read from outside its buffer.
+// Under ASan (deploy/test-sanitizers.sh asan) a read outside the bytes fails this test; in any
+// build the file must be refused as the client's bad file.
+TEST(DecodeEnvironment, ExrLineOffsetsBeforeTheFileAreRefusedWithoutReadingOutsideIt) {
+  const std::string path = std::string(swatchd::test::source_dir()) +
+                           "/tests/fuzz/regressions/environment/exr_negative_line_offset_overflow";
+  std::ifstream f(path, std::ios::binary);
+  ASSERT_TRUE(f) << path;
+  const std::string exr((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  auto env = decode_environment(exr, {}, "k");
+  ASSERT_FALSE(env.ok());
+  EXPECT_EQ(env.error().code, ErrorCode::InvalidOption) << env.error().detail;
+  EXPECT_EQ(env.error().field, "environment");
 }
 
 }  // namespace
