@@ -53,20 +53,28 @@ run_sharded() {
   return $status
 }
 
-# test_server tests left out under ASan, each for its reason:
-asan_skip=(
-  # time bounds set for an optimized build: a cache hit >= 10x faster than a render, a stopped
-  # or spinning worker killed within 100 ms of its deadline, a deadline answered in time
+# test_server tests left out under a sanitizer, each for its reason. Time bounds set for an
+# optimized build: a cache hit >= 10x faster than a render, a stopped or spinning worker killed
+# within 100 ms of its deadline, a deadline answered in time.
+timing_bound=(
   '*AtLeastTenTimesFaster'
   'WorkerPool.AStoppedWorkerIsKilledAtTheDeadlineAndOthersAreUnaffected'
   'WorkerPool.ASpinningWorkerIsFreedWithin100MsOfTheDeadline'
   'ServeProcess.TimeoutMsEndsASlowRenderWith503DeadlineExceededByTheDeadline'
-  # checks that the HTTP process maps no Vulkan driver, and LD_PRELOAD (below) maps lavapipe
-  # into every process
-  'ServeProcess.RendersInAWorkerAndTheHttpProcessLoadsNoVulkanDriver'
-  # the long GPU sweep over every Khronos sample in ../shared (6.5 min here); the Release suite
-  # runs it
-  'E2eShared.*'
+)
+# The long GPU sweep over every Khronos sample in ../shared (6.5 min in Release, past its read
+# timeouts under TSan); the Release suite runs it.
+shared_sweep='E2eShared.*'
+# Checks that the HTTP process maps no Vulkan driver. Under ASan, LD_PRELOAD (below) maps
+# lavapipe into every process; under TSan, Debian's gcc links without --as-needed whenever
+# -fsanitize is given (`gcc -dumpspecs`), so the binary keeps libvulkan as a NEEDED library and
+# every process maps it. The Release suite runs it.
+vulkan_map='ServeProcess.RendersInAWorkerAndTheHttpProcessLoadsNoVulkanDriver'
+asan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map")
+tsan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map"
+  # TSan's shadow memory multiplies a process's resident set (the small render that must pass
+  # reached 267 MiB against the test's 256 MiB limit)
+  'WorkerPool.AWorkerPastItsMemoryLimitIsKilled'
 )
 
 asan() {
@@ -100,7 +108,8 @@ tsan() {
   echo "test-sanitizers: tsan build $((SECONDS - start)) s"
   export TSAN_OPTIONS=suppressions=$supp/tsan.supp:halt_on_error=1:second_deadlock_stack=1
   local status=0 t0=$SECONDS
-  run_sharded "$dir/tests/test_server" || status=1
+  run_sharded "$dir/tests/test_server" --gtest_filter="-$(IFS=:; echo "${tsan_skip[*]}")" ||
+    status=1
   echo "test-sanitizers: tsan tests $((SECONDS - t0)) s, status $status"
   unset TSAN_OPTIONS
   return $status
