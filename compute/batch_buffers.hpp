@@ -22,6 +22,8 @@ struct BatchTables {
   const TextureBuffers& textures;
   const Buffer& lut;    // the GGX table
   const Buffer& sheen;  // the sheen table, or a stand-in for variants that never read it
+  // The environment per pixel (environment_table.hpp) for chunks that read it, else null.
+  const Buffer* env_table = nullptr;
 };
 
 // A chunk of jobs (batch_plan.hpp) with its output buffers; an integrator allocates the ones

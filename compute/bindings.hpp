@@ -28,6 +28,7 @@ enum class Binding : std::uint32_t {
   PrefilterSourceLayout = 16,
   ProbeQueries = 17,
   ProbeResults = 18,
+  EnvTable = 19,
 };
 
 enum class SpecConstant : std::uint32_t {
@@ -42,7 +43,7 @@ struct BindingName {
   Binding binding;
   const char* glsl;
 };
-inline constexpr std::array<BindingName, 19> kBindingNames = {{
+inline constexpr std::array<BindingName, 20> kBindingNames = {{
     {Binding::Materials, "BINDING_MATERIALS"},
     {Binding::EnvTexels, "BINDING_ENV_TEXELS"},
     {Binding::EnvLayout, "BINDING_ENV_LAYOUT"},
@@ -62,6 +63,7 @@ inline constexpr std::array<BindingName, 19> kBindingNames = {{
     {Binding::PrefilterSourceLayout, "BINDING_PREFILTER_SOURCE_LAYOUT"},
     {Binding::ProbeQueries, "BINDING_PROBE_QUERIES"},
     {Binding::ProbeResults, "BINDING_PROBE_RESULTS"},
+    {Binding::EnvTable, "BINDING_ENV_TABLE"},
 }};
 
 struct SpecConstantName {

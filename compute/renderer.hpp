@@ -76,6 +76,9 @@ struct RenderSettings {
   // Benchmarks only: render every job with the all-features kernel (an "ubershader", what the
   // per-material variants save; tests/bench/bench_variants.cpp).
   bool all_features = false;
+  // Tests and benchmarks only: false makes every swatch look the environment up itself, not in
+  // the per-pixel table plain swatches share (compute/environment_table.hpp).
+  bool environment_table = true;
 };
 
 struct RenderBatch {

@@ -39,14 +39,23 @@ void compile_variants(Device& device, const std::vector<Defines>& variants,
   for (std::thread& t : pool) t.join();
 }
 
-Defines chunk_defines(const RenderSettings& s, const Chunk& c) {
+Defines chunk_defines(const RenderSettings& s, const BatchTables& t, const Chunk& c) {
   Defines defines = kernel_defines(s.model, c.span);
   if (s.quality.lighting == api::Lighting::Draft) defines["LIGHTING_DRAFT"] = "1";
   if (!c.linear) defines["OUTPUT_DISPLAY"] = "1";  // display pixels only: written here
+  if (t.env_table != nullptr && reads_environment_table(s, c.span)) defines["ENV_TABLE"] = "1";
   return defines;
 }
 
 }  // namespace
+
+bool reads_environment_table(const RenderSettings& s, const ChunkSpan& chunk) {
+  if (s.quality.integrator != api::Integrator::SplitSum || std::clamp(s.quality.aa, 1, 8) != 1)
+    return false;
+  for (const char* moves : {"TEXTURE_NORMAL", "TEXTURE_CLEARCOAT_NORMAL", "FEATURE_ANISOTROPY"})
+    if (chunk.features.count(moves) > 0) return false;
+  return true;
+}
 
 api::Status render_split_sum(Device& device, const RenderSettings& s, const BatchTables& t,
                              std::vector<Chunk>& chunks, RenderResult& result) {
@@ -56,7 +65,7 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
   const int paths = split_sum_paths(s.quality.transmission_samples, aa, bounces);
   const KernelSpec spec{kSwatchWorkgroup, sizeof(SwatchPush), lookup_table_sizes()};
   std::vector<Defines> variants;
-  for (const Chunk& c : chunks) variants.push_back(chunk_defines(s, c));
+  for (const Chunk& c : chunks) variants.push_back(chunk_defines(s, t, c));
   compile_variants(device, variants, spec);
   std::vector<Dispatch> pass;
   for (std::size_t i = 0; i < chunks.size(); ++i) {
@@ -73,6 +82,7 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
     else
       buffers.push_back({Binding::Linear, c.linear.get()});
     buffers.push_back({Binding::Truncation, c.truncation.get()});
+    if (variants[i].count("ENV_TABLE") > 0) buffers.push_back({Binding::EnvTable, t.env_table});
     SwatchPush push{
         s.size, int(c.span.first),       background_code(s.background), aa, paths, bounces, 0, 0,
         {},     tonemap_code(s.tonemap), matte_code(s.background)};

@@ -10,6 +10,12 @@
 
 namespace swatchd::compute {
 
+// Whether the chunk's kernel can read the environment from an EnvironmentTables table (its
+// ENV_TABLE variant): analytic coverage (aa 1), and no feature that moves the shading normal
+// or the reflection (a normal map, a clear coat normal map, anisotropy).
+bool reads_environment_table(const RenderSettings& settings, const ChunkSpan& chunk);
+
+// `tables.env_table`, if set, is the table of the batch's environment, size and turn.
 api::Status render_split_sum(Device& device, const RenderSettings& settings,
                              const BatchTables& tables, std::vector<Chunk>& chunks,
                              RenderResult& result);

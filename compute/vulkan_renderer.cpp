@@ -8,6 +8,7 @@
 #include "compute/batch_buffers.hpp"
 #include "compute/batch_plan.hpp"
 #include "compute/environment_cache.hpp"
+#include "compute/environment_table.hpp"
 #include "compute/features.hpp"
 #include "compute/gpu_encoding.hpp"
 #include "compute/lookup_tables.hpp"
@@ -83,6 +84,17 @@ class VulkanRenderer final : public Renderer {
     auto chunks = allocate_chunks(plan, pixels, !fused_display, s.want_display);
     if (!chunks) return chunks.error();
 
+    // The environment per pixel, shared by every plain swatch of this size (and kept for the
+    // next request), when a chunk can read it: part of the environment lookup, so its one
+    // kernel is not counted among the batch's variants.
+    std::shared_ptr<const Buffer> env_table;
+    if (!monte_carlo && s.environment_table &&
+        std::any_of(plan.chunks.begin(), plan.chunks.end(),
+                    [&](const ChunkSpan& c) { return reads_environment_table(s, c); })) {
+      auto got = env_tables_.get(*env, s.size, environment_frame(s));
+      if (!got) return got.error();
+      env_table = std::move(*got);
+    }
     RenderResult result;
     for (std::size_t i = 0; i < n; ++i) result.job_variants.push_back(feature_key(features[i]));
     result.variants = distinct_sorted(result.job_variants);
@@ -96,7 +108,8 @@ class VulkanRenderer final : public Renderer {
                     [](const ChunkSpan& c) { return c.features.count("FEATURE_SHEEN") > 0; });
     auto sheen = tables_->sheen(sheen_needed);
     if (!sheen) return sheen.error();
-    const BatchTables tables{**materials, **env, textures, tables_->ggx(), **sheen};
+    const BatchTables tables{**materials,    **env,   textures,
+                             tables_->ggx(), **sheen, env_table.get()};
     auto status = monte_carlo
                       ? render_monte_carlo(*device_, s, tables, *chunks, batch.deadline, result)
                       : render_split_sum(*device_, s, tables, *chunks, result);
@@ -114,7 +127,9 @@ class VulkanRenderer final : public Renderer {
 
  private:
   VulkanRenderer(std::unique_ptr<Device> device, EnvironmentFileLoader load_environment_file)
-      : device_(std::move(device)), environments_(*device_, std::move(load_environment_file)) {}
+      : device_(std::move(device)),
+        environments_(*device_, std::move(load_environment_file)),
+        env_tables_(*device_) {}
 
   api::Status check(const RenderBatch& batch) const {
     const RenderSettings& s = batch.settings;
@@ -222,6 +237,7 @@ class VulkanRenderer final : public Renderer {
   std::unique_ptr<Device> device_;
   std::unique_ptr<LookupTables> tables_;
   EnvironmentCache environments_;
+  EnvironmentTables env_tables_;
 };
 
 }  // namespace

@@ -16,6 +16,7 @@
 #define BINDING_TEXTURE_TABLE 6   // GpuTexture per texture
 #define BINDING_TEXELS 7          // every texture's levels, RGBA8 per uint
 #define BINDING_MATERIAL_SLOTS 8  // GpuTextureSlot per job and slot
+#define BINDING_ENV_TABLE 19      // the environment per pixel of a plain swatch (env_table.comp)
 
 // What they write.
 #define BINDING_LINEAR 9        // linear RGBA per pixel (split sum writes, tonemap.comp reads)

@@ -2,7 +2,9 @@
 // Renders every swatch of a batch in one dispatch: x, y = pixel, z = swatch (job).
 // Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF,
 // LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), OUTPUT_DISPLAY (write
-// tone-mapped RGBA8, tonemap.glsl, instead of linear pixels: no second pass), and the material's
+// tone-mapped RGBA8, tonemap.glsl, instead of linear pixels: no second pass), ENV_TABLE (read
+// the environment at each pixel's shading point from env_table.comp's table instead of the
+// map: for materials that do not perturb the normal, analytic coverage only), and the material's
 // feature set (compute/features.cpp): FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION,
 // FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_IRIDESCENCE, FEATURE_ANISOTROPY, TEXTURE_<slot>.
 // Code for a feature the batch's materials lack is not compiled in.
@@ -16,6 +18,7 @@
 #include "bindings.glsl"
 #include "common.glsl"
 #include "scene.glsl"
+#include "coverage.glsl"
 #include "sampling.glsl"
 #include "random.glsl"
 
@@ -72,6 +75,41 @@ layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots {
 #include "textures.glsl"
 #include "surface.glsl"
 
+// The lighting of a shading point: the prefiltered radiance along `dir` for `roughness`, and
+// the irradiance at `n`. `table` is the point's first entry in env_table (ENV_TABLE), where
+// env_table.comp stored the same lookups at the same directions.
+#if defined(ENV_TABLE)
+layout(std430, binding = BINDING_ENV_TABLE) readonly buffer EnvTable { vec4 env_table[]; };
+#endif
+vec3 specular_light(vec3 dir, float roughness, int table) {
+#if defined(ENV_TABLE) && defined(LIGHTING_DRAFT)
+  int n = env_layout.counts.x;
+  return env_table[table + 1 + clamp(int(roughness * float(n - 1) + 0.5), 0, n - 1)].rgb;
+#elif defined(ENV_TABLE)
+  int n = env_layout.counts.x;  // as env_specular()
+  float lod = clamp(roughness, 0.0, 1.0) * float(n - 1);
+  int i0 = min(int(floor(lod)), n - 1);
+  int i1 = min(i0 + 1, n - 1);
+  vec3 a = env_table[table + 1 + i0].rgb;
+  if (i1 == i0) return a;
+  return mix(a, env_table[table + 1 + i1].rgb, lod - float(i0));
+#elif defined(LIGHTING_DRAFT)
+  // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
+  return env_specular_nearest(dir, roughness);
+#else
+  return env_specular(dir, roughness);
+#endif
+}
+vec3 diffuse_light(vec3 n, int table) {
+#if defined(LIGHTING_DRAFT)
+  return env_irradiance_sh(n);
+#elif defined(ENV_TABLE)
+  return env_table[table].rgb;
+#else
+  return env_irradiance(n);
+#endif
+}
+
 #if defined(FEATURE_TRANSMISSION)
 // The mean of what light entering at p brings (transmission.glsl), over the shading point's
 // paths: one when smooth (the path is deterministic), transmission_samples when rough. With
@@ -107,7 +145,8 @@ vec3 transmitted_light(GpuMaterial m, vec3 p, vec3 n, vec3 v, uint job, uvec2 pi
 #endif
 
 // `footprint`: the pixel's width in world units at p (texture mip selection).
-vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float footprint) {
+// `table`: the pixel's first env_table entry (ENV_TABLE).
+vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float footprint, int table) {
   Surface sf = surface_at(material, job, normalize(p), v, footprint);
   GpuMaterial m = sf.m;
   vec3 n = sf.n;
@@ -122,14 +161,8 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   // The stretched lobe by the bent normal (brdf.glsl); its albedo stays the table's.
   if (sf.aniso > 0.0) r_spec = anisotropic_reflection(n, v, sf.aniso_t, sf.aniso, t.roughness);
 #endif
-#if defined(LIGHTING_DRAFT)
-  // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
-  vec3 radiance = env_specular_nearest(r_spec, t.roughness);
-  vec3 irradiance = env_irradiance_sh(n);
-#else
-  vec3 radiance = env_specular(r_spec, t.roughness);
-  vec3 irradiance = env_irradiance(n);
-#endif
+  vec3 radiance = specular_light(r_spec, t.roughness, table);
+  vec3 irradiance = diffuse_light(n, table);
   // The dielectric base: diffuse, or (transmission) the light that comes through the ball.
   vec3 base_light = irradiance;
 #if defined(FEATURE_TRANSMISSION)
@@ -164,11 +197,7 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   if (cc > 0.0) {
     vec3 cn = sf.coat_n;
     float mu_c = clamp(dot(cn, v), 1e-4, 1.0);
-#if defined(LIGHTING_DRAFT)
-    vec3 cc_radiance = env_specular_nearest(reflect(-v, cn), cc_r);
-#else
-    vec3 cc_radiance = env_specular(reflect(-v, cn), cc_r);
-#endif
+    vec3 cc_radiance = specular_light(reflect(-v, cn), cc_r, table);  // cn = n with ENV_TABLE
     color = color * (1.0 - clearcoat_attenuation(mu_c, cc, cc_r)) +
             cc * clearcoat_albedo(mu_c, cc_r) * cc_radiance * sf.occlusion;
   }
@@ -184,38 +213,34 @@ void main() {
   GpuMaterial m = materials[job];
 
   float fsize = float(size);
-  float silhouette_px = 0.5 * fsize * TAN_SILHOUETTE / TAN_HALF_FOV;
-  vec2 half_size = vec2(0.5 * fsize);
-  vec2 centre = vec2(id.xy) + 0.5;
-  float dist = length(centre - half_size);
+  Coverage c = pixel_coverage(id.xy, fsize);
 
   vec3 sphere = vec3(0.0);
   vec3 behind = vec3(0.0);
   float covered = 0.0;  // fraction of the pixel the sphere covers
-  if (pc.aa_grid <= 1) {
-    // Analytic coverage: the silhouette is locally a straight edge across the pixel, so a box
-    // filter covers clamp(R - d + 1/2, 0, 1) of it. Shade once at the centroid of the covered
-    // part and once at the centroid of the uncovered part (two evaluations at most).
-    covered = clamp(silhouette_px - dist + 0.5, 0.0, 1.0);
-    vec2 radial = dist > 0.0 ? (centre - half_size) / dist : vec2(0.0);
+#if defined(ENV_TABLE)
+  const bool analytic = true;  // the host sets ENV_TABLE only for aa 1
+  int table = (int(id.y) * size + int(id.x)) * (env_layout.counts.x + 1);
+#else
+  bool analytic = pc.aa_grid <= 1;
+  int table = 0;
+#endif
+  if (analytic) {
+    // Analytic coverage (coverage.glsl).
+    covered = c.covered;
     float spread = 2.0 * TAN_HALF_FOV / fsize;
     if (covered > 0.0) {
-      float r_in = covered >= 1.0 ? dist : min(0.5 * (dist - 0.5 + silhouette_px), silhouette_px - 0.01);
-      vec3 d = camera_ray(half_size + radial * r_in, fsize);
+      vec3 d = covered_ray(c, fsize);
       vec3 p;
-      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS));
+      if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS), table);
       else covered = 0.0;  // float rounding grazed the edge: count the pixel as background
     }
-    if (covered < 1.0) {
-      float r_out = covered <= 0.0 ? dist : 0.5 * (silhouette_px + dist + 0.5);
-      vec3 d = camera_ray(half_size + radial * r_out, fsize);
-      behind = backdrop(pc.background, CAMERA_POS, d, spread);
-    }
+    if (covered < 1.0) behind = backdrop(pc.background, CAMERA_POS, uncovered_ray(c, covered, fsize), spread);
     sphere *= covered;
     behind *= 1.0 - covered;
   } else {
     // Supersampling: pixels within one pixel of the silhouette take aa_grid^2 samples.
-    int grid = abs(dist - silhouette_px) < 1.0 ? min(pc.aa_grid, 8) : 1;
+    int grid = abs(c.dist - c.silhouette) < 1.0 ? min(pc.aa_grid, 8) : 1;
     float spread = 2.0 * TAN_HALF_FOV / (fsize * float(grid));
     float inv = 1.0 / float(grid * grid);
     for (int sy = 0; sy < grid; ++sy) {
@@ -224,7 +249,7 @@ void main() {
         vec3 d = camera_ray(s, fsize);
         vec3 p;
         if (hit_unit_sphere(CAMERA_POS, d, p)) {
-          sphere += shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS)) * inv;
+          sphere += shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS), table) * inv;
           covered += inv;
         } else {
           behind += backdrop(pc.background, CAMERA_POS, d, spread) * inv;

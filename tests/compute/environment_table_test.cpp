@@ -1,0 +1,147 @@
+// compute/environment_table: plain swatches read the environment at their pixels from one
+// shared table (env_table.comp) and give exactly the images of swatches that look it up
+// themselves; the tables are kept per environment, size and turn, within their budget.
+#include "compute/environment_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "compute/environment_cache.hpp"
+#include "compute/gpu_encoding.hpp"
+#include "tests/compute/probe_device.hpp"
+#include "tests/compute/render_fixture.hpp"
+
+namespace swatchd::compute {
+namespace {
+
+// Materials whose variants read the table (every feature that keeps the normal), and one that
+// does not (anisotropy), in one batch.
+std::vector<SwatchJob> mixed_jobs() {
+  std::vector<SwatchJob> jobs;
+  for (float roughness : {0.0f, 0.13f, 0.5f, 0.77f, 1.0f})
+    for (float metallic : {0.0f, 1.0f})
+      jobs.push_back({test::plain_material(0.7f, metallic, roughness), 1.5});
+  jobs.push_back({test::plain_material(0.7f, 0.0f, 0.3f), 0.0});  // infinite IOR
+  api::Material coat = test::plain_material(0.5f, 0.0f, 0.6f);
+  coat.clearcoat = 1;
+  coat.clearcoat_roughness = 0.35f;
+  api::Material sheen = test::plain_material(0.5f, 0.0f, 0.4f);
+  sheen.sheen_color = {0.8f, 0.6f, 0.4f};
+  sheen.sheen_roughness = 0.5f;
+  api::Material glass = test::plain_material(1.0f, 0.0f, 0.25f);
+  glass.transmission = 1;
+  api::Material film = test::plain_material(0.5f, 1.0f, 0.2f);
+  film.iridescence = 1;
+  api::Material brushed = test::plain_material(0.8f, 1.0f, 0.4f);
+  brushed.anisotropy_strength = 0.6f;
+  for (const api::Material& m : {coat, sheen, glass, film, brushed}) jobs.push_back({m, 1.5});
+  return jobs;
+}
+
+// Largest difference between the two renders' pixels (linear values or display bytes).
+template <class Image>
+double largest_difference(const std::vector<Image>& a, const std::vector<Image>& b) {
+  double worst = 0;
+  for (std::size_t j = 0; j < a.size(); ++j)
+    for (std::size_t i = 0; i < a[j].rgba.size(); ++i)
+      worst = std::max(worst, std::abs(double(a[j].rgba[i]) - double(b[j].rgba[i])));
+  return worst;
+}
+
+void expect_same_with_and_without_table(RenderSettings s) {
+  RenderBatch batch;
+  batch.jobs = mixed_jobs();
+  batch.settings = s;
+  batch.settings.environment_table = false;
+  auto looked_up = test::shared_renderer().render(batch);
+  ASSERT_TRUE(looked_up) << looked_up.error().detail;
+  batch.settings.environment_table = true;
+  auto tabled = test::shared_renderer().render(batch);
+  ASSERT_TRUE(tabled) << tabled.error().detail;
+  ASSERT_EQ(looked_up->linear.size(), tabled->linear.size());
+  ASSERT_EQ(looked_up->display.size(), tabled->display.size());
+  EXPECT_EQ(largest_difference(looked_up->linear, tabled->linear), 0.0);
+  EXPECT_EQ(largest_difference(looked_up->display, tabled->display), 0.0);
+  for (std::size_t j = 0; j < tabled->linear.size(); ++j)  // -0 and NaN included
+    EXPECT_EQ(std::memcmp(looked_up->linear[j].rgba.data(), tabled->linear[j].rgba.data(),
+                          tabled->linear[j].rgba.size() * sizeof(float)),
+              0)
+        << "job " << j;
+}
+
+TEST(EnvironmentTable, LinearPixelsAreBitIdenticalWithAndWithoutTheTable) {
+  RenderSettings s;
+  s.size = 48;
+  s.want_display = true;
+  s.want_linear = true;  // the linear kernel, then the tone-map pass
+  s.environment_rotation = 37;
+  expect_same_with_and_without_table(s);
+}
+
+TEST(EnvironmentTable, DisplayPixelsAreBitIdenticalWithAndWithoutTheTable) {
+  RenderSettings s;
+  s.size = 64;
+  s.want_linear = false;  // the fused display kernel, as every PNG request
+  s.background.kind = api::Background::Kind::Environment;
+  expect_same_with_and_without_table(s);
+}
+
+TEST(EnvironmentTable, DraftLightingIsBitIdenticalWithAndWithoutTheTable) {
+  RenderSettings s;
+  s.size = 40;
+  s.want_linear = true;
+  s.quality = *api::quality_preset("draft");
+  s.quality.aa = 1;
+  expect_same_with_and_without_table(s);
+}
+
+PrefilterSettings small() {
+  PrefilterSettings p;
+  p.max_base_width = 16;
+  p.specular_levels = 3;
+  p.samples = 4;
+  p.irradiance_width = 8;
+  return p;
+}
+
+TEST(EnvironmentTables, ATableIsKeptPerEnvironmentSizeAndTurn) {
+  EnvironmentCache environments(probe_device(), {});
+  RenderSettings s;
+  s.environment = "white";
+  auto env = environments.get(s, small());
+  ASSERT_TRUE(env) << env.error().detail;
+  EnvironmentTables tables(probe_device());
+  const auto frame = environment_frame(s);
+  auto first = tables.get(*env, 32, frame);
+  ASSERT_TRUE(first) << first.error().detail;
+  ASSERT_NE(first->get(), nullptr);
+  EXPECT_EQ((*first)->size(), EnvironmentTables::table_bytes(32, 3));
+  EXPECT_EQ(tables.get(*env, 32, frame)->get(), first->get());
+  EXPECT_NE(tables.get(*env, 40, frame)->get(), first->get());
+  s.environment_rotation = 90;
+  EXPECT_NE(tables.get(*env, 32, environment_frame(s))->get(), first->get());
+  // The white furnace: irradiance / pi and every level are 1 wherever the sphere is.
+  const float* t = (*first)->as<float>();
+  const std::size_t centre = (16 * 32 + 16) * 4;  // pixel (16, 16), its 4 entries of vec4
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(t[(centre + k) * 4], 1.0f, 1e-4f) << "entry " << k;
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(t[k * 4], 0.0f) << "corner pixel, entry " << k;
+}
+
+TEST(EnvironmentTables, NoTablePastHalfTheBudget) {
+  EnvironmentCache environments(probe_device(), {});
+  RenderSettings s;
+  s.environment = "white";
+  auto env = environments.get(s, small());
+  ASSERT_TRUE(env) << env.error().detail;
+  EnvironmentTables tables(probe_device());
+  const int too_big = 1024;  // 1024^2 pixels x 4 entries x 16 bytes = 64 MB
+  ASSERT_GT(EnvironmentTables::table_bytes(too_big, 3), EnvironmentTables::kMaxBytes / 2);
+  auto none = tables.get(*env, too_big, environment_frame(s));
+  ASSERT_TRUE(none) << none.error().detail;
+  EXPECT_EQ(none->get(), nullptr);
+}
+
+}  // namespace
+}  // namespace swatchd::compute
