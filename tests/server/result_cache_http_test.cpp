@@ -1,6 +1,7 @@
 // The result cache over HTTP, against a FakeRenderer that counts renders: ETag, If-None-Match,
 // hits without a render, misses on any change, errors never cached; and, with the real renderer,
 // a repeat that is byte-identical and at least 10x faster.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <string>
@@ -134,7 +135,9 @@ TEST(ResultCacheRealRenderer, RepeatIsByteIdenticalAndAtLeastTenTimesFaster) {
     swatchd::server::ServiceConfig no_cache;
     no_cache.limits.result_cache_bytes = 0;
     swatchd::e2e::RealServer uncached({}, no_cache), cached;
-    const std::string q = std::string("/v1/swatches?size=128&ior=1.0,1.5&format=") + format;
+    // Four 256² swatches: a render of tens of milliseconds even with the environment table, so
+    // that the ratio measures the cache and not the machine's noise.
+    const std::string q = std::string("/v1/swatches?size=256&ior=1.0,1.5,2.0,2.5&format=") + format;
     // Two renders without the cache: a deterministic renderer gives the same bytes (for EXR this
     // needs image_io's fixed DateTime).
     auto r1 = uncached.client()->Post(q.c_str(), kRed, "model/gltf+json");
@@ -154,7 +157,8 @@ TEST(ResultCacheRealRenderer, RepeatIsByteIdenticalAndAtLeastTenTimesFaster) {
     };
     std::string miss_body, hit_body;
     const double miss_ms = timed(cached, miss_body);
-    const double hit_ms = timed(cached, hit_body);
+    double hit_ms = timed(cached, hit_body);  // the fastest of three hits: one may meet a stall
+    for (int i = 0; i < 2; ++i) hit_ms = std::min(hit_ms, timed(cached, hit_body));
     EXPECT_EQ(hit_body, miss_body) << format;
     EXPECT_EQ(hit_body, r1->body) << format;
     EXPECT_GE(miss_ms, 10 * hit_ms) << format << ": miss " << miss_ms << " ms, hit " << hit_ms;
