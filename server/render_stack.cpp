@@ -16,7 +16,9 @@ WorkerSizing size_workers(int cpus, int workers_flag) {
   cpus = std::max(1, cpus);
   WorkerSizing s;
   s.workers = workers_flag > 0 ? workers_flag : std::clamp(cpus, 2, 4);
-  s.threads_per_worker = std::max(1, cpus / s.workers);
+  // Every worker may use every CPU: a lone request renders on all of them, and busy workers
+  // share them (docs/deploy.md, "CPU quota").
+  s.threads_per_worker = cpus;
   return s;
 }
 
