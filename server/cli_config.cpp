@@ -180,7 +180,7 @@ const std::vector<ServeSetting>& serve_settings() {
        [](const ServeConfig& c) {
          return c.stack.workers > 0 ? std::to_string(c.stack.workers) : std::string();
        },
-       "the CPUs (quota) clamped to 2..4; LP_NUM_THREADS of each worker = the CPUs"},
+       "the CPUs (quota) clamped to 2..4; LP_NUM_THREADS per worker = CPUs / workers"},
       SWATCHD_AMOUNT_ROW("worker-memory-mb", "SWATCHD_WORKER_MEMORY_MB",
                          "resident MiB of one worker before it is killed and restarted (0 = none); "
                          "under a container memory limit, at most its share",

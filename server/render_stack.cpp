@@ -16,9 +16,7 @@ WorkerSizing size_workers(int cpus, int workers_flag) {
   cpus = std::max(1, cpus);
   WorkerSizing s;
   s.workers = workers_flag > 0 ? workers_flag : std::clamp(cpus, 2, 4);
-  // Every worker may use every CPU: a lone request renders on all of them, and busy workers
-  // share them (docs/deploy.md, "CPU quota").
-  s.threads_per_worker = cpus;
+  s.threads_per_worker = std::max(1, cpus / s.workers);
   return s;
 }
 

@@ -31,10 +31,10 @@ struct RenderStackConfig {
 
 struct WorkerSizing {
   int workers = 2;              // two at least: previews keep a lane while a long render runs
-  int threads_per_worker = 1;   // LP_NUM_THREADS of each: the CPUs, so one request uses them all
+  int threads_per_worker = 1;   // LP_NUM_THREADS of each, so workers x threads ~ the CPUs
   std::uint64_t memory_mb = 0;  // each worker's resident limit; 0 = none
 };
-// workers_flag > 0 is taken as given; else clamp(cpus, 2, 4). threads = max(1, cpus).
+// workers_flag > 0 is taken as given; else clamp(cpus, 2, 4). threads = max(1, cpus / workers).
 WorkerSizing size_workers(int cpus, int workers_flag);
 // The smaller of `worker_memory_mb` (0 = none) and the workers' share of a container memory
 // limit (server/container_limits), so that the workers together stay under the limit.

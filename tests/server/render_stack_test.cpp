@@ -10,26 +10,27 @@ namespace {
 using swatchd::server::size_workers;
 using swatchd::server::worker_memory_mb;
 
-// Each worker's lavapipe may use every CPU: a lone request renders on all of them (one 256²
-// preview: p50 33 -> 17 ms on 2 CPUs), and when every worker is busy they share the CPUs at the
-// same throughput (docs/performance.md, "Threads per worker").
-TEST(RenderStack, EveryWorkerMayUseEveryCpuAndThereAreAtLeastTwoLanes) {
+TEST(RenderStack, WorkersTimesThreadsMatchTheCpusAndNeverFallBelowTwoLanes) {
   for (int cpus = 1; cpus <= 32; ++cpus) {
     const auto s = size_workers(cpus, 0);
     EXPECT_GE(s.workers, 2) << cpus;  // a preview keeps a lane while a long render runs
     EXPECT_LE(s.workers, 4) << cpus;
-    EXPECT_EQ(s.threads_per_worker, cpus) << cpus;
+    EXPECT_GE(s.threads_per_worker, 1) << cpus;
+    if (cpus >= 2) {
+      EXPECT_LE(s.workers * s.threads_per_worker, cpus) << cpus;        // no oversubscription
+      EXPECT_GT(s.workers * (s.threads_per_worker + 1), cpus) << cpus;  // nor idle CPUs
+    }
   }
-  EXPECT_EQ(size_workers(2, 0).workers, 2);
+  EXPECT_EQ(size_workers(2, 0).threads_per_worker, 1);
   EXPECT_EQ(size_workers(8, 0).workers, 4);
-  EXPECT_EQ(size_workers(0, 0).threads_per_worker, 1);  // an unknown count plans for one CPU
+  EXPECT_EQ(size_workers(8, 0).threads_per_worker, 2);
 }
 
-TEST(RenderStack, AnExplicitWorkerCountIsKeptAndEachUsesEveryCpu) {
+TEST(RenderStack, AnExplicitWorkerCountIsKeptAndSplitsTheCpus) {
   EXPECT_EQ(size_workers(8, 1).workers, 1);
   EXPECT_EQ(size_workers(8, 1).threads_per_worker, 8);
   EXPECT_EQ(size_workers(2, 6).workers, 6);
-  EXPECT_EQ(size_workers(2, 6).threads_per_worker, 2);
+  EXPECT_EQ(size_workers(2, 6).threads_per_worker, 1);
 }
 
 TEST(RenderStack, AWorkersMemoryCapIsTheSmallerOfTheFlagAndItsShareOfTheContainer) {
