@@ -77,8 +77,9 @@ PY
     for fn in 'main' 'Device::create(' 'LookupTables::create' 'prefilter_environment' \
               'compile_compute_shader' 'vk::raii::Pipeline::Pipeline' 'lp_cs_tpool_worker' \
               'render_split_sum' 'Device::create_buffer' 'run_tonemap' 'encode_png' 'encode_sheet'; do
-      one=$(grep -F "$fn" "$work/one.txt" | head -1 | awk '{gsub(",","",$1); printf "%.1f", $1/1e6}')
-      bat=$(grep -F "$fn" "$work/batch.txt" | head -1 | awk '{gsub(",","",$1); printf "%.1f", $1/1e6}')
+      # A function not in the profile is a "-", not the end of the script (set -e, pipefail).
+      one=$(grep -F "$fn" "$work/one.txt" | head -1 | awk '{gsub(",","",$1); printf "%.1f", $1/1e6}' || true)
+      bat=$(grep -F "$fn" "$work/batch.txt" | head -1 | awk '{gsub(",","",$1); printf "%.1f", $1/1e6}' || true)
       echo "| \`$fn\` | ${one:--} | ${bat:--} |"
     done
   fi
