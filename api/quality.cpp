@@ -70,6 +70,8 @@ nlohmann::json quality_json(const Quality& q) {
           {"precision", std::string(option_words::kPrecision[static_cast<int>(q.precision)])},
           {"target_error", q.target_error},
           {"light_samples", q.light_samples},
+          {"filtered_samples", q.filtered_samples},
+          {"filtered_rays", q.filtered_rays},
           {"bounces", q.bounces},
           {"transmission_samples", q.transmission_samples},
           {"seed", q.seed}};

@@ -46,6 +46,12 @@ struct Quality {
   // Monte Carlo: environment samples per path (MIS with the path's one BSDF sample, counted in
   // the weights; swatch_mc.comp). 1 on `reference`, the yardstick the others are checked by.
   int light_samples = 1;
+  // Monte Carlo: > 0 = filtered importance sampling (Krivanek & Colbert 2008; swatch_mc.comp) of
+  // the variants it covers (opaque, no clear coat, no anisotropy), deterministic: this many GGX
+  // samples per camera ray, read from the box-filtered pyramid of the environment, and
+  // `filtered_rays` camera rays per pixel. The other variants keep Monte Carlo. 0 on `reference`.
+  int filtered_samples = 0;
+  int filtered_rays = 1;
   // Monte Carlo sequences are seeded: deterministic output. No preset changes it.
   unsigned seed = static_cast<unsigned>(default_integer("seed"));
 };

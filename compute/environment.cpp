@@ -225,7 +225,15 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   const int iw = std::min(irr_width, chain.levels[0][1]), ih = std::max(1, iw / 2);
   layout.irradiance = {next, iw, ih, 0};
   next += iw * ih;
-  layout.counts = {levels, 0, 0, 0};
+  // The box-filtered pyramid of level 0 (filtered importance sampling reads it by footprint):
+  // mip[0] is level 0 itself, the coarser levels follow the irradiance level.
+  const int mips = std::min<int>(int(chain.levels.size()), int(layout.mip.size()));
+  layout.mip[0] = layout.spec[0];
+  for (int i = 1; i < mips; ++i) {
+    layout.mip[i] = {next, chain.levels[i][1], chain.levels[i][2], 0};
+    next += chain.levels[i][1] * chain.levels[i][2];
+  }
+  layout.counts = {levels, mips, 0, 0};
   const int w0 = chain.levels[0][1], h0 = chain.levels[0][2];
   layout.cdf = {0, h0 + 1, w0, h0};
 
@@ -258,6 +266,10 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   // Level 0 (roughness 0, a perfect mirror) is the source itself.
   std::memcpy(out.texels->data(), chain.texels.data(),
               std::size_t(chain.levels[0][1]) * chain.levels[0][2] * 16);
+  for (int i = 1; i < mips; ++i)
+    std::memcpy(out.texels->as<float>() + std::size_t(layout.mip[i][0]) * 4,
+                chain.texels.data() + std::size_t(chain.levels[i][0]) * 4,
+                std::size_t(chain.levels[i][1]) * chain.levels[i][2] * 16);
 
   struct Push {
     std::array<int, 4> target;

@@ -50,7 +50,10 @@ struct alignas(16) GpuEnvLayout {
   std::array<std::int32_t, 4> counts;      // x = specular level count
   std::array<std::int32_t, 4> cdf;         // (marginal first, conditional first, w, h)
   std::array<std::array<float, 4>, 9> sh;  // irradiance / pi, 9 SH coefficients (rgb)
+  // The box-filtered (2 x 2, solid-angle weighted) pyramid of level 0, for filtered importance
+  // sampling: mip[0] = spec[0], mip[i] = (first texel, width, height, 0); counts[1] levels.
+  std::array<std::array<std::int32_t, 4>, 12> mip;
 };
-static_assert(sizeof(GpuEnvLayout) == 20 * 16, "GpuEnvLayout must match common.glsl");
+static_assert(sizeof(GpuEnvLayout) == 32 * 16, "GpuEnvLayout must match common.glsl");
 
 }  // namespace swatchd::compute

@@ -22,9 +22,10 @@ struct MonteCarloPush {
   std::int32_t size, job_base, background;
   std::uint32_t seed, first_sample, sample_count, batch;
   std::int32_t bounces;
-  std::int32_t slot_base;      // the first job's slot in its chunk's buffers
-  std::int32_t light_samples;  // environment samples per path
-  std::int32_t pad[2];
+  std::int32_t slot_base;          // the first job's slot in its chunk's buffers
+  std::int32_t light_samples;      // environment samples per path
+  std::int32_t filtered;           // > 0: filtered importance sampling, lobe samples per ray
+  float lod_bias;                  // filtered importance sampling: added to the pyramid level
   std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
@@ -74,10 +75,24 @@ std::pair<double, double> slot_errors(bool fp64, const Chunk& c, std::size_t j, 
               : slot_errors<float>(c, j, pixels, batches);
 }
 
+// Filtered importance sampling reads each lobe sample at the pyramid level whose texels span the
+// sample's solid angle, plus this. Krivanek & Colbert add 1; here 0 measured better (studio,
+// physical, 64 x 64, 16 samples x 2 rays: gold r0.05 / r0.3 at 4.75 / 4.26 against 8.73 / 9.15
+// per 255 with +1; docs/quality.md).
+constexpr float kFilteredLodBias = 0.0f;
+
+// The variants filtered importance sampling covers (shade_fis): no transmission (the refraction
+// chain), no clear coat and no anisotropy. The others keep Monte Carlo.
+bool filtered_variant(const Defines& d) {
+  return !d.count("FEATURE_TRANSMISSION") && !d.count("FEATURE_CLEARCOAT") &&
+         !d.count("FEATURE_ANISOTROPY");
+}
+
 // Per job of a chunk: the samples taken so far, and whether it still takes more.
 struct SlotState {
   std::uint32_t done = 0;
   bool active = true;
+  bool filtered = false;         // resolved by filtered importance sampling (one pass, no batches)
   double sum_sq = 0, worst = 0;  // of its last error estimate
 };
 
@@ -90,7 +105,8 @@ void resolve(const RenderSettings& s, bool fp64, std::size_t pixels, std::uint32
     Chunk& c = chunks[k];
     float* out = c.linear->as<float>();
     for (std::size_t j = 0; j < c.span.count; ++j) {
-      const std::uint32_t batches = std::max<std::uint32_t>(slots[k][j].done / batch, 1);
+      const std::uint32_t batches =
+          slots[k][j].filtered ? 1 : std::max<std::uint32_t>(slots[k][j].done / batch, 1);
       for (std::size_t i = j * pixels * 4; i < (j + 1) * pixels * 4; ++i)
         out[i] = std::max(0.0f, fp64 ? float(c.accumulator->as<double>()[i] / batches)
                                      : c.accumulator->as<float>()[i] / float(batches));
@@ -99,6 +115,58 @@ void resolve(const RenderSettings& s, bool fp64, std::size_t pixels, std::uint32
         s.background.kind != api::Background::Kind::Color)
       for (std::size_t i = 0; i < c.span.count * pixels; ++i) out[i * 4 + 3] = 1.0f;
   }
+}
+
+// The filtered pass: every camera ray of the chunks filtered importance sampling covers, in
+// rounds of bounded dispatches (a few rays each); the last ray of a pixel resolves it into the
+// accumulator (swatch_mc.comp, filtered_main).
+api::Status render_filtered(Device& device, const RenderSettings& s, const BatchTables& t,
+                            std::vector<Chunk>& chunks, const std::vector<const Kernel*>& kernels,
+                            const std::vector<bool>& filtered_chunk,
+                            std::chrono::steady_clock::time_point deadline, RenderResult& result,
+                            std::chrono::steady_clock::duration& slowest_round) {
+  const int filtered = std::clamp(s.quality.filtered_samples, 0, 1024);
+  const std::uint32_t rays = std::uint32_t(std::clamp(s.quality.filtered_rays, 1, 256));
+  const std::uint64_t pixels = std::uint64_t(s.size) * s.size;
+  std::uint64_t work = 0;  // lobe samples per ray over the covered chunks, in Monte Carlo samples
+  for (std::size_t k = 0; k < chunks.size(); ++k)
+    if (filtered_chunk[k]) work = std::max<std::uint64_t>(work, chunks[k].span.count * pixels);
+  if (work == 0) return api::ok_status();
+  // A lobe sample costs about a fifth of a Monte Carlo sample (one BSDF and four environment
+  // samples with their CDF searches).
+  work = std::max<std::uint64_t>(1, work * std::uint64_t(filtered + std::max(filtered / 4, 4)) / 5);
+  const std::uint32_t per_round =
+      std::uint32_t(std::clamp<std::uint64_t>(kWorkPerDispatch / work, 1, rays));
+  for (std::uint32_t first = 0; first < rays; first += per_round) {
+    const auto round_start = std::chrono::steady_clock::now();
+    if (deadline - round_start < slowest_round)
+      return api::make_error(api::ErrorCode::DeadlineExceeded,
+                             "the render would not finish before its deadline: stopped after " +
+                                 std::to_string(first) + " of " + std::to_string(rays) +
+                                 " camera rays per pixel (timeout_ms, capped by "
+                                 "--render-deadline-ms)");
+    std::vector<Dispatch> round;
+    for (std::size_t k = 0; k < chunks.size(); ++k) {
+      if (!filtered_chunk[k]) continue;
+      const Chunk& c = chunks[k];
+      std::vector<BufferBinding> buffers = table_bindings(t);
+      buffers.push_back({Binding::EnvCdf, t.env.cdf.get()});
+      buffers.push_back({Binding::Accumulator, c.accumulator.get()});
+      buffers.push_back({Binding::Moments, c.moments.get()});
+      buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
+      round.push_back(
+          {kernels[k], std::move(buffers),
+           push_bytes(MonteCarloPush{s.size, int(c.span.first), background_code(s.background),
+                                     s.quality.seed, first, std::min(per_round, rays - first), rays,
+                                     1, 0, 1, filtered, kFilteredLodBias, environment_frame(s)}),
+           groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
+           std::uint32_t(c.span.count)});
+    }
+    if (auto st = device.run(round); !st) return st;
+    slowest_round = std::max(slowest_round, std::chrono::steady_clock::now() - round_start);
+    result.dispatches += int(round.size());
+  }
+  return api::ok_status();
 }
 
 }  // namespace
@@ -111,8 +179,11 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   const std::size_t pixels = std::size_t(s.size) * s.size;
   const KernelSpec spec{kSwatchWorkgroup, sizeof(MonteCarloPush), lookup_table_sizes()};
   std::vector<const Kernel*> kernels;
+  std::vector<bool> filtered_chunk;
+  const int filtered = fp64 ? 0 : std::clamp(s.quality.filtered_samples, 0, 1024);
   for (const Chunk& c : chunks) {
     Defines defines = kernel_defines(s.model, c.span);
+    filtered_chunk.push_back(filtered > 0 && filtered_variant(defines));
     if (fp64) defines["PRECISION_FP64"] = "1";
     auto kernel = device.kernel("swatch_mc.comp", defines, spec);
     if (!kernel) return kernel.error();
@@ -134,11 +205,25 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
     chunk_pixels = std::max<std::uint64_t>(chunk_pixels, std::uint64_t(c.span.count) * pixels);
     slots.emplace_back(c.span.count);
   }
+  std::chrono::steady_clock::duration slowest_round{0};
+  bool any_active = true;
+  if (auto st = render_filtered(device, s, t, chunks, kernels, filtered_chunk, deadline, result,
+                                slowest_round);
+      !st)
+    return st;
+  for (std::size_t k = 0; k < chunks.size(); ++k)
+    if (filtered_chunk[k])
+      for (SlotState& slot : slots[k]) {
+        slot.filtered = true;
+        slot.active = false;
+        slot.done = std::uint32_t(std::clamp(s.quality.filtered_rays, 1, 256) * filtered);
+      }
   // Each job stops on its own target: the jobs still taking samples are dispatched in runs of
   // consecutive slots (the samples of a job do not depend on which others run beside it).
   std::uint32_t done = 0;
-  bool any_active = true;
-  std::chrono::steady_clock::duration slowest_round{0};
+  any_active = false;
+  for (const auto& chunk_slots : slots)
+    for (const SlotState& slot : chunk_slots) any_active = any_active || slot.active;
   while (done < schedule.total && any_active) {
     const auto round_start = std::chrono::steady_clock::now();
     if (deadline - round_start < slowest_round)
@@ -162,21 +247,13 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
         buffers.push_back({Binding::Accumulator, c.accumulator.get()});
         buffers.push_back({Binding::Moments, c.moments.get()});
         buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
-        round.push_back({kernels[k], std::move(buffers),
-                         push_bytes(MonteCarloPush{s.size,
-                                                   int(c.span.first + j),
-                                                   background_code(s.background),
-                                                   s.quality.seed,
-                                                   done,
-                                                   step,
-                                                   schedule.batch,
-                                                   bounces,
-                                                   int(j),
-                                                   light_samples,
-                                                   {0, 0},
-                                                   environment_frame(s)}),
-                         groups_for(s.size, kSwatchWorkgroup.x),
-                         groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(end - j)});
+        round.push_back(
+            {kernels[k], std::move(buffers),
+             push_bytes(MonteCarloPush{s.size, int(c.span.first + j), background_code(s.background),
+                                       s.quality.seed, done, step, schedule.batch, bounces, int(j),
+                                       light_samples, 0, 0.0f, environment_frame(s)}),
+             groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
+             std::uint32_t(end - j)});
         j = end;
       }
     }

@@ -17,7 +17,7 @@
 namespace swatchd::server::wire {
 
 inline constexpr std::uint32_t kMagic = 0x314b5753;  // "SWK1" in little-endian byte order
-inline constexpr std::uint16_t kVersion = 3;
+inline constexpr std::uint16_t kVersion = 4;
 inline constexpr std::size_t kHeaderBytes = 16;
 
 enum class MessageType : std::uint16_t {

@@ -31,9 +31,10 @@ struct GpuMaterial {
 struct EnvLayout {
   ivec4 spec[8];
   ivec4 irradiance;    // (first texel, width, height, 0): cosine-convolved radiance (E / pi)
-  ivec4 counts;        // x = number of specular levels
+  ivec4 counts;        // x = number of specular levels, y = number of mip levels
   ivec4 cdf;           // importance sampling of level 0: (marginal first, conditional first, w, h)
   vec4 sh[9];          // irradiance / pi as 9 real spherical harmonics (rgb), for the draft rung
+  ivec4 mip[12];       // box-filtered pyramid of level 0 (mip[0] = spec[0]), counts.y levels
 };
 
 // NaN- and Inf-safe clamp to [0, hi]: NaN -> 0 (comparisons with NaN are false).

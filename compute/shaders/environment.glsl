@@ -57,6 +57,26 @@ vec3 env_specular_nearest(vec3 dir, float roughness) {
   return env_bilinear_uv(env_layout.spec[i], env_uv(dir));
 }
 
+// Level 0 box-filtered over about 2^lod x 2^lod texels: trilinear in the pyramid env_layout.mip
+// (2 x 2 solid-angle-weighted means, compute/environment.cpp), for filtered importance sampling.
+// Both levels are always read, so that SIMD lanes do not diverge.
+vec3 env_box_uv(vec2 uv, float lod) {
+  int n = max(env_layout.counts.y, 1);
+  float l = clamp(lod, 0.0, float(n - 1));
+  int i0 = min(int(l), n - 1);
+  int i1 = min(i0 + 1, n - 1);
+  return mix(env_bilinear_uv(env_layout.mip[i0], uv), env_bilinear_uv(env_layout.mip[i1], uv),
+             l - float(i0));
+}
+
+// The pyramid level whose texels span the solid angle `omega` at uv: level 0's texel spans
+// 2 pi^2 sin(theta) / (w h), and each level up four times that. `bias` is added (clamped at 0).
+float env_box_lod(vec2 uv, float omega, float bias) {
+  ivec4 l0 = env_layout.mip[0];
+  float texel = 2.0 * PI * PI * max(sin(uv.y * PI), 1e-4) / float(l0.y * l0.z);
+  return max(0.5 * log2(max(omega, 1e-12) / texel) + bias, 0.0);
+}
+
 // Unfiltered radiance seen along a ray (the background and a perfect mirror).
 vec3 env_radiance(vec3 dir) { return env_bilinear_uv(env_layout.spec[0], env_uv(dir)); }
 

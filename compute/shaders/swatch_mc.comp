@@ -19,6 +19,8 @@
 // Anisotropy (FEATURE_ANISOTROPY): the stretched GGX lobe is sampled by its visible normals and
 // evaluated in the frame of its direction (in float, also under PRECISION_FP64); its albedo,
 // which the lookup table does not hold, is estimated per sample (see shade_mc).
+// With pc.filtered > 0 the kernel runs filtered importance sampling instead (filtered_main,
+// shade_fis below): deterministic, for the variants monte_carlo.cpp lets it cover.
 // Variant defines: the feature set (see swatch.comp), MODEL_PHYSICAL / MODEL_GLTF, PRECISION_FP64 (the BRDF
 // arithmetic, MIS weights and accumulation in double; directions and environment lookups stay
 // float, since GLSL has no double transcendentals).
@@ -26,6 +28,7 @@
 #include "common.glsl"
 #include "sampling.glsl"
 #include "scene.glsl"
+#include "coverage.glsl"
 #include "random.glsl"
 
 #if defined(PRECISION_FP64)
@@ -64,7 +67,8 @@ layout(push_constant) uniform Push {
   int bounces;        // interior chords traced through a transmissive ball
   int slot_base;      // job_base's slot in this chunk's buffers (each job may stop on its own)
   int light_samples;  // environment samples per path (technique 2), >= 1
-  int pad1, pad2;
+  int filtered;       // > 0: filtered importance sampling with this many lobe samples per ray
+  float lod_bias;     // filtered importance sampling: added to each sample's pyramid level
   vec4 env_frame;     // world -> the environment map's frame (environment.glsl)
 } pc;
 
@@ -416,8 +420,128 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
   return result;
 }
 
+// ---- filtered importance sampling (Krivanek & Colbert 2008) ----------------------------------
+// Deterministic and noise-free: per camera ray, `n_spec` GGX visible-normal samples and n_spec / 4
+// (at least 4) cosine samples from one fixed Hammersley set (the same for every pixel, so SIMD
+// lanes do not diverge; shifted per camera ray by `shift`), combined by the balance heuristic over
+// the two fixed counts. Each sample reads the box-filtered pyramid of level 0 at the level whose
+// texels span 1 / (sample density) plus the solid angle the ray's share of the pixel reflects to
+// (4 x its area on the image plane at the hit: dw_r = 4 N.V dw_n, dw_n = dA / N.V). The diffuse
+// base is the exact irradiance level, as in shade_mc. Opaque materials without a clear coat or
+// anisotropy only: monte_carlo.cpp keeps the Monte Carlo path for the others.
+
+// Point i of n of the Hammersley set (sampling.glsl), both coordinates centred in their strata
+// (for n a power of two), shifted (mod 1).
+vec2 hammersley_shifted(uint i, uint n, vec2 shift) {
+  return fract(hammersley(i, n) + vec2(0.5 / float(n)) + shift);
+}
+
+real3 shade_fis(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footprint, int n_spec,
+                vec2 shift, float omega_pixel) {
+  Surface sf = surface_at(material, job, p, v_world, footprint);
+  GpuMaterial m = sf.m;
+  vec3 n = sf.n;
+  if ((m.flags.x & MATERIAL_UNLIT) != 0u) return real3(m.base_color.rgb);
+  vec3 tx, ty;
+  orthonormal_basis(n, tx, ty);
+  vec3 v = vec3(dot(v_world, tx), dot(v_world, ty), dot(v_world, n));
+  float mu_v = clamp(v.z, 1e-4, 1.0);
+  v.z = max(v.z, 1e-4);
+  v = normalize(v);
+  ViewTerms t = view_terms(m, mu_v);
+  bool mirror = t.alpha < MIRROR_ALPHA;
+  float base_scale = 1.0;
+#if defined(FEATURE_SHEEN)
+  base_scale = 1.0 - max3(m.sheen.rgb) * sheen_albedo(mu_v, sheen_roughness_clamped(m.sheen.a));
+#endif
+  real3 result = real3((1.0 - t.metallic) * t.diffuse_weight * base_scale * t.base * env_irradiance(n));
+  if (mirror) {
+    // The delta lobe, as shade_mc, lit by the pyramid over the pixel's reflected footprint.
+    float s = schlick_weight(mu_v);
+    vec3 f_d = t.weight * (t.f0 + (1.0 - t.f0) * s), f_m = t.base + (1.0 - t.base) * s;
+#if defined(FEATURE_IRIDESCENCE)
+    f_d = mix(f_d, t.weight * t.f_film_dielectric, t.iridescence);
+    f_m = mix(f_m, t.f_film_metal, t.iridescence);
+#endif
+    vec2 uv = env_uv(reflect(-v_world, n));
+    result += real3(mix(f_d, f_m, t.metallic) * base_scale *
+                    env_box_uv(uv, env_box_lod(uv, omega_pixel, 0.0)));
+  }
+  int n_cos = max(n_spec / 4, 4);
+  real ns = mirror ? 0.0 : real(n_spec), nc = real(n_cos);
+  int total = mirror ? n_cos : n_spec + n_cos;
+  for (int i = 0; i < total; ++i) {
+    bool spec_sample = i < int(ns);
+    vec2 u = spec_sample ? hammersley_shifted(uint(i), uint(n_spec), shift)
+                         : hammersley_shifted(uint(i - int(ns)), uint(n_cos), shift.yx);
+    vec3 l = spec_sample ? reflect(-v, sample_ggx_vndf(v, t.alpha, u)) : sample_cosine(u);
+    if (l.z <= 0.0) continue;
+    real density = nc * real(l.z) / real(PI);
+    if (!mirror) density += ns * ggx_vndf_pdf(v, l, real(t.alpha));
+    if (density <= 0.0) continue;
+    vec3 lw = tx * l.x + ty * l.y + n * l.z;
+    vec2 uv = env_uv(lw);
+    vec3 radiance = env_box_uv(uv, env_box_lod(uv, float(1.0 / density) + omega_pixel, pc.lod_bias));
+    result += eval_bsdf(t, m, v, l, mirror, base_scale) * real(l.z) * real3(radiance) / density;
+  }
+  return result * real(sf.occlusion) + real3(m.emissive.rgb);
+}
+
+// Camera rays first_sample .. first_sample + sample_count - 1 of `batch` per pixel, at Hammersley
+// points of the pixel: each adds its shade and 1 to batch_sum where it hits the sphere; the last
+// one resolves the pixel. The silhouette is covered analytically (coverage.glsl): the sphere's
+// part is the mean of the rays that hit (the covered centroid's ray when none did), the rest
+// is the backdrop along the uncovered centroid's ray.
+void filtered_main(uvec3 id, uint index) {
+  uint job = uint(pc.job_base) + id.z;
+  GpuMaterial m = materials[job];
+  float fsize = float(pc.size);
+  float spread = 2.0 * TAN_HALF_FOV / fsize;
+  uint rays = max(pc.batch, 1u);
+  real4 sum = real4(0.0);
+  for (uint k = pc.first_sample; k < min(pc.first_sample + pc.sample_count, rays); ++k) {
+    vec2 at = vec2(id.xy) + hammersley_shifted(k, rays, vec2(0.0));
+    vec2 shift = fract(vec2(float(k) * 0.7548776662, float(k) * 0.5698402910));
+    vec3 d = camera_ray(at, fsize);
+    vec3 p;
+    if (hit_unit_sphere(CAMERA_POS, d, p)) {
+      float fp = spread * length(p - CAMERA_POS);
+      sum += real4(shade_fis(m, normalize(p), -d, job, fp, pc.filtered, shift,
+                             4.0 * fp * fp / float(rays)), 1.0);
+    }
+  }
+  real4 acc = batch_sum[index] + sum;
+  if (pc.first_sample + pc.sample_count < rays) {
+    batch_sum[index] = acc;
+    return;
+  }
+  Coverage c = pixel_coverage(id.xy, fsize);
+  real3 sphere = real3(0.0);
+  if (acc.a > 0.0) {
+    sphere = acc.rgb / acc.a;
+  } else if (c.covered > 0.0) {
+    vec3 d = covered_ray(c, fsize);
+    vec3 p;
+    if (hit_unit_sphere(CAMERA_POS, d, p)) {
+      float fp = spread * length(p - CAMERA_POS);
+      sphere = shade_fis(m, normalize(p), -d, job, fp, pc.filtered, vec2(0.0), fp * fp);
+    }
+  }
+  vec3 back = c.covered < 1.0 ? backdrop(pc.background, CAMERA_POS, uncovered_ray(c, c.covered, fsize), spread)
+                              : vec3(0.0);
+  accumulator[index] = real4(real(c.covered) * sphere + real(1.0 - c.covered) * real3(back),
+                             real(c.covered));
+  moments[index] = 0.0;
+  batch_sum[index] = real4(0.0);
+}
+
 void main() {
   uvec3 id = gl_GlobalInvocationID;
+  if (pc.filtered > 0) {
+    if (id.x >= uint(pc.size) || id.y >= uint(pc.size)) return;
+    filtered_main(id, (uint(pc.slot_base) + id.z) * uint(pc.size * pc.size) + id.y * uint(pc.size) + id.x);
+    return;
+  }
   int size = pc.size;
   if (id.x >= uint(size) || id.y >= uint(size)) return;
   uint job = uint(pc.job_base) + id.z;

@@ -2,7 +2,7 @@
 // swatch (256 x 256, in a batch of the whole panel and alone) and the error of every panel
 // material against the `reference` preset of the same material model, environment and size.
 //   build/tests/bench/bench_quality [--shared DIR] [--error-size N] [--runs N] [--out DIR]
-//       [--cache DIR] [--quick]
+//       [--cache DIR] [--quick] [--no-timing] [--no-reference-timing] [--hdr-only]
 // Writes DIR/quality.md and DIR/quality.csv; tests/bench/plot_quality.py draws DIR/quality.png.
 // --cache DIR keeps each reference image (keyed by environment, model, size, material and the
 // reference preset's parameters) so that a rerun after changing a faster rung does not pay for
@@ -145,6 +145,15 @@ void write_cached(const std::string& path, const compute::LinearImage& lin,
   out.write(reinterpret_cast<const char*>(disp.rgba.data()), std::streamsize(disp.rgba.size()));
 }
 
+// The reference preset's parameters, for the cache key: without the filtered-sampling fields,
+// which the reference does not use (0), so that references cached before they existed stay valid.
+std::string reference_key(const api::Quality& q) {
+  nlohmann::json j = api::quality_json(q);
+  j.erase("filtered_samples");
+  j.erase("filtered_rays");
+  return j.dump();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -213,10 +222,15 @@ int main(int argc, char** argv) {
       if (key == "samples") q.samples = int(v);
       if (key == "target_error") q.target_error = v;
       if (key == "light_samples") q.light_samples = int(v);
+      if (key == "filtered_samples") q.filtered_samples = int(v);
+      if (key == "filtered_rays") q.filtered_rays = int(v);
     }
   }
-  bool measure_time = true;
+  bool measure_time = true, time_reference = true;
   for (int i = 1; i < argc; ++i) measure_time = measure_time && std::strcmp(argv[i], "--no-timing");
+  // --no-reference-timing: time the rungs only (the reference's 256 x 256 render takes minutes).
+  for (int i = 1; i < argc; ++i)
+    time_reference = time_reference && std::strcmp(argv[i], "--no-reference-timing");
   if (envs.empty()) return 1;
   auto settings_for = [&](const api::Quality& q, api::Model model, const Env& env, int size) {
     compute::RenderSettings s;
@@ -248,6 +262,7 @@ int main(int argc, char** argv) {
     if (!measure_time) break;
     auto s = settings_for(q, api::Model::Physical, envs[0], time_size);
     const bool reference = q.preset == "reference";
+    if (reference && !time_reference) continue;
     std::vector<double> batch, alone;
     int samples = 0;
     if (!reference) {
@@ -293,7 +308,7 @@ int main(int argc, char** argv) {
       for (std::size_t m = 0; m < jobs.size() && !cache.empty(); ++m) {
         const std::string key = env.name + "|" + api::to_string(model) + "|" +
                                 std::to_string(error_size) + "|" + materials[m].name + "|" +
-                                api::quality_json(presets.back()).dump();
+                                reference_key(presets.back());
         char name[32];
         std::snprintf(name, sizeof name, "/%016zx.ref", std::hash<std::string>{}(key));
         cached[m] = cache + name;

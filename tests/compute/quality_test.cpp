@@ -75,6 +75,7 @@ TEST(QualityLadder, PresetsAreOrderedFastestFirstAndSelectable) {
   EXPECT_GT(presets[4].target_error, 0.0);
   // The yardstick shares no variance reduction with the rungs it measures.
   EXPECT_EQ(presets[4].light_samples, 1);
+  EXPECT_EQ(presets[4].filtered_samples, 0);  // nor the filtered pyramid
   EXPECT_FALSE(api::quality_preset("ultra").ok());
 }
 
@@ -332,6 +333,131 @@ TEST(QualityLadder, AdaptiveStoppingStopsEachSwatchOnItsOwnTarget) {
   auto alone = render_or_die({jobs[0]}, s);
   EXPECT_EQ(alone.job_samples[0], r.job_samples[0]);
   EXPECT_LT(rmse(alone.linear[0], r.linear[0]), 1e-5);
+}
+
+// Filtered importance sampling (quality.filtered_samples > 0), at `rays` camera rays per pixel.
+api::Quality filtered(int samples, int rays) {
+  api::Quality q = monte_carlo(64);
+  q.filtered_samples = samples;
+  q.filtered_rays = rays;
+  return q;
+}
+
+// In the furnace the pyramid is 1 everywhere, so filtered importance sampling is a fixed
+// quadrature of the lobes' albedo: model=physical returns 1 (the diffuse base is the exact
+// irradiance level, the specular and multiple-scattering lobes are the quadrature), to within
+// the quadrature's error, and
+// model=gltf the literal lobe's directional albedo, pixel by pixel, with no noise at all.
+TEST(QualityLadder, FilteredSamplingFurnaceIsTheAlbedo) {
+  const int size = 48;
+  std::vector<compute::SwatchJob> jobs;
+  for (float r : {0.0f, 0.05f, 0.3f, 1.0f}) {
+    jobs.push_back({plain_material(1, 0, r), 1.5});
+    jobs.push_back({plain_material(1, 1, r), 1.5});
+  }
+  auto settings = furnace_settings(size, api::Model::Physical);
+  settings.quality = filtered(32, 16);
+  auto r = render_or_die(jobs, settings);
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x)
+        if (const auto p = pixel(r.linear[j], x, y); p.a > 0.5) {
+          sum += p.r / p.a;
+          worst = std::max(worst, std::abs(p.r / p.a - 1.0));
+          ++n;
+        }
+    std::printf("physical, metallic %.0f roughness %.2f: mean %.5f, worst pixel off by %.2e\n",
+                jobs[j].material.metallic, jobs[j].material.roughness, sum / n, worst);
+    // The quadrature's own error (measured at 32 x 16: means within 1.1e-3, pixels within
+    // 1.2e-2, the rough metals the worst): it falls as the samples grow, it is not noise.
+    EXPECT_NEAR(sum / n, 1.0, 2e-3)
+        << "metallic " << jobs[j].material.metallic << " roughness " << jobs[j].material.roughness;
+    EXPECT_LT(worst, 2e-2);
+  }
+  EXPECT_EQ(r.job_samples[0], 16 * 32);
+  EXPECT_EQ(r.job_std_error[0], 0.0);
+
+  const std::vector<std::pair<float, double>> cases = {{0.0f, 1.5}, {0.25f, 1.5}, {0.5f, 1.5},
+                                                       {1.0f, 1.5}, {0.5f, 2.42}, {0.5f, 0.0}};
+  std::vector<compute::SwatchJob> gltf_jobs;
+  for (const auto& c : cases) gltf_jobs.push_back({plain_material(0, 0, c.first), c.second});
+  settings = furnace_settings(64, api::Model::Gltf);
+  settings.quality = filtered(32, 16);
+  auto g = render_or_die(gltf_jobs, settings);
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    for (int x : {32, 32 + 14, 32 + 24, 32 + 28}) {
+      const double e_box = expected_pixel(x, 32, 64, cases[i].first, cases[i].second, false);
+      EXPECT_NEAR(pixel(g.linear[i], x, 32).r, e_box, 1e-3 + 0.01 * e_box)
+          << "roughness " << cases[i].first << " ior " << cases[i].second << " N.V "
+          << pixel_mu(x, 32, 64);
+    }
+}
+
+// Against Monte Carlo (4096 paths, fp32: an independent integrator, no pyramid), under studio
+// and a small bright sun: more lobe samples and camera rays lower the error of every material,
+// and at 32 x 16 it is a small fraction of the image's peak. It does not reach Monte Carlo's
+// noise (printed): the box mips' bias, worst on the smooth gold under the sun (measured 1.2 % of
+// the peak at 32 x 16, 1.6 % at 8 x 4), where the pixel footprint meets a 3 x 3-texel source.
+TEST(QualityLadder, FilteredSamplingConvergesToMonteCarlo) {
+  const int size = 24;
+  std::vector<compute::SwatchJob> jobs = {{plain_material(1.0f, 1, 0.3f), 1.5},
+                                          {plain_material(1.0f, 1, 0.0f), 1.5},
+                                          {plain_material(0.02f, 0, 0.05f), 2.42},
+                                          {plain_material(0.8f, 0, 1.0f), 1.5}};
+  for (const char* env : {"studio", "sun"}) {
+    compute::RenderSettings s;
+    s.size = size;
+    s.want_display = false;
+    s.custom_environment = std::string(env) == "sun" ? sun_map() : nullptr;
+    s.environment = s.custom_environment ? s.custom_environment->key : env;
+    s.quality = monte_carlo(4096);
+    auto truth = render_or_die(jobs, s);
+    std::vector<double> coarse(jobs.size());
+    for (auto [n, rays] : {std::pair{8, 4}, std::pair{32, 16}}) {
+      s.quality = filtered(n, rays);
+      auto f = render_or_die(jobs, s);
+      for (std::size_t j = 0; j < jobs.size(); ++j) {
+        double peak = 0;
+        for (float v : truth.linear[j].rgba) peak = std::max(peak, double(v));
+        const double e = rmse(f.linear[j], truth.linear[j]);
+        if (n == 8) {
+          coarse[j] = e;
+        } else {
+          EXPECT_LT(e, coarse[j]) << env << " material " << j;
+          EXPECT_LT(e / peak, std::string(env) == "sun" ? 0.015 : 0.01) << env << " material " << j;
+        }
+        const double e_in = rmse(f.linear[j], truth.linear[j], 0.2);
+        std::printf(
+            "%s, material %zu, %d samples x %d rays: RMSE %.2e, N.V > 0.2 %.2e (peak %.2e, "
+            "%.2f %%); Monte Carlo's estimated error %.2e\n",
+            env, j, n, rays, e, e_in, peak, 100 * e / peak, truth.std_error_rms);
+      }
+    }
+  }
+}
+
+// A filtered render keeps Monte Carlo for the variants filtered importance sampling does not
+// cover (here a glass ball): it takes its Monte Carlo samples beside an opaque ball
+// resolved in one deterministic pass; and the opaque ball comes out the same alone.
+TEST(QualityLadder, FilteredSamplingKeepsMonteCarloForGlass) {
+  compute::RenderSettings s;
+  s.size = 16;
+  s.want_display = false;
+  s.quality = filtered(8, 2);
+  s.quality.samples = 64;
+  api::Material glass = plain_material(1.0f, 0, 0.0f);
+  glass.transmission = 1.0f;
+  std::vector<compute::SwatchJob> jobs = {{plain_material(0.5f, 1, 0.3f), 1.5}, {glass, 1.5}};
+  auto r = render_or_die(jobs, s);
+  ASSERT_EQ(r.job_samples.size(), 2u);
+  EXPECT_EQ(r.job_samples[0], 8 * 2);
+  EXPECT_EQ(r.job_std_error[0], 0.0);
+  EXPECT_EQ(r.job_samples[1], 64);
+  auto alone = render_or_die({jobs[0]}, s);
+  EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
+                           r.linear[0].rgba.size() * sizeof(float)));
 }
 
 }  // namespace swatchd::test

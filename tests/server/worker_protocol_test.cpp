@@ -88,6 +88,8 @@ compute::RenderBatch full_batch() {
   s.quality.transmission_samples = 8;
   s.quality.target_error = 0.01;
   s.quality.light_samples = 3;
+  s.quality.filtered_samples = 12;
+  s.quality.filtered_rays = 6;
   s.quality.seed = 99;
   s.want_truncation = true;
   s.all_features = true;
@@ -215,6 +217,8 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.quality.transmission_samples, 8);
   EXPECT_EQ(s.quality.target_error, 0.01);
   EXPECT_EQ(s.quality.light_samples, 3);
+  EXPECT_EQ(s.quality.filtered_samples, 12);
+  EXPECT_EQ(s.quality.filtered_rays, 6);
   EXPECT_EQ(s.quality.seed, 99u);
   EXPECT_TRUE(s.want_truncation);
   EXPECT_TRUE(s.all_features);
