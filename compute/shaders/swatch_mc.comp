@@ -426,7 +426,8 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
 // lanes do not diverge; shifted per camera ray by `shift`), combined by the balance heuristic over
 // the two fixed counts. Each sample reads the box-filtered pyramid of level 0 at the level whose
 // texels span 1 / (sample density) plus the solid angle the ray's share of the pixel reflects to
-// (4 x its area on the image plane at the hit: dw_r = 4 N.V dw_n, dw_n = dA / N.V). The diffuse
+// (4 x its area on the image plane at the hit: dw_r = 4 N.V dw_n, dw_n = dA / N.V; taken at 1/4,
+// see filtered_main). The diffuse
 // base is the exact irradiance level, as in shade_mc. Opaque materials without a clear coat or
 // anisotropy only: monte_carlo.cpp keeps the Monte Carlo path for the others.
 
@@ -506,8 +507,12 @@ void filtered_main(uvec3 id, uint index) {
     vec3 p;
     if (hit_unit_sphere(CAMERA_POS, d, p)) {
       float fp = spread * length(p - CAMERA_POS);
+      // The ray's reflected footprint, 4 x its share of the pixel, times 1/4: a bilinear read of
+      // level l spans a tent 2 x 2^l texels wide, so the nominal level over-blurs by one (under
+      // the warehouse, 32 x 4: gold r0 / r0.05 / black r0.05 ior 0 at 9.5 / 8.2 / 8.8 against
+      // 11.1 / 11.0 / 12.2 per 255 at 1, 13.3 / 9.3 / 9.7 at 0).
       sum += real4(shade_fis(m, normalize(p), -d, job, fp, pc.filtered, shift,
-                             4.0 * fp * fp / float(rays)), 1.0);
+                             fp * fp / float(rays)), 1.0);
     }
   }
   real4 acc = batch_sum[index] + sum;
@@ -524,7 +529,7 @@ void filtered_main(uvec3 id, uint index) {
     vec3 p;
     if (hit_unit_sphere(CAMERA_POS, d, p)) {
       float fp = spread * length(p - CAMERA_POS);
-      sphere = shade_fis(m, normalize(p), -d, job, fp, pc.filtered, vec2(0.0), fp * fp);
+      sphere = shade_fis(m, normalize(p), -d, job, fp, pc.filtered, vec2(0.0), 0.25 * fp * fp);
     }
   }
   vec3 back = c.covered < 1.0 ? backdrop(pc.background, CAMERA_POS, uncovered_ray(c, c.covered, fsize), spread)
