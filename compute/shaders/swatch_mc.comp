@@ -422,9 +422,9 @@ real3 shade_mc(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footp
 
 // ---- filtered importance sampling (Krivanek & Colbert 2008) ----------------------------------
 // Deterministic and noise-free: per camera ray, `n_spec` GGX visible-normal samples and n_spec / 4
-// (at least 4) cosine samples from one fixed Hammersley set (the same for every pixel, so SIMD
-// lanes do not diverge; shifted per camera ray by `shift`), combined by the balance heuristic over
-// the two fixed counts. Each sample reads the box-filtered pyramid of level 0 at the level whose
+// (at least 4) cosine samples from one fixed Hammersley set (the same count for every pixel, so
+// SIMD lanes do not diverge; shifted per camera ray and pixel by `shift`), combined by the
+// balance heuristic over the two fixed counts. Each sample reads the box-filtered pyramid of level 0 at the level whose
 // texels span 1 / (sample density) plus the solid angle the ray's share of the pixel reflects to
 // (4 x its area on the image plane at the hit: dw_r = 4 N.V dw_n, dw_n = dA / N.V; taken at 1/4,
 // see filtered_main). The diffuse
@@ -502,7 +502,12 @@ void filtered_main(uvec3 id, uint index) {
   real4 sum = real4(0.0);
   for (uint k = pc.first_sample; k < min(pc.first_sample + pc.sample_count, rays); ++k) {
     vec2 at = vec2(id.xy) + hammersley_shifted(k, rays, vec2(0.0));
-    vec2 shift = fract(vec2(float(k) * 0.7548776662, float(k) * 0.5698402910));
+    // The lobe set's shift: per camera ray and per pixel (an R2 sequence over both), which turns
+    // the fixed set's structured error into noise. Measured (64 x 64, physical), worst over the
+    // panel with / without: studio 9.02 / 11.98 at 16 x 2, 6.25 / 6.52 at 32 x 4; warehouse
+    // 14.73 / 15.68 at 16 x 2, 10.05 / 10.05 at 32 x 4 (there gold r0.3 and r1 lose 0.8).
+    const vec2 r2 = vec2(0.7548776662, 0.5698402910);
+    vec2 shift = fract(r2 * float(k) + r2 * float(id.x * 7u + id.y * 131u));
     vec3 d = camera_ray(at, fsize);
     vec3 p;
     if (hit_unit_sphere(CAMERA_POS, d, p)) {

@@ -371,7 +371,7 @@ TEST(QualityLadder, FilteredSamplingFurnaceIsTheAlbedo) {
     std::printf("physical, metallic %.0f roughness %.2f: mean %.5f, worst pixel off by %.2e\n",
                 jobs[j].material.metallic, jobs[j].material.roughness, sum / n, worst);
     // The quadrature's own error (measured at 32 x 16: means within 1.1e-3, pixels within
-    // 1.2e-2, the rough metals the worst): it falls as the samples grow, it is not noise.
+    // 1.3e-2, the rough metals the worst): it falls as the samples grow, it is not noise.
     EXPECT_NEAR(sum / n, 1.0, 2e-3)
         << "metallic " << jobs[j].material.metallic << " roughness " << jobs[j].material.roughness;
     EXPECT_LT(worst, 2e-2);
