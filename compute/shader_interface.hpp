@@ -14,11 +14,15 @@ namespace swatchd::compute {
 
 struct ShaderInterface {
   std::vector<std::uint32_t> buffers;         // binding numbers, ascending
+  // Those of `buffers` that the shader reads as a uniform texel buffer (`samplerBuffer`, read
+  // with texelFetch as RGBA32F), ascending; the others are storage buffers. lavapipe fetches
+  // texels with vector gathers but reads storage buffers lane by lane (docs/performance.md).
+  std::vector<std::uint32_t> texel_buffers;
   std::vector<std::uint32_t> spec_constants;  // SpecId values, ascending
 };
 
 // Fails (Internal) on a malformed module, a descriptor set other than 0, or a binding that is
-// not a storage buffer: the only descriptor kind the kernels use.
+// neither a storage buffer nor a sampled buffer image: the two descriptor kinds the kernels use.
 api::Expected<ShaderInterface> read_shader_interface(const std::vector<std::uint32_t>& spirv,
                                                      const std::string& shader);
 

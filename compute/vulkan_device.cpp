@@ -45,6 +45,12 @@ api::Status check_bindings(const Dispatch& d) {
 
 }  // namespace
 
+vk::DescriptorType Kernel::descriptor_type(std::uint32_t binding) const {
+  return std::binary_search(texel_buffers.begin(), texel_buffers.end(), binding)
+             ? vk::DescriptorType::eUniformTexelBuffer
+             : vk::DescriptorType::eStorageBuffer;
+}
+
 api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring,
                                                       const std::string& cache_dir) {
   if (auto fault = injected_fault(Fault::Device)) return *fault;  // tests: SWATCHD_FAULT=device
@@ -165,7 +171,8 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
   try {
     vk::raii::Buffer buffer(device_,
                             vk::BufferCreateInfo{.size = capacity,
-                                                 .usage = vk::BufferUsageFlagBits::eStorageBuffer,
+                                                 .usage = vk::BufferUsageFlagBits::eStorageBuffer |
+                                                          vk::BufferUsageFlagBits::eUniformTexelBuffer,
                                                  .sharingMode = vk::SharingMode::eExclusive});
     const auto req = buffer.getMemoryRequirements();
     if (!(req.memoryTypeBits & (1u << host_memory_type_)))
@@ -291,12 +298,13 @@ api::Expected<std::unique_ptr<Kernel>> Device::build_kernel(
   k->key = key;
   k->workgroup = spec.workgroup;
   k->buffers = interface->buffers;
+  k->texel_buffers = interface->texel_buffers;
   k->push_bytes = spec.push_bytes;
   try {
     std::vector<vk::DescriptorSetLayoutBinding> bindings;
     for (std::uint32_t b : k->buffers)
       bindings.push_back({.binding = b,
-                          .descriptorType = vk::DescriptorType::eStorageBuffer,
+                          .descriptorType = k->descriptor_type(b),
                           .descriptorCount = 1,
                           .stageFlags = vk::ShaderStageFlagBits::eCompute});
     k->set_layout = vk::raii::DescriptorSetLayout(
@@ -390,16 +398,22 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
     if (auto st = check_bindings(d); !st) return st;
   std::lock_guard<std::mutex> lock(queue_mutex_);
   try {
-    std::uint32_t buffer_total = 0;
-    for (const auto& d : dispatches) buffer_total += std::uint32_t(d.kernel->buffers.size());
-    vk::DescriptorPoolSize pool_size{.type = vk::DescriptorType::eStorageBuffer,
-                                     .descriptorCount = std::max(buffer_total, 1u)};
+    std::uint32_t storage_total = 0, texel_total = 0;
+    for (const auto& d : dispatches) {
+      texel_total += std::uint32_t(d.kernel->texel_buffers.size());
+      storage_total += std::uint32_t(d.kernel->buffers.size() - d.kernel->texel_buffers.size());
+    }
+    const vk::DescriptorPoolSize pool_sizes[2] = {
+        {.type = vk::DescriptorType::eStorageBuffer, .descriptorCount = std::max(storage_total, 1u)},
+        {.type = vk::DescriptorType::eUniformTexelBuffer, .descriptorCount = std::max(texel_total, 1u)}};
     vk::raii::DescriptorPool pool(
         device_,
         vk::DescriptorPoolCreateInfo{.flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
                                      .maxSets = static_cast<std::uint32_t>(dispatches.size()),
-                                     .poolSizeCount = 1,
-                                     .pPoolSizes = &pool_size});
+                                     .poolSizeCount = 2,
+                                     .pPoolSizes = pool_sizes});
+    std::vector<vk::raii::BufferView> views;  // the texel buffers' views, alive until the fence
+    views.reserve(texel_total);
 
     std::vector<vk::raii::DescriptorSet> sets;
     for (const auto& d : dispatches) {
@@ -408,16 +422,30 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
           device_, vk::DescriptorSetAllocateInfo{
                        .descriptorPool = *pool, .descriptorSetCount = 1, .pSetLayouts = &layout});
       sets.push_back(std::move(allocated[0]));
-      std::vector<vk::DescriptorBufferInfo> infos;
-      for (const BufferBinding& b : d.buffers)
-        infos.push_back({.buffer = b.buffer->handle(), .offset = 0, .range = b.buffer->size()});
+      std::vector<vk::DescriptorBufferInfo> infos(d.buffers.size());
+      std::vector<vk::BufferView> view_handles(d.buffers.size());
       std::vector<vk::WriteDescriptorSet> writes;
-      for (std::size_t i = 0; i < infos.size(); ++i)
-        writes.push_back({.dstSet = *sets.back(),
-                          .dstBinding = std::uint32_t(d.buffers[i].binding),
-                          .descriptorCount = 1,
-                          .descriptorType = vk::DescriptorType::eStorageBuffer,
-                          .pBufferInfo = &infos[i]});
+      for (std::size_t i = 0; i < d.buffers.size(); ++i) {
+        const BufferBinding& b = d.buffers[i];
+        vk::WriteDescriptorSet w{.dstSet = *sets.back(),
+                                 .dstBinding = std::uint32_t(b.binding),
+                                 .descriptorCount = 1,
+                                 .descriptorType = d.kernel->descriptor_type(std::uint32_t(b.binding))};
+        if (w.descriptorType == vk::DescriptorType::eUniformTexelBuffer) {
+          views.emplace_back(device_, vk::BufferViewCreateInfo{
+                                          .buffer = b.buffer->handle(),
+                                          .format = vk::Format::eR32G32B32A32Sfloat,
+                                          .offset = 0,
+                                          .range = b.buffer->size() / 16 * 16});
+          view_handles[i] = *views.back();
+          w.pTexelBufferView = &view_handles[i];
+        } else {
+          infos[i] = vk::DescriptorBufferInfo{
+              .buffer = b.buffer->handle(), .offset = 0, .range = b.buffer->size()};
+          w.pBufferInfo = &infos[i];
+        }
+        writes.push_back(w);
+      }
       device_.updateDescriptorSets(writes, nullptr);
     }
 

@@ -70,11 +70,14 @@ struct KernelSpec {
   SpecValues constants;
 };
 
-// A compute pipeline; its layout has one storage buffer per binding the shader declares.
+// A compute pipeline; its layout has one buffer per binding the shader declares: a storage
+// buffer, or a uniform texel buffer (RGBA32F) for those in `texel_buffers`.
 struct Kernel {
   std::string key;
   Workgroup workgroup;
-  std::vector<std::uint32_t> buffers;  // binding numbers, ascending
+  std::vector<std::uint32_t> buffers;        // binding numbers, ascending
+  std::vector<std::uint32_t> texel_buffers;  // those of `buffers` read as texels, ascending
+  vk::DescriptorType descriptor_type(std::uint32_t binding) const;
   std::uint32_t push_bytes = 0;
   vk::raii::DescriptorSetLayout set_layout{nullptr};
   vk::raii::PipelineLayout layout{nullptr};

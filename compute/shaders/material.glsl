@@ -10,7 +10,9 @@
 // model=gltf: Appendix B as written: f = F D V + (1 - specular max(F(V.H))) baseColor / pi,
 //   single scattering.
 //
-// The including kernel declares `buffer { vec4 lut[]; }` (BINDING_LUT) and the LUT_SIZE constant.
+// The including kernel declares `uniform samplerBuffer lut_texels` (BINDING_LUT) and the LUT_SIZE
+// constant. A texel buffer, not a storage buffer: lavapipe fetches texels with vector gathers and
+// reads storage buffers lane by lane (docs/performance.md); texelFetch returns the same floats.
 #ifndef SWATCHD_MATERIAL_GLSL
 #define SWATCHD_MATERIAL_GLSL
 #include "brdf.glsl"
@@ -23,8 +25,9 @@ vec4 lut_lookup(float mu, float roughness) {
   int x0 = min(int(fx), LUT_SIZE - 2);
   int y0 = min(int(fy), LUT_SIZE - 2);
   float tx = fx - float(x0), ty = fy - float(y0);
-  vec4 a = mix(lut[y0 * LUT_SIZE + x0], lut[y0 * LUT_SIZE + x0 + 1], tx);
-  vec4 b = mix(lut[(y0 + 1) * LUT_SIZE + x0], lut[(y0 + 1) * LUT_SIZE + x0 + 1], tx);
+  int i = y0 * LUT_SIZE + x0;
+  vec4 a = mix(texelFetch(lut_texels, i), texelFetch(lut_texels, i + 1), tx);
+  vec4 b = mix(texelFetch(lut_texels, i + LUT_SIZE), texelFetch(lut_texels, i + LUT_SIZE + 1), tx);
   return mix(a, b, ty);
 }
 

@@ -36,7 +36,7 @@ layout(std430, binding = BINDING_LINEAR) writeonly buffer Output { vec4 pixels[]
 #endif
 layout(std430, binding = BINDING_ENV_TEXELS) readonly buffer EnvTexels { vec4 env_texels[]; };
 layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
-layout(std430, binding = BINDING_LUT) readonly buffer Lut { vec4 lut[]; };
+layout(binding = BINDING_LUT) uniform samplerBuffer lut_texels;  // texels: see material.glsl
 layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };
 layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;              // set by the host
 layout(constant_id = SPEC_SHEEN_LUT_SIZE) const int SHEEN_LUT_SIZE = 2;  // set by the host
@@ -79,20 +79,23 @@ layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots {
 // the irradiance at `n`. `table` is the point's first entry in env_table (ENV_TABLE), where
 // env_table.comp stored the same lookups at the same directions.
 #if defined(ENV_TABLE)
-layout(std430, binding = BINDING_ENV_TABLE) readonly buffer EnvTable { vec4 env_table[]; };
+// A texel buffer, not a storage buffer: lavapipe fetches texels with vector gathers and reads
+// storage buffers lane by lane (docs/performance.md).
+layout(binding = BINDING_ENV_TABLE) uniform samplerBuffer env_table_texels;
+vec4 env_table(int i) { return texelFetch(env_table_texels, i); }
 #endif
 vec3 specular_light(vec3 dir, float roughness, int table) {
 #if defined(ENV_TABLE) && defined(LIGHTING_DRAFT)
   int n = env_layout.counts.x;
-  return env_table[table + 1 + clamp(int(roughness * float(n - 1) + 0.5), 0, n - 1)].rgb;
+  return env_table(table + 1 + clamp(int(roughness * float(n - 1) + 0.5), 0, n - 1)).rgb;
 #elif defined(ENV_TABLE)
   int n = env_layout.counts.x;  // as env_specular()
   float lod = clamp(roughness, 0.0, 1.0) * float(n - 1);
   int i0 = min(int(floor(lod)), n - 1);
   int i1 = min(i0 + 1, n - 1);
-  vec3 a = env_table[table + 1 + i0].rgb;
+  vec3 a = env_table(table + 1 + i0).rgb;
   if (i1 == i0) return a;
-  return mix(a, env_table[table + 1 + i1].rgb, lod - float(i0));
+  return mix(a, env_table(table + 1 + i1).rgb, lod - float(i0));
 #elif defined(LIGHTING_DRAFT)
   // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
   return env_specular_nearest(dir, roughness);
@@ -104,7 +107,7 @@ vec3 diffuse_light(vec3 n, int table) {
 #if defined(LIGHTING_DRAFT)
   return env_irradiance_sh(n);
 #elif defined(ENV_TABLE)
-  return env_table[table].rgb;
+  return env_table(table).rgb;
 #else
   return env_irradiance(n);
 #endif

@@ -48,7 +48,7 @@ layout(std430, binding = BINDING_MOMENTS) buffer Moments { real moments[]; };   
 layout(std430, binding = BINDING_BATCH_SUM) buffer BatchSum { real4 batch_sum[]; };        // the open batch
 layout(std430, binding = BINDING_ENV_TEXELS) readonly buffer EnvTexels { vec4 env_texels[]; };
 layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
-layout(std430, binding = BINDING_LUT) readonly buffer Lut { vec4 lut[]; };
+layout(binding = BINDING_LUT) uniform samplerBuffer lut_texels;  // texels: see material.glsl
 layout(std430, binding = BINDING_ENV_CDF) readonly buffer EnvCdf { float env_cdf[]; };
 layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };
 layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;              // set by the host
