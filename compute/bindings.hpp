@@ -1,4 +1,4 @@
-// C++ mirror of compute/shaders/bindings.glsl: the binding number of every storage buffer and
+// C++ mirror of compute/shaders/bindings.glsl: the binding number of every buffer and
 // the ids of the specialization constants, by name (tests/compute/bindings_test.cpp checks that
 // the two files agree).
 #pragma once

@@ -1,5 +1,6 @@
-// What a compiled kernel declares to the host, read from its SPIR-V decorations: the storage
-// buffers it binds (descriptor set 0) and the specialization constants it takes. The device
+// What a compiled kernel declares to the host, read from its SPIR-V decorations: the buffers it
+// binds (descriptor set 0: storage buffers, and uniform texel buffers) and the specialization
+// constants it takes. The device
 // layer builds pipeline layouts from this and checks each dispatch against it, so no list of
 // bindings or buffer count is written by hand.
 #pragma once

@@ -1,8 +1,10 @@
-// The binding contract of every kernel: one number per storage buffer, the same in every kernel
+// The binding contract of every kernel: one number per buffer, the same in every kernel
 // that binds it, and the ids of the specialization constants the host sets (sizes). The C++
 // mirror is compute/bindings.hpp; tests/compute/bindings_test.cpp checks that the two agree and
-// that no kernel writes a literal binding number or workgroup size. All buffers are std430
-// storage buffers in descriptor set 0.
+// that no kernel writes a literal binding number or workgroup size. All buffers are in
+// descriptor set 0: std430 storage buffers, except the two read-only tables the split sum
+// reads per pixel (BINDING_LUT, BINDING_ENV_TABLE), which the kernels that read them declare
+// as uniform texel buffers (RGBA32F; see compute/shader_interface.hpp).
 #ifndef SWATCHD_BINDINGS_GLSL
 #define SWATCHD_BINDINGS_GLSL
 
