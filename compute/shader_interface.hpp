@@ -14,7 +14,7 @@
 namespace swatchd::compute {
 
 struct ShaderInterface {
-  std::vector<std::uint32_t> buffers;         // binding numbers, ascending
+  std::vector<std::uint32_t> buffers;  // binding numbers, ascending
   // Those of `buffers` that the shader reads as a uniform texel buffer (`samplerBuffer`, read
   // with texelFetch as RGBA32F), ascending; the others are storage buffers. lavapipe fetches
   // texels with vector gathers but reads storage buffers lane by lane (docs/performance.md).

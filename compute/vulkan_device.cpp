@@ -169,11 +169,11 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
     }
   }
   try {
-    vk::raii::Buffer buffer(device_,
-                            vk::BufferCreateInfo{.size = capacity,
-                                                 .usage = vk::BufferUsageFlagBits::eStorageBuffer |
-                                                          vk::BufferUsageFlagBits::eUniformTexelBuffer,
-                                                 .sharingMode = vk::SharingMode::eExclusive});
+    vk::raii::Buffer buffer(
+        device_, vk::BufferCreateInfo{.size = capacity,
+                                      .usage = vk::BufferUsageFlagBits::eStorageBuffer |
+                                               vk::BufferUsageFlagBits::eUniformTexelBuffer,
+                                      .sharingMode = vk::SharingMode::eExclusive});
     const auto req = buffer.getMemoryRequirements();
     if (!(req.memoryTypeBits & (1u << host_memory_type_)))
       return api::make_error(api::ErrorCode::RenderFailed,
@@ -403,9 +403,10 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
       texel_total += std::uint32_t(d.kernel->texel_buffers.size());
       storage_total += std::uint32_t(d.kernel->buffers.size() - d.kernel->texel_buffers.size());
     }
-    const vk::DescriptorPoolSize pool_sizes[2] = {
-        {.type = vk::DescriptorType::eStorageBuffer, .descriptorCount = std::max(storage_total, 1u)},
-        {.type = vk::DescriptorType::eUniformTexelBuffer, .descriptorCount = std::max(texel_total, 1u)}};
+    const vk::DescriptorPoolSize pool_sizes[2] = {{.type = vk::DescriptorType::eStorageBuffer,
+                                                   .descriptorCount = std::max(storage_total, 1u)},
+                                                  {.type = vk::DescriptorType::eUniformTexelBuffer,
+                                                   .descriptorCount = std::max(texel_total, 1u)}};
     vk::raii::DescriptorPool pool(
         device_,
         vk::DescriptorPoolCreateInfo{.flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
@@ -427,16 +428,17 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
       std::vector<vk::WriteDescriptorSet> writes;
       for (std::size_t i = 0; i < d.buffers.size(); ++i) {
         const BufferBinding& b = d.buffers[i];
-        vk::WriteDescriptorSet w{.dstSet = *sets.back(),
-                                 .dstBinding = std::uint32_t(b.binding),
-                                 .descriptorCount = 1,
-                                 .descriptorType = d.kernel->descriptor_type(std::uint32_t(b.binding))};
+        vk::WriteDescriptorSet w{
+            .dstSet = *sets.back(),
+            .dstBinding = std::uint32_t(b.binding),
+            .descriptorCount = 1,
+            .descriptorType = d.kernel->descriptor_type(std::uint32_t(b.binding))};
         if (w.descriptorType == vk::DescriptorType::eUniformTexelBuffer) {
-          views.emplace_back(device_, vk::BufferViewCreateInfo{
-                                          .buffer = b.buffer->handle(),
-                                          .format = vk::Format::eR32G32B32A32Sfloat,
-                                          .offset = 0,
-                                          .range = b.buffer->size() / 16 * 16});
+          views.emplace_back(device_,
+                             vk::BufferViewCreateInfo{.buffer = b.buffer->handle(),
+                                                      .format = vk::Format::eR32G32B32A32Sfloat,
+                                                      .offset = 0,
+                                                      .range = b.buffer->size() / 16 * 16});
           view_handles[i] = *views.back();
           w.pTexelBufferView = &view_handles[i];
         } else {
