@@ -48,6 +48,16 @@ api::Status allocate_accumulators(Device& device, std::size_t pixels, std::size_
   return api::ok_status();
 }
 
+// The buffers of one chunk's Monte Carlo dispatch: the tables, the CDF and its accumulators.
+std::vector<BufferBinding> chunk_bindings(const BatchTables& t, const Chunk& c) {
+  std::vector<BufferBinding> buffers = table_bindings(t);
+  buffers.push_back({Binding::EnvCdf, t.env.cdf.get()});
+  buffers.push_back({Binding::Accumulator, c.accumulator.get()});
+  buffers.push_back({Binding::Moments, c.moments.get()});
+  buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
+  return buffers;
+}
+
 // The standard error of each pixel mean (luminance, from the spread of its n batch means),
 // relative to max(mean, 0.05), of slot `j` of chunk `c` with `n` batches: (sum of squares over
 // its pixels, largest).
@@ -149,11 +159,7 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
     for (std::size_t k = 0; k < chunks.size(); ++k) {
       if (!filtered_chunk[k]) continue;
       const Chunk& c = chunks[k];
-      std::vector<BufferBinding> buffers = table_bindings(t);
-      buffers.push_back({Binding::EnvCdf, t.env.cdf.get()});
-      buffers.push_back({Binding::Accumulator, c.accumulator.get()});
-      buffers.push_back({Binding::Moments, c.moments.get()});
-      buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
+      std::vector<BufferBinding> buffers = chunk_bindings(t, c);
       round.push_back(
           {kernels[k], std::move(buffers),
            push_bytes(MonteCarloPush{s.size, int(c.span.first), background_code(s.background),
@@ -242,11 +248,7 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
         }
         std::size_t end = j;
         while (end < c.span.count && slots[k][end].active) ++end;
-        std::vector<BufferBinding> buffers = table_bindings(t);
-        buffers.push_back({Binding::EnvCdf, t.env.cdf.get()});
-        buffers.push_back({Binding::Accumulator, c.accumulator.get()});
-        buffers.push_back({Binding::Moments, c.moments.get()});
-        buffers.push_back({Binding::BatchSum, c.batch_sum.get()});
+        std::vector<BufferBinding> buffers = chunk_bindings(t, c);
         round.push_back(
             {kernels[k], std::move(buffers),
              push_bytes(MonteCarloPush{s.size, int(c.span.first + j), background_code(s.background),
