@@ -89,7 +89,8 @@ inline void write_stability_report(const std::string& path, const SweepFindings&
        "reference integrals: `tests/compute/albedo.hpp`, this text: "
        "`tests/compute/stability_report.hpp`). Do not edit it by hand, except below the line "
        "that says so at the end: the test keeps that part as it is.\n\n";
-  o << "Every image is rendered by the real renderer on lavapipe (64 x 64 unless stated, "
+  o << "Every image is rendered by the real renderer on lavapipe (64 x 64 for the split "
+       "sum, 32 x 32 for Monte Carlo, unless stated; "
        "background transparent so that alpha is the sphere's coverage) and checked pixel by pixel, "
        "silhouette pixels included. "
     << r.images << " images in " << r.renders << " render calls";

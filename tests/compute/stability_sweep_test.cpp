@@ -9,7 +9,9 @@
 // materials: one-at-a-time from each base, or crossed with other axes by listing the crossed
 // values as the bases). A new parameter joins by adding a row to `axes()`.
 //
-// Monte Carlo presets run with a small sample budget (stability, not convergence):
+// Monte Carlo presets run with a small sample budget (stability, not convergence) on a smaller
+// image, 32 x 32 (kMonteCarloSize; the split sum runs at 64 x 64): a quarter of the pixels, the
+// same checks on each, silhouette pixels down to N.V -> 0 included, at a quarter of the cost.
 // quality.samples = 24, target_error = 0. The renderer rounds up to whole batches, 2 batches
 // of 16 = 32 samples, and two batches make it compute RenderResult::std_error_rms, which is NaN
 // exactly when a pixel accumulated a NaN: the resolve clamps max(0, x), which turns NaN into 0,
@@ -145,9 +147,14 @@ struct Family {
 
 enum class Tier { Full, MonteCarlo, Size };
 
-// Full: the split-sum presets (cheap). MonteCarlo: fewer base materials (32 samples per pixel at
-// 64 x 64 cost ~10 ms per swatch on two cores). Size: 16 and 2048 pixels, a handful of swatches.
-std::vector<Family> families(Tier tier, int size_px = 64) {
+// The image sizes of the sweep: the split sum at 64 x 64, Monte Carlo (32 samples per pixel,
+// ~0.2 s per swatch at 64 x 64 on two cores, a third of that at 32 x 32) smaller.
+constexpr int kSplitSumSize = 64;
+constexpr int kMonteCarloSize = 32;
+
+// Full: the split-sum presets (cheap). MonteCarlo: fewer base materials, kMonteCarloSize.
+// Size: 16 and 2048 pixels, a handful of swatches.
+std::vector<Family> families(Tier tier, int size_px = kSplitSumSize) {
   std::vector<Family> out;
   std::vector<Slot> bases = {base_slot("white dielectric r0.5", 1, 0, 0.5f)};
   if (tier != Tier::MonteCarlo) {
@@ -245,14 +252,15 @@ struct RenderSetup {
   api::Quality quality;
   api::Model model;
   const Environment* env;
-  int size = 64;
+  int size = kSplitSumSize;
+  bool size_run = false;  // one of the size runs (16, 2048): recorded by size, not by class
   bool monte_carlo() const { return quality.integrator == api::Integrator::MonteCarlo; }
   std::string integrator() const { return monte_carlo() ? "Monte Carlo" : "split sum"; }
   std::string name() const {
     std::string n = preset;
     if (monte_carlo()) n += quality.precision == api::Precision::Fp64 ? " fp64" : " fp32";
     n += std::string(model == api::Model::Physical ? " physical " : " gltf ") + env->name;
-    if (size != 64) n += " " + std::to_string(size) + "px";
+    if (size_run) n += " " + std::to_string(size) + "px";
     return n;
   }
   compute::RenderSettings settings() const {
@@ -360,7 +368,7 @@ void record(const RenderSetup& setup, const CaseKey& k, Check c, const Worst& w,
   SweepFindings& r = findings();
   std::lock_guard<std::mutex> lock(r.mutex);
   const std::string integ = setup.integrator();
-  const std::string klass = setup.size == 64 ? k.klass() : "size = " + std::to_string(setup.size);
+  const std::string klass = setup.size_run ? "size = " + std::to_string(setup.size) : k.klass();
   if (std::find(r.class_order.begin(), r.class_order.end(), klass) == r.class_order.end())
     r.class_order.push_back(klass);
   r.add(r.by_class, klass, integ, c, w);
@@ -817,6 +825,7 @@ void run_presets(const std::vector<std::string>& presets, const std::string& tes
       for (const api::Quality& q : variants(preset))
         for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
           RenderSetup s{preset, q, model, &env};
+          if (s.monte_carlo()) s.size = kMonteCarloSize;
           run_setup(s, s.monte_carlo() ? Tier::MonteCarlo : Tier::Full, totals);
         }
   std::lock_guard<std::mutex> lock(findings().mutex);
@@ -833,7 +842,8 @@ TEST(StabilitySweep, SplitSumPresets) {
   SetupTotals totals;
   for (int size : {16, 2048})
     for (api::Model model : {api::Model::Physical, api::Model::Gltf}) {
-      RenderSetup s{"preview", *api::quality_preset("preview"), model, &environments()[0], size};
+      RenderSetup s{"preview", *api::quality_preset("preview"), model, &environments()[0], size,
+                    true};
       run_setup(s, Tier::Size, totals);
     }
   EXPECT_EQ(totals.failures, 0);
