@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # CI job: every fuzz target briefly (SWATCHD_FUZZ_CI_SECONDS, default 30 s each, under nice), in
 # the clang fuzz build (tests/fuzz/run.sh), plus the corpus and regression replay by the fuzz
-# binaries themselves (-runs=0: each file once, with ASan + UBSan). Runs are not recorded in
-# tests/fuzz/runs.tsv. Fails on any crash, hang, OOM or sanitizer report. The plain-build replay
-# (ctest fuzz_replay.*) runs with the normal test suite.
+# binaries themselves (-runs=0: each file once, with ASan + UBSan). The targets fuzz in two
+# lanes side by side (SWATCHD_FUZZ_LANES=2: a fuzzer uses one core), each still for its seconds.
+# Runs are not recorded in tests/fuzz/runs.tsv. Fails on any crash, hang, OOM or sanitizer
+# report. The plain-build replay (ctest fuzz_replay.*) runs with the normal test suite.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 seconds=${SWATCHD_FUZZ_CI_SECONDS:-30}
@@ -22,7 +23,7 @@ for t in gltf_json glb multipart options environment texture; do
     status=1
   fi
 done
-SWATCHD_FUZZ_BUILD=$build SWATCHD_FUZZ_RECORD=0 bash "$root/tests/fuzz/run.sh" all "$seconds" ||
-  status=1
+SWATCHD_FUZZ_BUILD=$build SWATCHD_FUZZ_RECORD=0 SWATCHD_FUZZ_LANES=2 \
+  bash "$root/tests/fuzz/run.sh" all "$seconds" || status=1
 echo "fuzz ci: total $((SECONDS - start)) s, status $status"
 exit $status

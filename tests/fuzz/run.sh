@@ -13,6 +13,8 @@
 # $SWATCHD_FUZZ_BUILD/artifacts/TARGET/. Every run appends one line (date, target, seconds,
 # executions, findings, artifact) to tests/fuzz/runs.tsv and regenerates docs/fuzzing.md's table,
 # unless SWATCHD_FUZZ_RECORD=0 (CI). Runs under `nice -n $SWATCHD_FUZZ_NICE` (default 15).
+# SWATCHD_FUZZ_LANES=2 runs `all` as two lanes side by side (a fuzzer uses one core; CI has two),
+# each target still for SECONDS.
 # Exit status: 0 when every run ended without a finding, 1 otherwise.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -120,19 +122,36 @@ seconds=${2:-}
 [[ $seconds =~ ^[0-9]+$ ]] || usage
 
 build_fuzzers
-status=0
-for t in "${selected[@]}"; do
-  read -r took execs findings artifact < <(fuzz_one "$t" "$seconds")
-  printf 'run.sh: %-12s %6ss %12s executions, %s finding(s)\n' "$t" "$took" "$execs" "$findings"
-  [ "$findings" -eq 0 ] || status=1
-  if [ "$record" = 1 ]; then
-    exec 9>>"$build/runs.lock"  # two lanes of run.sh may record at once
-    flock 9
-    [ -f "$ledger" ] || printf 'date\ttarget\tseconds\texecutions\tfindings\tartifact\n' >"$ledger"
-    printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%Y-%m-%dT%H:%M:%SZ)" "$t" "$took" "$execs" \
-      "$findings" "$artifact" >>"$ledger"
-    report
-    flock -u 9
-  fi
-done
-exit $status
+# One lane: the given targets in turn. Exit status 1 if any had a finding.
+lane() {
+  local status=0 t took execs findings artifact
+  for t in "$@"; do
+    read -r took execs findings artifact < <(fuzz_one "$t" "$seconds")
+    printf 'run.sh: %-12s %6ss %12s executions, %s finding(s)\n' "$t" "$took" "$execs" "$findings"
+    [ "$findings" -eq 0 ] || status=1
+    if [ "$record" = 1 ]; then
+      exec 9>>"$build/runs.lock"  # two lanes of run.sh may record at once
+      flock 9
+      [ -f "$ledger" ] || printf 'date\ttarget\tseconds\texecutions\tfindings\tartifact\n' >"$ledger"
+      printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%Y-%m-%dT%H:%M:%SZ)" "$t" "$took" "$execs" \
+        "$findings" "$artifact" >>"$ledger"
+      report
+      flock -u 9
+    fi
+  done
+  return $status
+}
+
+if [ "${SWATCHD_FUZZ_LANES:-1}" = 2 ] && [ ${#selected[@]} -gt 1 ]; then
+  first=() second=()
+  for i in "${!selected[@]}"; do
+    if ((i % 2 == 0)); then first+=("${selected[$i]}"); else second+=("${selected[$i]}"); fi
+  done
+  lane "${first[@]}" &
+  pid=$!
+  status=0
+  lane "${second[@]}" || status=1
+  wait "$pid" || status=1
+  exit $status
+fi
+lane "${selected[@]}"
