@@ -19,11 +19,14 @@ supp=$root/tests/sanitizers
 export SWATCHD_SHARED_DIR=${SWATCHD_SHARED_DIR:-$(cd "$root/.." && pwd)/shared}
 export MESA_SHADER_CACHE_DISABLE=true
 
-build() {  # build DIR TARGET... (configure once; -O1: the usual sanitizer trade, faster to build)
+# build DIR TARGET... (configure once). -O1: the usual sanitizer trade, faster to build. -g1: line
+# tables and function names only (no variable info), all a report's stack needs; it compiles a
+# test file in about 60 % of the CPU time of -g.
+build() {
   local dir=$1
   shift
   if [ ! -f "$dir/CMakeCache.txt" ]; then
-    cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
       -DSWATCHD_BUILD_TESTS=ON \
       -DSWATCHD_BUILD_BENCH=OFF "${extra_cmake[@]}" \
       ${CMAKE_CXX_COMPILER_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CMAKE_CXX_COMPILER_LAUNCHER} \
