@@ -6,6 +6,8 @@
 #                                    tests/fuzz/run.sh build), which tests/fuzz/ci.sh then reuses
 #   deploy/test-sanitizers.sh tsan   build-tsan/ (gcc, -DSWATCHD_TSAN=ON): test_server
 #   deploy/test-sanitizers.sh        both, asan first
+#   deploy/test-sanitizers.sh asan-build | tsan-build
+#                                    only that job's build (.ci/run starts both early, at nice 19)
 #
 # Any report fails the run (halt_on_error), leaks included. Suppressions, each with its reason,
 # are in tests/sanitizers/ (only driver and system-library frames). Not run here: test_compute
@@ -80,10 +82,15 @@ tsan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map"
   'WorkerPool.AWorkerPastItsMemoryLimitIsKilled'
 )
 
+asan_build() {  # the packages are installed by the caller
+  SWATCHD_FUZZ_BUILD=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz} SWATCHD_FUZZ_NICE=0 \
+    bash "$root/tests/fuzz/run.sh" build test_api test_server
+}
+
 asan() {
   local dir=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz} start=$SECONDS
   bash "$root/deploy/install-deps.sh" --fuzz
-  SWATCHD_FUZZ_BUILD=$dir SWATCHD_FUZZ_NICE=0 bash "$root/tests/fuzz/run.sh" build test_api test_server
+  asan_build
   echo "test-sanitizers: asan build $((SECONDS - start)) s"
   # The Vulkan loader dlcloses lavapipe at vkDestroyInstance; what the driver's globals still held
   # then looks leaked from "<unknown module>", which no suppression can name. Preloading the
@@ -104,10 +111,14 @@ asan() {
   return $status
 }
 
+tsan_build() {
+  extra_cmake=(-DSWATCHD_TSAN=ON)
+  build "$root/build-tsan" test_server
+}
+
 tsan() {
   local dir=$root/build-tsan start=$SECONDS
-  extra_cmake=(-DSWATCHD_TSAN=ON)
-  build "$dir" test_server
+  tsan_build
   echo "test-sanitizers: tsan build $((SECONDS - start)) s"
   export TSAN_OPTIONS=suppressions=$supp/tsan.supp:halt_on_error=1:second_deadlock_stack=1
   local status=0 t0=$SECONDS
@@ -121,10 +132,12 @@ tsan() {
 case ${1:-all} in
   asan) asan ;;
   tsan) tsan ;;
+  asan-build) asan_build ;;
+  tsan-build) tsan_build ;;
   all)
     s=0
     asan || s=1
     tsan || s=1
     exit $s ;;
-  *) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+  *) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac
