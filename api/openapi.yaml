@@ -152,7 +152,7 @@ paths:
           schema: {type: integer, minimum: 1, maximum: 3600000}
         - name: quality
           in: query
-          description: "Preset of the speed/accuracy ladder (fastest first); GET /v1/info lists their parameters; docs/quality.md their measured cost and error."
+          description: "Preset of the speed/accuracy ladder (fastest first); GET /v1/info lists their parameters; docs/quality.md their measured cost and error. `draft` is deprecated: an alias of `preview` (same parameters and images), kept so that existing requests work; the manifest's `quality.deprecated` says so."
           schema: {type: string, enum: [draft, preview, balanced, final, reference], default: preview}
         - name: integrator
           in: query

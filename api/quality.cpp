@@ -2,18 +2,26 @@
 
 namespace swatchd::api {
 
+namespace {
+constexpr const char* kDeprecatedAlias =
+    "quality=draft is deprecated: an alias of preview (same parameters, same images); use "
+    "quality=preview";
+bool is_deprecated_alias(const std::string& preset) {
+  return preset == "draft" || preset.rfind("draft+", 0) == 0;
+}
+}  // namespace
+
 const std::vector<Quality>& quality_presets() {
   static const std::vector<Quality> presets = [] {
-    Quality draft;
-    draft.preset = "draft";
-    draft.env_width = 256;
-    draft.prefilter_samples = 64;
-    draft.specular_levels = 4;
-    draft.lighting = Lighting::Draft;
-    draft.bounces = 16;
-    draft.transmission_samples = 4;
-
     Quality preview;  // the defaults of Quality
+
+    // Deprecated: an alias of preview. Its own settings (a 256-wide map, the nearest level,
+    // spherical-harmonic irradiance) rendered in 14.6 ms per 256 x 256 swatch against preview's
+    // 18.9 (docs/quality.md): the kernel's cost is the material and the two lookups, not the
+    // lighting, so no split sum comes near the ladder's 1 ms for it, and it was less accurate
+    // than preview. The name stays so that requests keep working; kDeprecatedAlias says so.
+    Quality draft = preview;
+    draft.preset = "draft";
 
     Quality balanced;  // Monte Carlo at a few samples per pixel
     balanced.preset = "balanced";
@@ -58,23 +66,26 @@ Expected<Quality> quality_preset(const std::string& name) {
 }
 
 nlohmann::json quality_json(const Quality& q) {
-  return {{"name", q.preset},
-          {"integrator", std::string(option_words::kIntegrator[static_cast<int>(q.integrator)])},
-          {"lighting", std::string(option_words::kLighting[static_cast<int>(q.lighting)])},
-          {"samples", q.samples},
-          {"aa", q.aa},
-          {"env_width", q.env_width},
-          {"prefilter_samples", q.prefilter_samples},
-          {"specular_levels", q.specular_levels},
-          {"irradiance_width", q.irradiance_width},
-          {"precision", std::string(option_words::kPrecision[static_cast<int>(q.precision)])},
-          {"target_error", q.target_error},
-          {"light_samples", q.light_samples},
-          {"filtered_samples", q.filtered_samples},
-          {"filtered_rays", q.filtered_rays},
-          {"bounces", q.bounces},
-          {"transmission_samples", q.transmission_samples},
-          {"seed", q.seed}};
+  nlohmann::json j = {
+      {"name", q.preset},
+      {"integrator", std::string(option_words::kIntegrator[static_cast<int>(q.integrator)])},
+      {"lighting", std::string(option_words::kLighting[static_cast<int>(q.lighting)])},
+      {"samples", q.samples},
+      {"aa", q.aa},
+      {"env_width", q.env_width},
+      {"prefilter_samples", q.prefilter_samples},
+      {"specular_levels", q.specular_levels},
+      {"irradiance_width", q.irradiance_width},
+      {"precision", std::string(option_words::kPrecision[static_cast<int>(q.precision)])},
+      {"target_error", q.target_error},
+      {"light_samples", q.light_samples},
+      {"filtered_samples", q.filtered_samples},
+      {"filtered_rays", q.filtered_rays},
+      {"bounces", q.bounces},
+      {"transmission_samples", q.transmission_samples},
+      {"seed", q.seed}};
+  if (is_deprecated_alias(q.preset)) j["deprecated"] = kDeprecatedAlias;
+  return j;
 }
 
 }  // namespace swatchd::api

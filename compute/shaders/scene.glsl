@@ -30,6 +30,28 @@ bool hit_unit_sphere(vec3 o, vec3 d, out vec3 p) {
   return t > 0.0;
 }
 
+// How far the reflected direction turns across one pixel of the sphere (radians), for a point
+// whose geometric normal makes cos(theta) = mu with the view, `spread` being the pixel's width in
+// ray angle: a convex mirror, so it grows to the silhouette. In the plane of the camera, the
+// centre and the point, a ray at angle alpha from the axis meets the sphere at sin(theta) =
+// D sin(alpha) (D = |CAMERA_POS|) and reflects at 2 theta - alpha: radially the reflection turns
+// (2 D cos(alpha) / cos(theta) - 1) times the ray's step; tangentially (a turn about the axis)
+// (2 D cos(theta) cos(alpha) - cos(2 theta)) times. Returned: the geometric mean of the two
+// (the width of a square of the footprint's solid angle).
+float reflection_spread(float mu, float spread) {
+  const float D = 4.0;  // CAMERA_POS.z
+  float sin2 = max(1.0 - mu * mu, 0.0);
+  float cos_alpha = sqrt(max(1.0 - sin2 / (D * D), 0.0));
+  float radial = 2.0 * D * cos_alpha / max(mu, 1e-4) - 1.0;
+  float tangential = 2.0 * D * mu * cos_alpha - (2.0 * mu * mu - 1.0);
+  return spread * sqrt(max(radial * tangential, 0.0));
+}
+// The same at the sphere's point p seen along v, `footprint` being the pixel's width in world
+// units at p (spread x distance, as swatch.comp's main passes it to shade()).
+float pixel_reflection_width(vec3 p, vec3 v, float footprint) {
+  return reflection_spread(dot(normalize(p), v), footprint / length(p - CAMERA_POS));
+}
+
 // Box-filtered checkerboard (analytic integral of the square wave over the footprint w). Below
 // a footprint of 1e-3 squares the difference of two fract()s of ~1e1 cancels to float noise,
 // so a point sample is taken instead (the rays leaving a refracting ball have no footprint).

@@ -84,23 +84,23 @@ layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots {
 layout(binding = BINDING_ENV_TABLE) uniform samplerBuffer env_table_texels;
 vec4 env_table(int i) { return texelFetch(env_table_texels, i); }
 #endif
-vec3 specular_light(vec3 dir, float roughness, int table) {
+vec3 specular_light(vec3 dir, vec3 n, float roughness, float width, int table) {
 #if defined(ENV_TABLE) && defined(LIGHTING_DRAFT)
-  int n = env_layout.counts.x;
-  return env_table(table + 1 + clamp(int(roughness * float(n - 1) + 0.5), 0, n - 1)).rgb;
+  int count = env_layout.counts.x;
+  return env_table(table + 1 + clamp(int(roughness * float(count - 1) + 0.5), 0, count - 1)).rgb;
 #elif defined(ENV_TABLE)
-  int n = env_layout.counts.x;  // as env_specular()
-  float lod = clamp(roughness, 0.0, 1.0) * float(n - 1);
-  int i0 = min(int(floor(lod)), n - 1);
-  int i1 = min(i0 + 1, n - 1);
+  int count = env_layout.counts.x;  // as env_specular(); entry 0 is env_mirror_footprint()
+  float lod = env_lod(roughness, width, count);
+  int i0 = min(int(floor(lod)), count - 1);
+  int i1 = min(i0 + 1, count - 1);
   vec3 a = env_table(table + 1 + i0).rgb;
   if (i1 == i0) return a;
   return mix(a, env_table(table + 1 + i1).rgb, lod - float(i0));
 #elif defined(LIGHTING_DRAFT)
   // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
-  return env_specular_nearest(dir, roughness);
+  return env_specular_nearest(dir, n, roughness, width);
 #else
-  return env_specular(dir, roughness);
+  return env_specular(dir, n, roughness, width);
 #endif
 }
 vec3 diffuse_light(vec3 n, int table) {
@@ -164,7 +164,9 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   // The stretched lobe by the bent normal (brdf.glsl); its albedo stays the table's.
   if (sf.aniso > 0.0) r_spec = anisotropic_reflection(n, v, sf.aniso_t, sf.aniso, t.roughness);
 #endif
-  vec3 radiance = specular_light(r_spec, t.roughness, table);
+  // The pixel's reflected footprint (at the geometric normal): the lookups integrate over it.
+  float width = pixel_reflection_width(p, v, footprint);
+  vec3 radiance = specular_light(r_spec, n, t.roughness, width, table);
   vec3 irradiance = diffuse_light(n, table);
   // The dielectric base: diffuse, or (transmission) the light that comes through the ball.
   vec3 base_light = irradiance;
@@ -200,7 +202,7 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   if (cc > 0.0) {
     vec3 cn = sf.coat_n;
     float mu_c = clamp(dot(cn, v), 1e-4, 1.0);
-    vec3 cc_radiance = specular_light(reflect(-v, cn), cc_r, table);  // cn = n with ENV_TABLE
+    vec3 cc_radiance = specular_light(reflect(-v, cn), cn, cc_r, width, table);  // cn = n with ENV_TABLE
     color = color * (1.0 - clearcoat_attenuation(mu_c, cc, cc_r)) +
             cc * clearcoat_albedo(mu_c, cc_r) * cc_radiance * sf.occlusion;
   }

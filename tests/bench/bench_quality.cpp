@@ -206,10 +206,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
 
   // --presets a,b: only these rungs (the reference is always measured); --set preset.samples=N
-  // or preset.target_error=E or preset.light_samples=K: try a rung's parameter.
+  // or preset.target_error=E, .light_samples, .specular_levels, .prefilter_samples, .env_width:
+  // try a rung's parameter.
   std::vector<api::Quality> presets;
+  // A deprecated alias (draft = preview) is no rung of its own: measured only when named.
   for (const auto& q : api::quality_presets())
-    if (q.preset == "reference" || only.empty() ||
+    if (q.preset == "reference" || (only.empty() && !api::quality_json(q).contains("deprecated")) ||
         ("," + only + ",").find("," + q.preset + ",") != std::string::npos)
       presets.push_back(q);
   for (const auto& kv : sets) {
@@ -224,6 +226,9 @@ int main(int argc, char** argv) {
       if (key == "light_samples") q.light_samples = int(v);
       if (key == "filtered_samples") q.filtered_samples = int(v);
       if (key == "filtered_rays") q.filtered_rays = int(v);
+      if (key == "specular_levels") q.specular_levels = int(v);
+      if (key == "prefilter_samples") q.prefilter_samples = int(v);
+      if (key == "env_width") q.env_width = int(v);
     }
   }
   bool measure_time = true, time_reference = true;
@@ -426,9 +431,12 @@ int main(int argc, char** argv) {
      << (ladder_monotone ? "**holds**" : "**does not hold**") << "\n"
      << "- `final` within 1/255 8-bit RMSE of `reference` on every panel material: "
      << (final_ok ? "**holds**" : "**does not hold**") << "\n"
-     << "- `draft` at most half of `preview`'s render time: " << draft << " vs " << preview
-     << " ms/swatch, ratio " << draft / preview << ": "
-     << (draft <= 0.5 * preview ? "**holds**" : "**does not hold**") << "\n";
+     << "- `draft` at most half of `preview`'s render time: ";
+  if (draft > 0)
+    md << draft << " vs " << preview << " ms/swatch, ratio " << draft / preview << ": "
+       << (draft <= 0.5 * preview ? "**holds**" : "**does not hold**") << "\n";
+  else
+    md << "`draft` is a deprecated alias of `preview` (api/quality.cpp), not measured\n";
   if (!ladder_notes.empty()) md << "\nWhere not:\n" << ladder_notes;
   md << "\n## Presets\n\n| preset | parameters |\n|---|---|\n";
   for (const auto& q : presets)

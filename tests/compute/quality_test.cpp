@@ -79,6 +79,23 @@ TEST(QualityLadder, PresetsAreOrderedFastestFirstAndSelectable) {
   EXPECT_FALSE(api::quality_preset("ultra").ok());
 }
 
+// draft could not reach the ladder's 1 ms per 256 x 256 swatch (14.6 against preview's 18.9):
+// it is kept as a deprecated alias of preview, and says so wherever its parameters are listed.
+TEST(QualityLadder, DraftIsADeprecatedAliasOfPreview) {
+  nlohmann::json draft = api::quality_json(*api::quality_preset("draft"));
+  nlohmann::json preview = api::quality_json(*api::quality_preset("preview"));
+  ASSERT_TRUE(draft.contains("deprecated"));
+  EXPECT_NE(draft["deprecated"].get<std::string>().find("alias of preview"), std::string::npos);
+  EXPECT_FALSE(preview.contains("deprecated"));
+  draft.erase("deprecated");
+  draft.erase("name");
+  preview.erase("name");
+  EXPECT_EQ(draft, preview);
+  api::Quality custom = *api::quality_preset("draft");
+  custom.preset += "+custom";  // a knob over it: still the alias, still said
+  EXPECT_TRUE(api::quality_json(custom).contains("deprecated"));
+}
+
 // Under `white` a black dielectric shows only its specular lobe: the pixel is the lobe's
 // directional albedo E(mu), integrated here independently (literal_brdf.hpp). Both integrators
 // must match it, for several roughnesses and IORs, including the infinite mode (ior 0).

@@ -617,6 +617,11 @@ TEST(E2eQuality, InfoListsThePresetsFastestFirstWithTheirParameters) {
     for (const char* key : {"integrator", "samples", "aa", "env_width", "precision"})
       EXPECT_TRUE(presets[i].contains(key)) << names[i] << " lacks " << key;
   }
+  // draft: a deprecated alias of preview, and the listing says so.
+  EXPECT_TRUE(presets[0].contains("deprecated")) << presets[0].dump();
+  EXPECT_EQ(presets[0]["env_width"], presets[1]["env_width"]);
+  EXPECT_EQ(presets[0]["lighting"], presets[1]["lighting"]);
+  EXPECT_FALSE(presets[1].contains("deprecated"));
 }
 
 TEST(E2eQuality, EveryPresetAndAKnobOverrideRender) {
