@@ -280,6 +280,8 @@ struct RenderSetup {
 // The quality variants of a preset: fp32 and fp64 for the Monte Carlo presets, as swept.
 std::vector<api::Quality> variants(const std::string& preset) {
   api::Quality q = *api::quality_preset(preset);
+  // draft is a deprecated alias of preview: its setups keep the `lighting=draft` knob covered.
+  if (preset == "draft") q.lighting = api::Lighting::Draft;
   if (q.integrator != api::Integrator::MonteCarlo) return {q};
   q.samples = 24;  // -> 2 batches of 16 (see the top of the file)
   q.target_error = 0;
@@ -835,7 +837,8 @@ void run_presets(const std::vector<std::string>& presets, const std::string& tes
 
 }  // namespace
 
-// The split-sum presets (draft, preview), every case, plus sizes 16 and 2048 once each.
+// The split-sum presets (draft: preview with lighting=draft; preview), every case, plus sizes 16
+// and 2048 once each.
 TEST(StabilitySweep, SplitSumPresets) {
   run_presets({"draft", "preview"}, "split sum");
   const auto t0 = Clock::now();
