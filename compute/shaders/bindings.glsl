@@ -2,9 +2,9 @@
 // that binds it, and the ids of the specialization constants the host sets (sizes). The C++
 // mirror is compute/bindings.hpp; tests/compute/bindings_test.cpp checks that the two agree and
 // that no kernel writes a literal binding number or workgroup size. All buffers are in
-// descriptor set 0: std430 storage buffers, except the two read-only tables the split sum
-// reads per pixel (BINDING_LUT, BINDING_ENV_TABLE), which the kernels that read them declare
-// as uniform texel buffers (RGBA32F; see compute/shader_interface.hpp).
+// descriptor set 0: std430 storage buffers, except the read-only records and tables the swatch
+// kernels read per pixel (BINDING_MATERIALS, BINDING_LUT, BINDING_ENV_TABLE), which the kernels
+// that read them declare as uniform texel buffers (RGBA32F; see compute/shader_interface.hpp).
 #ifndef SWATCHD_BINDINGS_GLSL
 #define SWATCHD_BINDINGS_GLSL
 

@@ -27,7 +27,8 @@
 #endif
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
-layout(std430, binding = BINDING_MATERIALS) readonly buffer Materials { GpuMaterial materials[]; };
+layout(binding = BINDING_MATERIALS) uniform samplerBuffer material_texels;  // material_fetch.glsl
+#include "material_fetch.glsl"
 #if defined(OUTPUT_DISPLAY)
 #include "tonemap.glsl"
 layout(std430, binding = BINDING_DISPLAY) writeonly buffer Display { uint display_pixels[]; };
@@ -215,7 +216,7 @@ void main() {
   int size = pc.size;
   if (id.x >= uint(size) || id.y >= uint(size)) return;
   uint job = uint(pc.job_base) + id.z;
-  GpuMaterial m = materials[job];
+  GpuMaterial m = fetch_material(job);
 
   float fsize = float(size);
   Coverage c = pixel_coverage(id.xy, fsize);

@@ -42,7 +42,8 @@
 #endif
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
-layout(std430, binding = BINDING_MATERIALS) readonly buffer Materials { GpuMaterial materials[]; };
+layout(binding = BINDING_MATERIALS) uniform samplerBuffer material_texels;  // material_fetch.glsl
+#include "material_fetch.glsl"
 layout(std430, binding = BINDING_ACCUMULATOR) buffer Accumulator { real4 accumulator[]; };  // sum of batch means
 layout(std430, binding = BINDING_MOMENTS) buffer Moments { real moments[]; };              // sum of mean lum^2
 layout(std430, binding = BINDING_BATCH_SUM) buffer BatchSum { real4 batch_sum[]; };        // the open batch
@@ -495,7 +496,7 @@ real3 shade_fis(GpuMaterial material, vec3 p, vec3 v_world, uint job, float foot
 // is the backdrop along the uncovered centroid's ray.
 void filtered_main(uvec3 id, uint index) {
   uint job = uint(pc.job_base) + id.z;
-  GpuMaterial m = materials[job];
+  GpuMaterial m = fetch_material(job);
   float fsize = float(pc.size);
   float spread = 2.0 * TAN_HALF_FOV / fsize;
   uint rays = max(pc.batch, 1u);
@@ -555,7 +556,7 @@ void main() {
   int size = pc.size;
   if (id.x >= uint(size) || id.y >= uint(size)) return;
   uint job = uint(pc.job_base) + id.z;
-  GpuMaterial m = materials[job];
+  GpuMaterial m = fetch_material(job);
   float fsize = float(size);
   float spread = 2.0 * TAN_HALF_FOV / fsize;
   real4 sum = real4(0.0);
