@@ -4,11 +4,13 @@
 // is in the Khronos sample viewer's (three.js's) convention, u = 0.5 + atan(d.z, d.x) / 2pi:
 // the same formula a quarter turn about +Y away, which environment.glsl's env_frame() applies to
 // every world direction before it looks up, with environment_rotation.
-// Every level is a plain array of vec4 texels in one storage buffer; filtering is done here
-// (bilinear, wrapping in u, clamped in v) so results are identical on every device.
+// Every level is a plain array of vec4 texels in one buffer; filtering is done here (bilinear,
+// wrapping in u, clamped in v) so results are identical on every device.
 //
 // The including kernel declares, before the #include:
-//   buffer ... { vec4 env_texels[]; };
+//   layout(binding = ...) uniform samplerBuffer env_texels;
+// a uniform texel buffer (RGBA32F), not a storage buffer: lavapipe fetches texels with vector
+// gathers and reads storage buffers lane by lane (docs/performance.md); the floats are the same.
 #ifndef SWATCHD_EQUIRECT_GLSL
 #define SWATCHD_EQUIRECT_GLSL
 #include "common.glsl"
@@ -26,7 +28,7 @@ vec3 equirect_to_direction(vec2 uv) {
   return vec3(s * sin(phi), cos(theta), -s * cos(phi));
 }
 
-vec3 env_texel(ivec4 level, int x, int y) { return env_texels[level.x + y * level.y + x].rgb; }
+vec3 env_texel(ivec4 level, int x, int y) { return texelFetch(env_texels, level.x + y * level.y + x).rgb; }
 
 // Bilinear lookup in one level (first texel, width, height) at equirect coordinates uv.
 vec3 env_bilinear_uv(ivec4 level, vec2 uv) {

@@ -11,7 +11,7 @@
 #include "brdf.glsl"
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
-layout(std430, binding = BINDING_PREFILTER_SOURCE) readonly buffer Source { vec4 env_texels[]; };
+layout(binding = BINDING_PREFILTER_SOURCE) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
 layout(std430, binding = BINDING_ENV_TEXELS) writeonly buffer Target { vec4 target_texels[]; };
 layout(std430, binding = BINDING_PREFILTER_SOURCE_LAYOUT) readonly buffer SourceLayout {
   ivec4 source_levels[16];  // (first texel, width, height, 0); level 0 is full resolution

@@ -35,7 +35,7 @@ layout(std430, binding = BINDING_DISPLAY) writeonly buffer Display { uint displa
 #else
 layout(std430, binding = BINDING_LINEAR) writeonly buffer Output { vec4 pixels[]; };
 #endif
-layout(std430, binding = BINDING_ENV_TEXELS) readonly buffer EnvTexels { vec4 env_texels[]; };
+layout(binding = BINDING_ENV_TEXELS) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
 layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
 layout(binding = BINDING_LUT) uniform samplerBuffer lut_texels;  // texels: see material.glsl
 layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };

@@ -135,9 +135,11 @@ TEST(ResultCacheRealRenderer, RepeatIsByteIdenticalAndAtLeastTenTimesFaster) {
     swatchd::server::ServiceConfig no_cache;
     no_cache.limits.result_cache_bytes = 0;
     swatchd::e2e::RealServer uncached({}, no_cache), cached;
-    // Four 256² swatches: a render of tens of milliseconds even with the environment table, so
-    // that the ratio measures the cache and not the machine's noise.
-    const std::string q = std::string("/v1/swatches?size=256&ior=1.0,1.5,2.0,2.5&format=") + format;
+    // Eight 256² swatches: a render of tens of milliseconds even with the environment table and
+    // the material in a texel buffer (about 6 ms per swatch on one lavapipe thread), so that the
+    // ratio measures the cache and not the machine's noise.
+    const std::string q =
+        std::string("/v1/swatches?size=256&ior=1.0,1.25,1.5,1.75,2.0,2.25,2.5,3.0&format=") + format;
     // Two renders without the cache: a deterministic renderer gives the same bytes (for EXR this
     // needs image_io's fixed DateTime).
     auto r1 = uncached.client()->Post(q.c_str(), kRed, "model/gltf+json");
