@@ -114,14 +114,16 @@ TEST(ShaderInterface, ReadsTheSpecializationConstantsAKernelTakes) {
                 std::uint32_t(SpecConstant::LutSize), std::uint32_t(SpecConstant::SheenLutSize)}));
 }
 
-// The GGX table and the environment table are read as texel buffers (lavapipe fetches texels
-// with vector gathers, storage buffers lane by lane); every other binding is a storage buffer.
+// The material, the environment's texels, the GGX table and the environment table are read as
+// texel buffers (lavapipe fetches texels with vector gathers, storage buffers lane by lane);
+// every other binding, and every buffer a kernel writes, is a storage buffer.
 TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
   auto spirv = compile_compute_shader("swatch.comp", {{"MODEL_PHYSICAL", "1"}, {"ENV_TABLE", "1"}});
   ASSERT_TRUE(spirv) << spirv.error().detail;
   auto interface = read_shader_interface(*spirv, "swatch.comp");
   ASSERT_TRUE(interface) << interface.error().detail;
-  EXPECT_EQ(interface->texel_buffers, numbers({Binding::Lut, Binding::EnvTable}));
+  EXPECT_EQ(interface->texel_buffers,
+            numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut, Binding::EnvTable}));
   for (std::uint32_t b : interface->texel_buffers)
     EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(), b)) << b;
   EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(),
@@ -130,12 +132,21 @@ TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
   ASSERT_TRUE(mc) << mc.error().detail;
   auto mc_interface = read_shader_interface(*mc, "swatch_mc.comp");
   ASSERT_TRUE(mc_interface) << mc_interface.error().detail;
-  EXPECT_EQ(mc_interface->texel_buffers, numbers({Binding::Lut}));
+  EXPECT_EQ(mc_interface->texel_buffers, numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut}));
   auto writer = compile_compute_shader("brdf_lut.comp", {});  // it writes the table: storage
   ASSERT_TRUE(writer) << writer.error().detail;
   auto writer_interface = read_shader_interface(*writer, "brdf_lut.comp");
   ASSERT_TRUE(writer_interface) << writer_interface.error().detail;
   EXPECT_TRUE(writer_interface->texel_buffers.empty());
+  // The prefilter reads its source as texels and writes the levels into a storage buffer.
+  auto prefilter = compile_compute_shader("prefilter.comp", {});
+  ASSERT_TRUE(prefilter) << prefilter.error().detail;
+  auto prefilter_interface = read_shader_interface(*prefilter, "prefilter.comp");
+  ASSERT_TRUE(prefilter_interface) << prefilter_interface.error().detail;
+  EXPECT_EQ(prefilter_interface->texel_buffers, numbers({Binding::PrefilterSource}));
+  EXPECT_TRUE(std::binary_search(prefilter_interface->buffers.begin(),
+                                 prefilter_interface->buffers.end(),
+                                 std::uint32_t(Binding::EnvTexels)));
 }
 
 TEST(ShaderInterface, RejectsWhatIsNotSpirv) {
