@@ -132,7 +132,8 @@ TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
   ASSERT_TRUE(mc) << mc.error().detail;
   auto mc_interface = read_shader_interface(*mc, "swatch_mc.comp");
   ASSERT_TRUE(mc_interface) << mc_interface.error().detail;
-  EXPECT_EQ(mc_interface->texel_buffers, numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut}));
+  EXPECT_EQ(mc_interface->texel_buffers,
+            numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut}));
   auto writer = compile_compute_shader("brdf_lut.comp", {});  // it writes the table: storage
   ASSERT_TRUE(writer) << writer.error().detail;
   auto writer_interface = read_shader_interface(*writer, "brdf_lut.comp");

@@ -139,7 +139,8 @@ TEST(ResultCacheRealRenderer, RepeatIsByteIdenticalAndAtLeastTenTimesFaster) {
     // the material in a texel buffer (about 6 ms per swatch on one lavapipe thread), so that the
     // ratio measures the cache and not the machine's noise.
     const std::string q =
-        std::string("/v1/swatches?size=256&ior=1.0,1.25,1.5,1.75,2.0,2.25,2.5,3.0&format=") + format;
+        std::string("/v1/swatches?size=256&ior=1.0,1.25,1.5,1.75,2.0,2.25,2.5,3.0&format=") +
+        format;
     // Two renders without the cache: a deterministic renderer gives the same bytes (for EXR this
     // needs image_io's fixed DateTime).
     auto r1 = uncached.client()->Post(q.c_str(), kRed, "model/gltf+json");
