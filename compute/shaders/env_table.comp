@@ -1,10 +1,11 @@
 #version 460
 // What the environment gives a plain split-sum swatch (aa 1) of one size, per pixel: the
 // irradiance at the normal of the pixel's covered shading point (coverage.glsl) and each
-// prefiltered level's radiance along its reflection (level 0 over the pixel's footprint). These depend on the size, the map and its
-// turn only, so swatch.comp's ENV_TABLE variants (materials that do not perturb the normal)
-// read them here instead of repeating the same equirect lookups for every swatch, with the same
-// values: the lookups are environment.glsl's, at the same directions.
+// prefiltered level's radiance along its reflection (level 0 over the pixel's footprint). These
+// depend on the size, the map and its turn only, so swatch.comp's ENV_TABLE variants (materials
+// that do not perturb the normal) read them here instead of repeating the same equirect lookups
+// for every swatch, with the same values: the lookups are environment.glsl's, at the same
+// directions.
 // Pixel i's entries are env_table[i * (levels + 1) + k]: k = 0 the irradiance, k = 1 + l level l.
 // Pixels the sphere does not cover are 0.
 #include "bindings.glsl"

@@ -100,11 +100,16 @@ vec3 env_specular(vec3 dir, vec3 n, float roughness, float width) {
              lod - float(i0));
 }
 
+// The prefiltered level of `count` nearest to the roughness (the draft lighting's one level).
+int env_nearest_level(float roughness, int count) {
+  return clamp(int(roughness * float(count - 1) + 0.5), 0, count - 1);
+}
+
 // The prefiltered level nearest to the roughness, one lookup (the draft lighting): along its
 // env_level_dir, level 0 over the pixel's footprint, as env_specular() reads them.
 vec3 env_specular_nearest(vec3 dir, vec3 n, float roughness, float width) {
   int count = env_layout.counts.x;
-  int i = clamp(int(roughness * float(count - 1) + 0.5), 0, count - 1);
+  int i = env_nearest_level(roughness, count);
   if (i == 0) return env_mirror_footprint(env_uv(dir), width);
   return env_bilinear_uv(env_layout.spec[i], env_uv(env_level_dir(dir, n, i, count)));
 }
@@ -124,7 +129,6 @@ vec3 env_irradiance_sh(vec3 world) {
            env_layout.sh[8].rgb * (0.546274 * (n.x * n.x - n.y * n.y));
   return max(c, vec3(0.0));
 }
-
 
 // Unfiltered radiance seen along a ray (the background and a perfect mirror).
 vec3 env_radiance(vec3 dir) { return env_bilinear_uv(env_layout.spec[0], env_uv(dir)); }

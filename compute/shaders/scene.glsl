@@ -39,7 +39,7 @@ bool hit_unit_sphere(vec3 o, vec3 d, out vec3 p) {
 // (2 D cos(theta) cos(alpha) - cos(2 theta)) times. Returned: the geometric mean of the two
 // (the width of a square of the footprint's solid angle).
 float reflection_spread(float mu, float spread) {
-  const float D = 4.0;  // CAMERA_POS.z
+  const float D = CAMERA_POS.z;
   float sin2 = max(1.0 - mu * mu, 0.0);
   float cos_alpha = sqrt(max(1.0 - sin2 / (D * D), 0.0));
   float radial = 2.0 * D * cos_alpha / max(mu, 1e-4) - 1.0;

@@ -88,7 +88,7 @@ vec4 env_table(int i) { return texelFetch(env_table_texels, i); }
 vec3 specular_light(vec3 dir, vec3 n, float roughness, float width, int table) {
 #if defined(ENV_TABLE) && defined(LIGHTING_DRAFT)
   int count = env_layout.counts.x;
-  return env_table(table + 1 + clamp(int(roughness * float(count - 1) + 0.5), 0, count - 1)).rgb;
+  return env_table(table + 1 + env_nearest_level(roughness, count)).rgb;  // as env_specular_nearest()
 #elif defined(ENV_TABLE)
   int count = env_layout.counts.x;  // as env_specular(); entry 0 is env_mirror_footprint()
   float lod = env_lod(roughness, width, count);
