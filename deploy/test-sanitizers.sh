@@ -7,7 +7,7 @@
 #   deploy/test-sanitizers.sh tsan   build-tsan/ (gcc, -DSWATCHD_TSAN=ON): test_server
 #   deploy/test-sanitizers.sh        both, asan first
 #   deploy/test-sanitizers.sh asan-build | tsan-build
-#                                    only that job's build (.ci/run starts both early, at nice 19)
+#                                    only that job's build (.ci/run starts both early)
 #
 # Any report fails the run (halt_on_error), leaks included. Suppressions, each with its reason,
 # are in tests/sanitizers/ (only driver and system-library frames). Not run here: test_compute
@@ -82,13 +82,13 @@ tsan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map"
   'WorkerPool.AWorkerPastItsMemoryLimitIsKilled'
 )
 
+asan_dir=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz}  # the clang build the fuzz targets share
 asan_build() {  # the packages are installed by the caller
-  SWATCHD_FUZZ_BUILD=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz} SWATCHD_FUZZ_NICE=0 \
-    bash "$root/tests/fuzz/run.sh" build test_api test_server
+  SWATCHD_FUZZ_BUILD=$asan_dir SWATCHD_FUZZ_NICE=0 bash "$root/tests/fuzz/run.sh" build test_api test_server
 }
 
 asan() {
-  local dir=${SWATCHD_FUZZ_BUILD:-$root/build-fuzz} start=$SECONDS
+  local dir=$asan_dir start=$SECONDS
   bash "$root/deploy/install-deps.sh" --fuzz
   asan_build
   echo "test-sanitizers: asan build $((SECONDS - start)) s"
