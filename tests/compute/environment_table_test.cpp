@@ -52,10 +52,12 @@ double relative_difference(const Image& a, const Image& b) {
   return sum > 0 ? diff / sum : diff;
 }
 
-// Bit-identical for the materials whose lookups never reach the mirror entry (every lobe at
-// roughness >= 0.2): the table stores the same reads. The smooth ones differ by design: the
-// table's mirror entry integrates the pixel's reflections over 4 x 4 rays (env_table.comp), the
-// direct lookup box-filters one read (env_mirror_footprint), so they only agree closely.
+// Bit-identical for the materials whose lookups only reach levels of roughness >= 0.6: the table
+// stores the same reads. The others differ by design, so they only agree closely: the table's
+// mirror entry integrates the pixel's reflections over 4 x 4 rays (env_table.comp), the direct
+// lookup box-filters one read (env_mirror_footprint); and at grazing view the table scales the
+// levels of roughness <= 0.45 by the view's lobe (view_lobe_ratio), which the direct lookup
+// does not (up to 3.6 % of a whole image: infinite IOR r0.3, draft lighting).
 void expect_same_with_and_without_table(RenderSettings s) {
   RenderBatch batch;
   batch.jobs = mixed_jobs();
@@ -68,17 +70,21 @@ void expect_same_with_and_without_table(RenderSettings s) {
   ASSERT_TRUE(tabled) << tabled.error().detail;
   ASSERT_EQ(looked_up->linear.size(), tabled->linear.size());
   ASSERT_EQ(looked_up->display.size(), tabled->display.size());
-  int smooth = 0;
+  int close = 0;
   for (std::size_t j = 0; j < batch.jobs.size(); ++j) {
     const api::Material& m = batch.jobs[j].material;
-    if (m.roughness < 0.2f) {
-      ++smooth;
+    // The brushed metal's variant reads the map either way (anisotropy moves the lobe).
+    const bool identical =
+        (m.roughness >= 0.6f && (m.clearcoat == 0 || m.clearcoat_roughness >= 0.6f)) ||
+        m.anisotropy_strength > 0;
+    if (!identical) {
+      ++close;
       if (j < tabled->linear.size()) {
-        EXPECT_LT(relative_difference(looked_up->linear[j], tabled->linear[j]), 0.03)
+        EXPECT_LT(relative_difference(looked_up->linear[j], tabled->linear[j]), 0.05)
             << "job " << j;
       }
       if (j < tabled->display.size()) {
-        EXPECT_LT(relative_difference(looked_up->display[j], tabled->display[j]), 0.03)
+        EXPECT_LT(relative_difference(looked_up->display[j], tabled->display[j]), 0.05)
             << "job " << j;
       }
       continue;
@@ -96,7 +102,7 @@ void expect_same_with_and_without_table(RenderSettings s) {
           << "job " << j;
     }
   }
-  EXPECT_EQ(smooth, 4);  // roughness 0 and 0.13, dielectric and metal
+  EXPECT_EQ(close, 11);  // roughness 0, 0.13, 0.5 (both), infinite IOR, coat, sheen, glass, film
 }
 
 TEST(EnvironmentTable, LinearPixelsOfRoughLobesAreBitIdenticalWithAndWithoutTheTable) {
@@ -156,6 +162,27 @@ TEST(EnvironmentTables, ATableIsKeptPerEnvironmentSizeAndTurn) {
   const std::size_t centre = (16 * 32 + 16) * 4;  // pixel (16, 16), its 4 entries of vec4
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(t[(centre + k) * 4], 1.0f, 1e-4f) << "entry " << k;
   for (int k = 0; k < 4; ++k) EXPECT_EQ(t[k * 4], 0.0f) << "corner pixel, entry " << k;
+}
+
+// The view's lobe under the white furnace: both of its estimates see 1, so every level stays 1 at
+// grazing pixels too, where the levels of roughness 0.2 and 0.4 are scaled by it.
+TEST(EnvironmentTables, TheViewsLobeKeepsTheWhiteFurnaceAtOneAtGrazingView) {
+  EnvironmentCache environments(probe_device(), {});
+  RenderSettings s;
+  s.environment = "white";
+  PrefilterSettings p = small();
+  p.specular_levels = 6;
+  auto env = environments.get(s, p);
+  ASSERT_TRUE(env) << env.error().detail;
+  EnvironmentTables tables(probe_device());
+  auto table = tables.get(*env, 32, environment_frame(s));
+  ASSERT_TRUE(table) << table.error().detail;
+  ASSERT_NE(table->get(), nullptr);
+  const float* t = (*table)->as<float>();
+  // Pixels (16, 2) and (2, 16): about 0.88 of the sphere's radius out, n.v about 0.5.
+  for (std::size_t pixel : {std::size_t(2 * 32 + 16), std::size_t(16 * 32 + 2)})
+    for (int k = 0; k < 7; ++k)
+      EXPECT_NEAR(t[(pixel * 7 + k) * 4], 1.0f, 1e-4f) << "pixel " << pixel << ", entry " << k;
 }
 
 TEST(EnvironmentTables, NoTablePastHalfTheBudget) {

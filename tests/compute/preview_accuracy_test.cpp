@@ -112,13 +112,17 @@ double rmse8(const compute::DisplayImage& a, const compute::DisplayImage& b) {
 // Under studio at 64 x 64 (model=physical), against Monte Carlo (1024 samples, the final rung's
 // integrator: it shares no lookup with the split sum). Before the footprint and the bend,
 // bench_quality measured 6.31 (gold r0), 9.25 (gold r1) and 6.31/255 (black r0.05, Fresnel
-// one) against the reference; after, 1.13, 2.53 and 1.31 (this test: 0.97, 2.27, 1.19).
+// one) against the reference; after, 1.13, 2.53 and 1.31 (this test: 0.97, 2.27, 1.19). Gold
+// r0.3, whose error is at grazing view: 5.25 before the view's lobe (env_table.comp), 3.77 after
+// (this test: 4.61 and 3.28).
 TEST(PreviewAccuracy, PreviewIsNearMonteCarloOnSmoothAndRoughMetalsUnderStudio) {
   api::Material gold_r0 = plain_material(1.0f, 1.0f, 0.0f), gold_r1 = gold_r0;
   gold_r0.base_color = gold_r1.base_color = {1.0f, 0.77f, 0.34f, 1.0f};
   gold_r1.roughness = 1.0f;
+  api::Material gold_r03 = gold_r0;
+  gold_r03.roughness = 0.3f;
   const std::vector<compute::SwatchJob> jobs{
-      {gold_r0, 1.5}, {gold_r1, 1.5}, {plain_material(0.02f, 0.0f, 0.05f), 0.0}};
+      {gold_r0, 1.5}, {gold_r1, 1.5}, {plain_material(0.02f, 0.0f, 0.05f), 0.0}, {gold_r03, 1.5}};
   compute::RenderSettings s;
   s.size = 64;
   s.background.kind = api::Background::Kind::Color;
@@ -132,9 +136,11 @@ TEST(PreviewAccuracy, PreviewIsNearMonteCarloOnSmoothAndRoughMetalsUnderStudio) 
   const auto mc = render_or_die(jobs, s);
   ASSERT_EQ(preview.display.size(), jobs.size());
   ASSERT_EQ(mc.display.size(), jobs.size());
-  const char* names[] = {"gold r0", "gold r1", "black r0.05 Fresnel one"};
-  for (std::size_t j = 0; j < jobs.size(); ++j)
-    EXPECT_LT(rmse8(preview.display[j], mc.display[j]), 3.5) << names[j];
+  const char* names[] = {"gold r0", "gold r1", "black r0.05 Fresnel one", "gold r0.3"};
+  const double bounds[] = {3.5, 3.5, 3.5, 4.0};
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    EXPECT_LT(rmse8(preview.display[j], mc.display[j]), bounds[j]) << names[j];
+  }
 }
 
 }  // namespace
