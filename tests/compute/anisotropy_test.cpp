@@ -99,7 +99,10 @@ TEST(Anisotropy, HasItsOwnVariantThatPlainMaterialsDoNotCompile) {
 
 // Strength 0 renders the isotropic image exactly, in both integrators: with the extension's
 // strength at 0 (no variant), and inside the anisotropy variant where a texture's blue channel
-// takes the strength to 0. Each renders alone (Monte Carlo seeds its samples by job index).
+// takes the strength to 0. Each renders alone (Monte Carlo seeds its samples by job index). The
+// anisotropy variant reads the map, never the environment table (whose smoother levels carry the
+// view's lobe at grazing view, env_table.comp), so it is compared with the isotropic image read
+// from the map too.
 TEST(Anisotropy, StrengthZeroIsTheIsotropicImageExactly) {
   api::Material iso = plain_material(0.9f, 1.0f, 0.25f);
   api::Material zero = brushed(1.0f, 0.25f, 0.0f, 0.8f);
@@ -110,11 +113,12 @@ TEST(Anisotropy, StrengthZeroIsTheIsotropicImageExactly) {
   for (const bool mc : {false, true}) {
     SCOPED_TRACE(mc ? "Monte Carlo" : "split sum");
     std::vector<compute::RenderResult> out;
-    for (const api::Material& m : {iso, zero, blue_zero}) {
+    for (const api::Material& m : {iso, zero, blue_zero, iso}) {
       compute::RenderBatch batch{{{m, 1.5}}, {}, {texel(255, 128, 0)}};
       batch.settings.size = 32;
       batch.settings.environment = "sky";
       batch.settings.want_display = false;
+      batch.settings.environment_table = out.size() < 3;  // the last: iso from the map
       if (mc) batch.settings.quality = monte_carlo(64);
       auto r = shared_renderer().render(batch);
       ASSERT_TRUE(r.ok()) << r.error().detail;
@@ -122,7 +126,7 @@ TEST(Anisotropy, StrengthZeroIsTheIsotropicImageExactly) {
       out.push_back(std::move(*r));
     }
     EXPECT_EQ(out[1].linear[0].rgba, out[0].linear[0].rgba);
-    EXPECT_EQ(out[2].linear[0].rgba, out[0].linear[0].rgba);
+    EXPECT_EQ(out[2].linear[0].rgba, out[3].linear[0].rgba);
     ASSERT_EQ(out[2].variants.size(), 1u);
     EXPECT_EQ(out[2].variants[0], "FEATURE_ANISOTROPY,TEXTURES,TEXTURE_ANISOTROPY");
   }
