@@ -7,12 +7,14 @@
 // that do not perturb the normal) read them here instead of repeating the same equirect lookups
 // for every swatch, with the same values: the lookups are environment.glsl's, at the same
 // directions (except the mirror entry and the view's lobe, which only the table can afford).
-// Pixel i's entries are env_table[i * (levels + 1) + k]: k = 0 the irradiance, k = 1 + l level l.
+// Pixel i's entries are env_table[i * (levels + 1) + k]: k = 0 the irradiance, k = 1 + l level l
+// (its .a: the f90 part's share of the lobe, view_lobe_ratio; 1 outside the view's lobe).
 // Pixels the sphere does not cover are 0.
 #include "bindings.glsl"
 #include "common.glsl"
 #include "coverage.glsl"
 #include "sampling.glsl"
+#include "brdf.glsl"
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
 layout(binding = BINDING_ENV_TEXELS) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
@@ -52,15 +54,20 @@ vec3 pixel_mirror(uvec2 pixel, float fsize, float width, vec3 fallback) {
 // VIEW_LOBE_START) each level of roughness <= VIEW_LOBE_MAX_ROUGHNESS is scaled by the ratio of
 // the lobe at the pixel's view to the lobe at v = n around R, both estimated from the same
 // VIEW_LOBE_SAMPLES points of the box-filtered level 0 (their quadrature errors cancel in the
-// ratio). Measured (docs/quality.md, "The preview rung's lookups"): gold r0.3 5.25 -> 3.8 under
-// studio, 13.5 -> 9.2 under the warehouse.
+// ratio). Measured (docs/quality.md, "The preview rung's lookups"): gold r0.3 5.25 -> 3.7 under
+// studio, 13.5 -> 8.9 under the warehouse (with the f90 part, swatch.comp).
 const int VIEW_LOBE_SAMPLES = 16;
 const float VIEW_LOBE_MAX_ROUGHNESS = 0.45;
 const float VIEW_LOBE_START = 0.85, VIEW_LOBE_FULL = 0.7;
 const float VIEW_LOBE_MAX_RATIO = 8.0;
 
-// lobe(v) / lobe(v = n) for GGX `alpha` at normal n, per channel.
-vec3 view_lobe_ratio(vec3 n, vec3 v, float alpha) {
+// lobe(v) / lobe(v = n) for GGX `alpha` at normal n, per channel; and `f90`, the luminance of
+// the lobe at v weighted by Schlick's (1 - v.h)^5 over its plain luminance: the f90 part of the
+// split sum's albedo f0 A + f90 B sees the lobe's grazing side more (swatch.comp scales B by it).
+vec3 view_lobe_ratio(vec3 n, vec3 v, float alpha, out float f90) {
+  f90 = 1.0;
+  vec3 sum_s = vec3(0.0);
+  float w_s = 0.0;
   float a2 = alpha * alpha;
   float mu = max(dot(v, n), 1e-4);
   vec3 vt = v - dot(v, n) * n;
@@ -88,8 +95,12 @@ vec3 view_lobe_ratio(vec3 n, vec3 v, float alpha) {
       float al = sqrt(l.z * l.z + a2 * (1.0 - l.z * l.z));
       float w = l.z * (mu + av) / (l.z * av + mu * al);
       vec2 uv = env_uv(e1 * l.x + e2 * l.y + n * l.z);
-      sum_v += w * env_box_uv(uv, env_box_lod(uv, 1.0 / (k * pdf), 0.0));
+      vec3 c = env_box_uv(uv, env_box_lod(uv, 1.0 / (k * pdf), 0.0));
+      sum_v += w * c;
       w_v += w;
+      float s = schlick_weight(dot(vl, h));
+      sum_s += w * s * c;
+      w_s += w * s;
     }
     // At v = n = R, as the prefilter weights it (prefilter.comp: D sampled, weight n.l).
     vec3 hn = sample_ggx_vndf(vec3(0.0, 0.0, 1.0), alpha, u);
@@ -104,6 +115,10 @@ vec3 view_lobe_ratio(vec3 n, vec3 v, float alpha) {
   }
   if (w_v <= 0.0 || w_n <= 0.0) return vec3(1.0);
   vec3 lobe_v = sum_v / w_v, lobe_n = sum_n / w_n;
+  const vec3 luminance = vec3(0.2126, 0.7152, 0.0722);
+  if (w_s > 0.0)
+    f90 = clamp((dot(sum_s, luminance) / w_s + 1e-20) / (dot(lobe_v, luminance) + 1e-20), 0.0,
+                VIEW_LOBE_MAX_RATIO);
   // A channel both lobes see as black keeps its level; never more than VIEW_LOBE_MAX_RATIO.
   vec3 eps = vec3(1e-4 * (max3(lobe_v) + max3(lobe_n)) + 1e-20);
   return min((lobe_v + eps) / (lobe_n + eps), vec3(VIEW_LOBE_MAX_RATIO));
@@ -130,14 +145,17 @@ void main() {
   vec2 uv = env_uv(reflect(-v, n));
   // Entry 0 is the mirror over the whole pixel (env_specular() approximates it by a box).
   float width = pixel_reflection_width(p, v, 2.0 * TAN_HALF_FOV / fsize * length(p - CAMERA_POS));
-  env_table[base + 1] = vec4(pixel_mirror(id.xy, fsize, width, env_mirror_footprint(uv, width)), 0.0);
+  env_table[base + 1] = vec4(pixel_mirror(id.xy, fsize, width, env_mirror_footprint(uv, width)), 1.0);
   vec3 r = reflect(-v, n);
   float view = clamp((VIEW_LOBE_START - dot(n, v)) / (VIEW_LOBE_START - VIEW_LOBE_FULL), 0.0, 1.0);
   for (int l = 1; l < levels; ++l) {
     vec3 level = env_bilinear_uv(env_layout.spec[l], env_uv(env_level_dir(r, n, l, levels)));
     float rl = float(l) / float(levels - 1);
-    if (view > 0.0 && rl <= VIEW_LOBE_MAX_ROUGHNESS)
-      level *= mix(vec3(1.0), view_lobe_ratio(n, v, rl * rl), view);
-    env_table[base + 1 + l] = vec4(level, 0.0);
+    float f90 = 1.0;
+    if (view > 0.0 && rl <= VIEW_LOBE_MAX_ROUGHNESS) {
+      level *= mix(vec3(1.0), view_lobe_ratio(n, v, rl * rl, f90), view);
+      f90 = mix(1.0, f90, view);
+    }
+    env_table[base + 1 + l] = vec4(level, f90);
   }
 }

@@ -85,7 +85,10 @@ layout(std430, binding = BINDING_MATERIAL_SLOTS) readonly buffer MaterialSlots {
 layout(binding = BINDING_ENV_TABLE) uniform samplerBuffer env_table_texels;
 vec4 env_table(int i) { return texelFetch(env_table_texels, i); }
 #endif
-vec3 specular_light(vec3 dir, vec3 n, float roughness, float width, int table) {
+// `f90`: what the f90 part of the albedo (B) sees of the lobe relative to the whole (the table's
+// .a, env_table.comp's view_lobe_ratio; 1 without the table).
+vec3 specular_light(vec3 dir, vec3 n, float roughness, float width, int table, out float f90) {
+  f90 = 1.0;
 #if defined(ENV_TABLE) && defined(LIGHTING_DRAFT)
   int count = env_layout.counts.x;
   return env_table(table + 1 + env_nearest_level(roughness, count)).rgb;  // as env_specular_nearest()
@@ -94,9 +97,14 @@ vec3 specular_light(vec3 dir, vec3 n, float roughness, float width, int table) {
   float lod = env_lod(roughness, width, count);
   int i0 = min(int(floor(lod)), count - 1);
   int i1 = min(i0 + 1, count - 1);
-  vec3 a = env_table(table + 1 + i0).rgb;
-  if (i1 == i0) return a;
-  return mix(a, env_table(table + 1 + i1).rgb, lod - float(i0));
+  vec4 a = env_table(table + 1 + i0);
+  if (i1 == i0) {
+    f90 = a.a;
+    return a.rgb;
+  }
+  vec4 b = mix(a, env_table(table + 1 + i1), lod - float(i0));
+  f90 = b.a;
+  return b.rgb;
 #elif defined(LIGHTING_DRAFT)
   // Draft: one prefiltered level (nearest roughness) and spherical-harmonic irradiance.
   return env_specular_nearest(dir, n, roughness, width);
@@ -167,7 +175,8 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
 #endif
   // The pixel's reflected footprint (at the geometric normal): the lookups integrate over it.
   float width = pixel_reflection_width(p, v, footprint);
-  vec3 radiance = specular_light(r_spec, n, t.roughness, width, table);
+  float f90;
+  vec3 radiance = specular_light(r_spec, n, t.roughness, width, table, f90);
   vec3 irradiance = diffuse_light(n, table);
   // The dielectric base: diffuse, or (transmission) the light that comes through the ball.
   vec3 base_light = irradiance;
@@ -184,8 +193,13 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   // max(0, .): the table's float sums leave A + B a few ulps above 1 near roughness 0, and a
   // negative energy here made radiance < 0 under a bright sun.
   float e_ms = max(1.0 - (A + B), 0.0);
-  vec3 dielectric = t.ss_dielectric * radiance + t.ms_dielectric * e_ms * irradiance + base;
-  vec3 metal = t.ss_metal * radiance + t.ms_metal * e_ms * irradiance;
+  // Schlick's F = f0 + (f90 - f0) s weights the lobe's grazing side more: with f90 = its lobe
+  // over the whole lobe (the table's), the albedo's (f90 - f0) B part sees f90 - 1 more of it
+  // (not with a film, whose Fresnel replaces Schlick's).
+  float b_more = B * (f90 - 1.0) * (1.0 - t.iridescence);
+  vec3 dielectric = (t.ss_dielectric + t.weight * (1.0 - t.f0) * b_more) * radiance +
+                    t.ms_dielectric * e_ms * irradiance + base;
+  vec3 metal = (t.ss_metal + (1.0 - t.base) * b_more) * radiance + t.ms_metal * e_ms * irradiance;
   vec3 color = mix(dielectric, metal, t.metallic);
 #if defined(FEATURE_SHEEN)
   // Sheen over the whole base: a Charlie lobe, lit by the irradiance (a broad, grazing lobe);
@@ -203,7 +217,8 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
   if (cc > 0.0) {
     vec3 cn = sf.coat_n;
     float mu_c = clamp(dot(cn, v), 1e-4, 1.0);
-    vec3 cc_radiance = specular_light(reflect(-v, cn), cn, cc_r, width, table);  // cn = n with ENV_TABLE
+    float cc_f90;  // the coat's albedo is not split into f0 and f90 parts: unused
+    vec3 cc_radiance = specular_light(reflect(-v, cn), cn, cc_r, width, table, cc_f90);  // cn = n with ENV_TABLE
     color = color * (1.0 - clearcoat_attenuation(mu_c, cc, cc_r)) +
             cc * clearcoat_albedo(mu_c, cc_r) * cc_radiance * sf.occlusion;
   }

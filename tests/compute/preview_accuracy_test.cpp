@@ -113,8 +113,8 @@ double rmse8(const compute::DisplayImage& a, const compute::DisplayImage& b) {
 // integrator: it shares no lookup with the split sum). Before the footprint and the bend,
 // bench_quality measured 6.31 (gold r0), 9.25 (gold r1) and 6.31/255 (black r0.05, Fresnel
 // one) against the reference; after, 1.13, 2.53 and 1.31 (this test: 0.97, 2.27, 1.19). Gold
-// r0.3, whose error is at grazing view: 5.25 before the view's lobe (env_table.comp), 3.77 after
-// (this test: 4.61 and 3.28).
+// r0.3, whose error is at grazing view: 5.25 before the view's lobe (env_table.comp), 3.70 after
+// (this test: 4.61 before, 3.28 with the lobe alone).
 TEST(PreviewAccuracy, PreviewIsNearMonteCarloOnSmoothAndRoughMetalsUnderStudio) {
   api::Material gold_r0 = plain_material(1.0f, 1.0f, 0.0f), gold_r1 = gold_r0;
   gold_r0.base_color = gold_r1.base_color = {1.0f, 0.77f, 0.34f, 1.0f};
