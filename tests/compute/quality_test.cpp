@@ -98,9 +98,12 @@ TEST(QualityLadder, DraftIsADeprecatedAliasOfPreview) {
 
 // Under `white` a black dielectric shows only its specular lobe: the pixel is the lobe's
 // directional albedo E(mu), integrated here independently (literal_brdf.hpp). Both integrators
-// must match it, for several roughnesses and IORs, including the infinite mode (ior 0).
+// must match it, for several roughnesses and IORs, including the infinite mode (ior 0), at four
+// pixels of the middle row from the centre (N.V 1) to near the silhouette (N.V about 0.3). The
+// image is 32 x 32: what is checked is four pixels, each with its own 1024 samples, so a larger
+// image adds only pixels nobody looks at.
 TEST(QualityLadder, SplitSumAndMonteCarloMatchTheGgxLobeAlbedo) {
-  const int size = 64;
+  const int size = 32;
   struct Case {
     float roughness;
     double ior;
@@ -115,7 +118,7 @@ TEST(QualityLadder, SplitSumAndMonteCarloMatchTheGgxLobeAlbedo) {
   auto mc = render_or_die(jobs, settings);
   const int y = size / 2;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    for (int x : {size / 2, size / 2 + 14, size / 2 + 24, size / 2 + 28}) {
+    for (int x : {size / 2, size / 2 + 7, size / 2 + 12, size / 2 + 14}) {
       const double mu = pixel_mu(x, y, size);
       const double e_point = expected_pixel(x, y, size, cases[i].roughness, cases[i].ior, true);
       const double e_box = expected_pixel(x, y, size, cases[i].roughness, cases[i].ior, false);
