@@ -240,12 +240,14 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   auto source = device.create_buffer(chain.texels.size() * sizeof(float));
   if (!source) return source.error();
   std::memcpy((*source)->data(), chain.texels.data(), chain.texels.size() * sizeof(float));
+  // prefilter.comp's source_layout texels: the level records, then the count, as floats.
   struct SourceLayout {
-    std::array<std::array<int, 4>, 16> levels;
-    std::array<int, 4> count;
+    std::array<std::array<float, 4>, 16> levels;
+    std::array<float, 4> count;
   } src_layout{};
-  for (std::size_t i = 0; i < chain.levels.size(); ++i) src_layout.levels[i] = chain.levels[i];
-  src_layout.count = {int(chain.levels.size()), 0, 0, 0};
+  for (std::size_t i = 0; i < chain.levels.size(); ++i)
+    for (int c = 0; c < 4; ++c) src_layout.levels[i][c] = float(chain.levels[i][c]);
+  src_layout.count = {float(chain.levels.size()), 0, 0, 0};
   auto source_layout = device.create_buffer(sizeof src_layout);
   if (!source_layout) return source_layout.error();
   std::memcpy((*source_layout)->data(), &src_layout, sizeof src_layout);

@@ -13,10 +13,13 @@
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
 layout(binding = BINDING_PREFILTER_SOURCE) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
 layout(std430, binding = BINDING_ENV_TEXELS) writeonly buffer Target { vec4 target_texels[]; };
-layout(std430, binding = BINDING_PREFILTER_SOURCE_LAYOUT) readonly buffer SourceLayout {
-  ivec4 source_levels[16];  // (first texel, width, height, 0); level 0 is full resolution
-  ivec4 source_count;       // x = number of levels
-};
+// The source's levels: 16 records (first texel, width, height, 0) as floats (exact: every
+// count is below 2^24), level 0 full resolution, then one whose x is the number of levels. A
+// texel buffer, not a storage buffer: an index that differs between lanes (each sample's level)
+// is one gather there, and one load per lane from a storage buffer (docs/performance.md).
+layout(binding = BINDING_PREFILTER_SOURCE_LAYOUT) uniform samplerBuffer source_layout;
+ivec4 source_level(int i) { return ivec4(texelFetch(source_layout, i)); }
+int source_level_count() { return int(texelFetch(source_layout, 16).x); }
 layout(push_constant) uniform Push {
   ivec4 target;      // (first texel, width, height, mode)
   float roughness;
@@ -27,19 +30,21 @@ layout(push_constant) uniform Push {
 
 #include "equirect.glsl"
 
-vec3 source_lod(vec3 dir, float lod) {
-  float l = clamp(lod, 0.0, float(source_count.x - 1));
+// The source read at a fractional level, between two of its `count` levels.
+vec3 source_lod(vec3 dir, float lod, int count) {
+  float l = clamp(lod, 0.0, float(count - 1));
   int i0 = int(floor(l));
-  int i1 = min(i0 + 1, source_count.x - 1);
-  vec3 a = env_bilinear(source_levels[i0], dir);
-  return i1 == i0 ? a : mix(a, env_bilinear(source_levels[i1], dir), l - float(i0));
+  int i1 = min(i0 + 1, count - 1);
+  vec3 a = env_bilinear(source_level(i0), dir);
+  return i1 == i0 ? a : mix(a, env_bilinear(source_level(i1), dir), l - float(i0));
 }
 
 vec3 prefilter_specular(vec3 n) {
   float alpha = pc.roughness * pc.roughness;
   vec3 t, b;
   orthonormal_basis(n, t, b);
-  ivec4 s0 = source_levels[0];
+  ivec4 s0 = source_level(0);
+  int count = source_level_count();
   float texel_solid_angle = 4.0 * PI / float(s0.y * s0.z);
   vec3 sum = vec3(0.0);
   float weight = 0.0;
@@ -52,14 +57,14 @@ vec3 prefilter_specular(vec3 n) {
     float pdf = ggx_d(ht.z, alpha) * 0.25;  // D(h) n.h / (4 v.h) with v = n
     float sample_solid_angle = 1.0 / (float(pc.samples) * pdf + 1e-20);
     float lod = 0.5 * log2(sample_solid_angle / texel_solid_angle) + 1.0;
-    sum += source_lod(l, lod) * n_dot_l;
+    sum += source_lod(l, lod, count) * n_dot_l;
     weight += n_dot_l;
   }
-  return weight > 0.0 ? sum / weight : source_lod(n, 0.0);
+  return weight > 0.0 ? sum / weight : source_lod(n, 0.0, count);
 }
 
 vec3 prefilter_irradiance(vec3 n) {
-  ivec4 src = source_levels[pc.irradiance_source];
+  ivec4 src = source_level(pc.irradiance_source);
   vec3 sum = vec3(0.0);
   float weight = 0.0;
   for (int y = 0; y < src.z; ++y) {

@@ -139,12 +139,14 @@ TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
   auto writer_interface = read_shader_interface(*writer, "brdf_lut.comp");
   ASSERT_TRUE(writer_interface) << writer_interface.error().detail;
   EXPECT_TRUE(writer_interface->texel_buffers.empty());
-  // The prefilter reads its source as texels and writes the levels into a storage buffer.
+  // The prefilter reads its source and the source's level records as texels and writes the
+  // levels into a storage buffer.
   auto prefilter = compile_compute_shader("prefilter.comp", {});
   ASSERT_TRUE(prefilter) << prefilter.error().detail;
   auto prefilter_interface = read_shader_interface(*prefilter, "prefilter.comp");
   ASSERT_TRUE(prefilter_interface) << prefilter_interface.error().detail;
-  EXPECT_EQ(prefilter_interface->texel_buffers, numbers({Binding::PrefilterSource}));
+  EXPECT_EQ(prefilter_interface->texel_buffers,
+            numbers({Binding::PrefilterSource, Binding::PrefilterSourceLayout}));
   EXPECT_TRUE(std::binary_search(prefilter_interface->buffers.begin(),
                                  prefilter_interface->buffers.end(),
                                  std::uint32_t(Binding::EnvTexels)));
