@@ -46,6 +46,39 @@ if(SWATCHD_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Precompiled headers: each target parses its heavy third-party headers (vulkan_raii.hpp,
+# nlohmann/json.hpp, gtest, httplib, OpenImageIO) once instead of once per source file. On by
+# default when no compiler launcher is set (CI builds a clean clone without ccache); off with one,
+# because ccache does not cache a source that uses a precompiled header without its pch
+# sloppiness settings, and those builds are mostly cache hits anyway. Only the targets where it
+# pays: gcc 12 Release, per source file, vulkan_raii.hpp saves 6-9 s, httplib + OpenImageIO 2-5 s,
+# against 16-25 s to precompile once; nlohmann/json.hpp and gtest alone save under 1 s a file,
+# about what their precompiling costs in swatchd_api and test_api, which therefore go without.
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(SWATCHD_PCH_DEFAULT OFF)
+else()
+  set(SWATCHD_PCH_DEFAULT ON)
+endif()
+option(SWATCHD_PCH "Precompile the heavy third-party headers per target" ${SWATCHD_PCH_DEFAULT})
+# swatchd_precompile(TARGET HEADER...): TARGET's sources see HEADERs precompiled (SWATCHD_PCH).
+function(swatchd_precompile target)
+  if(NOT SWATCHD_PCH)
+    return()
+  endif()
+  target_precompile_headers(${target} PRIVATE ${ARGN})
+  # GCC 12's false positives inside libstdc++'s inlined std::string code, the family of the
+  # -Wrestrict one above (GCC bugs 105329, 105545), move with its inlining decisions, which a
+  # precompiled header changes: with one, the same sources that build clean without it raise
+  # -Wstringop-overflow, -Wstringop-overread (a memchr bound of 2^63 + 2 in api/uri_policy.cpp)
+  # and -Warray-bounds ("pointer overflow" in a `"literal" + std::string` of compute/environment.cpp
+  # and tests/support/gltf_fixtures.cpp), which would break the -Werror build. Builds without
+  # SWATCHD_PCH (every ccache build) keep the three checks.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-stringop-overflow -Wno-stringop-overread
+                                             -Wno-array-bounds)
+  endif()
+endfunction()
+
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED)
@@ -87,10 +120,13 @@ target_link_libraries(swatchd_compute
   PUBLIC swatchd_api
   PRIVATE Vulkan::Vulkan glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
           glm::glm Threads::Threads swatchd_warnings)
+swatchd_precompile(swatchd_compute <vulkan/vulkan_raii.hpp> <nlohmann/json.hpp>)
 # Debian builds glslang without RTTI, so UBSan's vptr check, which needs the typeinfo of the
-# classes it checks, cannot link against glslang::TShader and TProgram.
+# classes it checks, cannot link against glslang::TShader and TProgram. With other sanitizer
+# flags than its target's, it cannot share the target's precompiled header either.
 if(SWATCHD_SANITIZE OR SWATCHD_FUZZ)
-  set_source_files_properties(compute/shader_compiler.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+  set_source_files_properties(compute/shader_compiler.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr
+                              SKIP_PRECOMPILE_HEADERS ON)
 endif()
 
 # ---- server/: HTTP service, CLI, encoding -----------------------------------------------------
@@ -111,6 +147,7 @@ target_link_libraries(swatchd_server
   PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
   PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF
           PkgConfig::PROMETHEUS PkgConfig::HIREDIS swatchd_warnings)
+swatchd_precompile(swatchd_server <nlohmann/json.hpp> <httplib.h> <OpenImageIO/imageio.h>)
 target_compile_definitions(swatchd_server PRIVATE SWATCHD_VERSION="${PROJECT_VERSION}")
 
 add_executable(swatchd server/main.cpp)
