@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -12,11 +13,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Same mapping as compute/shaders/equirect.glsl.
-glm::vec3 texel_direction(double u, double v) {
-  const double phi = (u - 0.5) * 2.0 * kPi, theta = v * kPi;
-  const double s = std::sin(theta);
-  return glm::vec3(float(s * std::sin(phi)), float(std::cos(theta)), float(-s * std::cos(phi)));
+// Same mapping as compute/shaders/equirect.glsl, from the sines and cosines of
+// phi = (u - 0.5) 2 pi and theta = v pi.
+glm::vec3 texel_direction(double sin_phi, double cos_phi, double sin_theta, double cos_theta) {
+  return glm::vec3(float(sin_theta * sin_phi), float(cos_theta), float(-sin_theta * cos_phi));
 }
 
 float smoothstep(float a, float b, float x) {
@@ -25,19 +25,38 @@ float smoothstep(float a, float b, float x) {
 }
 
 // A round soft box of angular radius `radius` (radians) around `axis`, soft over its outer 30%.
-glm::vec3 soft_box(glm::vec3 d, glm::vec3 axis, float radius, glm::vec3 radiance) {
-  const float angle = std::acos(std::clamp(glm::dot(d, glm::normalize(axis)), -1.0f, 1.0f));
-  return radiance * (1.0f - smoothstep(0.7f * radius, radius, angle));
-}
+struct SoftBox {
+  SoftBox(glm::vec3 axis_, float radius_, glm::vec3 radiance_)
+      : axis(glm::normalize(axis_)),
+        radius(radius_),
+        radiance(radiance_),
+        outside_cos(std::cos(radius_) - 1e-3f) {}
+  glm::vec3 axis;
+  float radius;
+  glm::vec3 radiance;
+  // Below this cosine the angle is past the radius by far more than acos's error: the box adds
+  // exactly 0 there (1 - smoothstep = 0), so the acos is skipped.
+  float outside_cos;
+
+  glm::vec3 operator()(glm::vec3 d) const {
+    const float c = glm::dot(d, axis);
+    if (c < outside_cos) return glm::vec3(0.0f);
+    const float angle = std::acos(std::clamp(c, -1.0f, 1.0f));
+    return radiance * (1.0f - smoothstep(0.7f * radius, radius, angle));
+  }
+};
 
 glm::vec3 studio(glm::vec3 d) {
   const glm::vec3 ceiling(0.34f, 0.34f, 0.36f), wall(0.20f, 0.20f, 0.20f),
       floor_bounce(0.16f, 0.14f, 0.12f);
   glm::vec3 c = d.y >= 0 ? glm::mix(wall, ceiling, smoothstep(0.0f, 1.0f, d.y))
                          : glm::mix(wall, floor_bounce, smoothstep(0.0f, 0.25f, -d.y));
-  c += soft_box(d, {-0.6f, 0.7f, 0.6f}, 0.28f, {9.0f, 8.6f, 8.0f});    // key, upper left, front
-  c += soft_box(d, {0.85f, 0.2f, 0.5f}, 0.40f, {1.3f, 1.4f, 1.5f});    // fill, right
-  c += soft_box(d, {0.25f, 0.55f, -0.8f}, 0.16f, {5.0f, 5.0f, 5.0f});  // rim, behind
+  static const SoftBox key({-0.6f, 0.7f, 0.6f}, 0.28f, {9.0f, 8.6f, 8.0f});    // upper left, front
+  static const SoftBox fill({0.85f, 0.2f, 0.5f}, 0.40f, {1.3f, 1.4f, 1.5f});   // right
+  static const SoftBox rim({0.25f, 0.55f, -0.8f}, 0.16f, {5.0f, 5.0f, 5.0f});  // behind
+  c += key(d);
+  c += fill(d);
+  c += rim(d);
   return c;
 }
 
@@ -58,13 +77,30 @@ std::shared_ptr<EnvironmentImage> bake(const std::string& name, int width, F rad
   img->key = "builtin:" + name;
   img->rgb.resize(std::size_t(img->width) * img->height * 3);
   const int ss = 2;  // 2x2 samples per texel, so soft-box edges are not aliased in the source
+  // The sines and cosines of every sample column's phi and row's theta, computed once.
+  std::vector<double> sin_phi(std::size_t(img->width) * ss), cos_phi(sin_phi.size());
+  for (int x = 0; x < img->width; ++x)
+    for (int i = 0; i < ss; ++i) {
+      const double phi = ((x + (i + 0.5) / ss) / img->width - 0.5) * 2.0 * kPi;
+      sin_phi[std::size_t(x) * ss + i] = std::sin(phi);
+      cos_phi[std::size_t(x) * ss + i] = std::cos(phi);
+    }
+  std::vector<double> sin_theta(std::size_t(img->height) * ss), cos_theta(sin_theta.size());
+  for (int y = 0; y < img->height; ++y)
+    for (int j = 0; j < ss; ++j) {
+      const double theta = (y + (j + 0.5) / ss) / img->height * kPi;
+      sin_theta[std::size_t(y) * ss + j] = std::sin(theta);
+      cos_theta[std::size_t(y) * ss + j] = std::cos(theta);
+    }
   for (int y = 0; y < img->height; ++y)
     for (int x = 0; x < img->width; ++x) {
       glm::vec3 sum(0);
       for (int j = 0; j < ss; ++j)
-        for (int i = 0; i < ss; ++i)
-          sum += radiance(texel_direction((x + (i + 0.5) / ss) / img->width,
-                                          (y + (j + 0.5) / ss) / img->height));
+        for (int i = 0; i < ss; ++i) {
+          const std::size_t col = std::size_t(x) * ss + i, row = std::size_t(y) * ss + j;
+          sum +=
+              radiance(texel_direction(sin_phi[col], cos_phi[col], sin_theta[row], cos_theta[row]));
+        }
       sum /= float(ss * ss);
       float* p = &img->rgb[(std::size_t(y) * img->width + x) * 3];
       p[0] = sum.x, p[1] = sum.y, p[2] = sum.z;
