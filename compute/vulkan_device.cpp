@@ -22,7 +22,11 @@ std::string version_string(std::uint32_t v) {
          "." + std::to_string(VK_API_VERSION_PATCH(v));
 }
 
-// A dispatch binds a buffer to each binding its kernel declares, and to nothing else.
+// Vulkan's least maxUniformBufferRange: a uniform buffer every device can bind whole.
+constexpr std::size_t kMaxUniformBufferBytes = 16384;
+
+// A dispatch binds a buffer to each binding its kernel declares, and to nothing else; a uniform
+// buffer no larger than every device binds.
 api::Status check_bindings(const Dispatch& d) {
   std::vector<std::uint32_t> given;
   for (const BufferBinding& b : d.buffers) {
@@ -31,6 +35,12 @@ api::Status check_bindings(const Dispatch& d) {
                                                            binding_name(std::uint32_t(b.binding)));
     given.push_back(std::uint32_t(b.binding));
   }
+  for (const BufferBinding& b : d.buffers)
+    if (d.kernel->descriptor_type(std::uint32_t(b.binding)) == vk::DescriptorType::eUniformBuffer &&
+        b.buffer->size() > kMaxUniformBufferBytes)
+      return api::make_error(api::ErrorCode::Internal, d.kernel->key + ": the uniform buffer for " +
+                                                           binding_name(std::uint32_t(b.binding)) +
+                                                           " is over 16 KiB");
   std::sort(given.begin(), given.end());
   if (given == d.kernel->buffers) return api::ok_status();
   for (std::uint32_t b : d.kernel->buffers)
@@ -46,9 +56,11 @@ api::Status check_bindings(const Dispatch& d) {
 }  // namespace
 
 vk::DescriptorType Kernel::descriptor_type(std::uint32_t binding) const {
-  return std::binary_search(texel_buffers.begin(), texel_buffers.end(), binding)
-             ? vk::DescriptorType::eUniformTexelBuffer
-             : vk::DescriptorType::eStorageBuffer;
+  if (std::binary_search(texel_buffers.begin(), texel_buffers.end(), binding))
+    return vk::DescriptorType::eUniformTexelBuffer;
+  if (std::binary_search(uniform_buffers.begin(), uniform_buffers.end(), binding))
+    return vk::DescriptorType::eUniformBuffer;
+  return vk::DescriptorType::eStorageBuffer;
 }
 
 api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring,
@@ -172,7 +184,8 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
     vk::raii::Buffer buffer(
         device_, vk::BufferCreateInfo{.size = capacity,
                                       .usage = vk::BufferUsageFlagBits::eStorageBuffer |
-                                               vk::BufferUsageFlagBits::eUniformTexelBuffer,
+                                               vk::BufferUsageFlagBits::eUniformTexelBuffer |
+                                               vk::BufferUsageFlagBits::eUniformBuffer,
                                       .sharingMode = vk::SharingMode::eExclusive});
     const auto req = buffer.getMemoryRequirements();
     if (!(req.memoryTypeBits & (1u << host_memory_type_)))
@@ -299,6 +312,7 @@ api::Expected<std::unique_ptr<Kernel>> Device::build_kernel(
   k->workgroup = spec.workgroup;
   k->buffers = interface->buffers;
   k->texel_buffers = interface->texel_buffers;
+  k->uniform_buffers = interface->uniform_buffers;
   k->push_bytes = spec.push_bytes;
   try {
     std::vector<vk::DescriptorSetLayoutBinding> bindings;
@@ -398,20 +412,24 @@ api::Status Device::run(const std::vector<Dispatch>& dispatches) {
     if (auto st = check_bindings(d); !st) return st;
   std::lock_guard<std::mutex> lock(queue_mutex_);
   try {
-    std::uint32_t storage_total = 0, texel_total = 0;
+    std::uint32_t storage_total = 0, texel_total = 0, uniform_total = 0;
     for (const auto& d : dispatches) {
       texel_total += std::uint32_t(d.kernel->texel_buffers.size());
-      storage_total += std::uint32_t(d.kernel->buffers.size() - d.kernel->texel_buffers.size());
+      uniform_total += std::uint32_t(d.kernel->uniform_buffers.size());
+      storage_total += std::uint32_t(d.kernel->buffers.size() - d.kernel->texel_buffers.size() -
+                                     d.kernel->uniform_buffers.size());
     }
-    const vk::DescriptorPoolSize pool_sizes[2] = {{.type = vk::DescriptorType::eStorageBuffer,
+    const vk::DescriptorPoolSize pool_sizes[3] = {{.type = vk::DescriptorType::eStorageBuffer,
                                                    .descriptorCount = std::max(storage_total, 1u)},
                                                   {.type = vk::DescriptorType::eUniformTexelBuffer,
-                                                   .descriptorCount = std::max(texel_total, 1u)}};
+                                                   .descriptorCount = std::max(texel_total, 1u)},
+                                                  {.type = vk::DescriptorType::eUniformBuffer,
+                                                   .descriptorCount = std::max(uniform_total, 1u)}};
     vk::raii::DescriptorPool pool(
         device_,
         vk::DescriptorPoolCreateInfo{.flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
                                      .maxSets = static_cast<std::uint32_t>(dispatches.size()),
-                                     .poolSizeCount = 2,
+                                     .poolSizeCount = 3,
                                      .pPoolSizes = pool_sizes});
     std::vector<vk::raii::BufferView> views;  // the texel buffers' views, alive until the fence
     views.reserve(texel_total);

@@ -71,12 +71,14 @@ struct KernelSpec {
 };
 
 // A compute pipeline; its layout has one buffer per binding the shader declares: a storage
-// buffer, or a uniform texel buffer (RGBA32F) for those in `texel_buffers`.
+// buffer, a uniform texel buffer (RGBA32F) for those in `texel_buffers`, or a uniform buffer
+// for those in `uniform_buffers`.
 struct Kernel {
   std::string key;
   Workgroup workgroup;
-  std::vector<std::uint32_t> buffers;        // binding numbers, ascending
-  std::vector<std::uint32_t> texel_buffers;  // those of `buffers` read as texels, ascending
+  std::vector<std::uint32_t> buffers;          // binding numbers, ascending
+  std::vector<std::uint32_t> texel_buffers;    // those of `buffers` read as texels, ascending
+  std::vector<std::uint32_t> uniform_buffers;  // those of `buffers` read as uniforms, ascending
   vk::DescriptorType descriptor_type(std::uint32_t binding) const;
   std::uint32_t push_bytes = 0;
   vk::raii::DescriptorSetLayout set_layout{nullptr};

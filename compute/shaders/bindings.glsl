@@ -3,8 +3,11 @@
 // mirror is compute/bindings.hpp; tests/compute/bindings_test.cpp checks that the two agree and
 // that no kernel writes a literal binding number or workgroup size. All buffers are in
 // descriptor set 0: std430 storage buffers, except the read-only records and tables the swatch
-// kernels read per pixel (BINDING_MATERIALS, BINDING_LUT, BINDING_ENV_TABLE), which the kernels
-// that read them declare as uniform texel buffers (RGBA32F; see compute/shader_interface.hpp).
+// kernels read per pixel (BINDING_MATERIALS, BINDING_ENV_TEXELS, BINDING_LUT, BINDING_ENV_TABLE),
+// which the kernels that read them declare as uniform texel buffers (RGBA32F), and the
+// environment's layout (BINDING_ENV_LAYOUT), a uniform block (std140: for EnvLayout's ivec4 and
+// vec4 arrays the same bytes as std430), read at the same index by every invocation, which
+// lavapipe loads once instead of lane by lane (compute/shader_interface.hpp).
 #ifndef SWATCHD_BINDINGS_GLSL
 #define SWATCHD_BINDINGS_GLSL
 

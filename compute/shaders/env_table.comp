@@ -18,7 +18,7 @@
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
 layout(binding = BINDING_ENV_TEXELS) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
-layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
+layout(std140, binding = BINDING_ENV_LAYOUT) uniform EnvLayoutBlock { EnvLayout env_layout; };  // see bindings.glsl
 layout(std430, binding = BINDING_ENV_TABLE) writeonly buffer EnvTable { vec4 env_table[]; };
 
 layout(push_constant) uniform Push {

@@ -36,7 +36,7 @@ layout(std430, binding = BINDING_DISPLAY) writeonly buffer Display { uint displa
 layout(std430, binding = BINDING_LINEAR) writeonly buffer Output { vec4 pixels[]; };
 #endif
 layout(binding = BINDING_ENV_TEXELS) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
-layout(std430, binding = BINDING_ENV_LAYOUT) readonly buffer EnvLayoutBuffer { EnvLayout env_layout; };
+layout(std140, binding = BINDING_ENV_LAYOUT) uniform EnvLayoutBlock { EnvLayout env_layout; };  // see bindings.glsl
 layout(binding = BINDING_LUT) uniform samplerBuffer lut_texels;  // texels: see material.glsl
 layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };
 layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;              // set by the host

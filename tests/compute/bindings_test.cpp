@@ -115,8 +115,9 @@ TEST(ShaderInterface, ReadsTheSpecializationConstantsAKernelTakes) {
 }
 
 // The material, the environment's texels, the GGX table and the environment table are read as
-// texel buffers (lavapipe fetches texels with vector gathers, storage buffers lane by lane);
-// every other binding, and every buffer a kernel writes, is a storage buffer.
+// texel buffers (lavapipe fetches texels with vector gathers, storage buffers lane by lane), the
+// environment's layout as a uniform buffer (read at one index by every lane: loaded once); every
+// other binding, and every buffer a kernel writes, is a storage buffer.
 TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
   auto spirv = compile_compute_shader("swatch.comp", {{"MODEL_PHYSICAL", "1"}, {"ENV_TABLE", "1"}});
   ASSERT_TRUE(spirv) << spirv.error().detail;
@@ -128,17 +129,27 @@ TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
     EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(), b)) << b;
   EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(),
                                  std::uint32_t(Binding::Materials)));
+  EXPECT_EQ(interface->uniform_buffers, numbers({Binding::EnvLayout}));
+  EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(),
+                                 std::uint32_t(Binding::EnvLayout)));
   auto mc = compile_compute_shader("swatch_mc.comp", {{"MODEL_GLTF", "1"}});
   ASSERT_TRUE(mc) << mc.error().detail;
   auto mc_interface = read_shader_interface(*mc, "swatch_mc.comp");
   ASSERT_TRUE(mc_interface) << mc_interface.error().detail;
   EXPECT_EQ(mc_interface->texel_buffers,
             numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut}));
+  EXPECT_EQ(mc_interface->uniform_buffers, numbers({Binding::EnvLayout}));
+  auto table = compile_compute_shader("env_table.comp", {});
+  ASSERT_TRUE(table) << table.error().detail;
+  auto table_interface = read_shader_interface(*table, "env_table.comp");
+  ASSERT_TRUE(table_interface) << table_interface.error().detail;
+  EXPECT_EQ(table_interface->uniform_buffers, numbers({Binding::EnvLayout}));
   auto writer = compile_compute_shader("brdf_lut.comp", {});  // it writes the table: storage
   ASSERT_TRUE(writer) << writer.error().detail;
   auto writer_interface = read_shader_interface(*writer, "brdf_lut.comp");
   ASSERT_TRUE(writer_interface) << writer_interface.error().detail;
   EXPECT_TRUE(writer_interface->texel_buffers.empty());
+  EXPECT_TRUE(writer_interface->uniform_buffers.empty());
   // The prefilter reads its source and the source's level records as texels and writes the
   // levels into a storage buffer.
   auto prefilter = compile_compute_shader("prefilter.comp", {});
