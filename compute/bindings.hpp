@@ -36,6 +36,9 @@ enum class SpecConstant : std::uint32_t {
   WorkgroupY = 1,
   LutSize = 2,
   SheenLutSize = 3,
+  Background = 4,
+  Tonemap = 5,
+  Matte = 6,
 };
 
 // The GLSL names, for error messages and the agreement test.
@@ -70,11 +73,14 @@ struct SpecConstantName {
   SpecConstant id;
   const char* glsl;
 };
-inline constexpr std::array<SpecConstantName, 4> kSpecConstantNames = {{
+inline constexpr std::array<SpecConstantName, 7> kSpecConstantNames = {{
     {SpecConstant::WorkgroupX, "SPEC_WORKGROUP_X"},
     {SpecConstant::WorkgroupY, "SPEC_WORKGROUP_Y"},
     {SpecConstant::LutSize, "SPEC_LUT_SIZE"},
     {SpecConstant::SheenLutSize, "SPEC_SHEEN_LUT_SIZE"},
+    {SpecConstant::Background, "SPEC_BACKGROUND"},
+    {SpecConstant::Tonemap, "SPEC_TONEMAP"},
+    {SpecConstant::Matte, "SPEC_MATTE"},
 }};
 
 // Every binding number appears once in the table, in order (so the table is the enum).

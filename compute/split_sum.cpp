@@ -63,7 +63,13 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
   const int aa = std::clamp(s.quality.aa, 1, 8);
   const int bounces = std::clamp(s.quality.bounces, 1, 256);
   const int paths = split_sum_paths(s.quality.transmission_samples, aa, bounces);
-  const KernelSpec spec{kSwatchWorkgroup, sizeof(SwatchPush), lookup_table_sizes()};
+  // The backdrop, tone mapper and matte are the kernel's constants (bindings.glsl): lavapipe
+  // would otherwise run the code of every one of them for every pixel, masked.
+  SpecValues constants = lookup_table_sizes();
+  constants[SpecConstant::Background] = background_code(s.background);
+  constants[SpecConstant::Tonemap] = tonemap_code(s.tonemap);
+  constants[SpecConstant::Matte] = matte_code(s.background);
+  const KernelSpec spec{kSwatchWorkgroup, sizeof(SwatchPush), constants};
   std::vector<Defines> variants;
   for (const Chunk& c : chunks) variants.push_back(chunk_defines(s, t, c));
   compile_variants(device, variants, spec);

@@ -46,5 +46,12 @@
 #define SPEC_WORKGROUP_Y 1
 #define SPEC_LUT_SIZE 2        // grid points per axis of the GGX table
 #define SPEC_SHEEN_LUT_SIZE 3  // grid points per axis of the sheen table
+// swatch.comp's backdrop, tone mapper and matte (backdrop.glsl and tonemap.glsl codes): constants
+// of the pipeline, not push constants, so that the compiler drops the code of the others.
+// lavapipe runs both sides of every branch its SIMD lanes could take differently, masked, so a
+// push-constant choice ran every backdrop and every tone mapper for every pixel.
+#define SPEC_BACKGROUND 4
+#define SPEC_TONEMAP 5
+#define SPEC_MATTE 6
 
 #endif

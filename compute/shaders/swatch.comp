@@ -41,6 +41,11 @@ layout(binding = BINDING_LUT) uniform samplerBuffer lut_texels;  // texels: see 
 layout(std430, binding = BINDING_SHEEN_LUT) readonly buffer SheenLut { float sheen_lut[]; };
 layout(constant_id = SPEC_LUT_SIZE) const int LUT_SIZE = 2;              // set by the host
 layout(constant_id = SPEC_SHEEN_LUT_SIZE) const int SHEEN_LUT_SIZE = 2;  // set by the host
+// The backdrop, tone mapper and matte, set by the host (bindings.glsl: constants, so that the
+// code of the others is not compiled in).
+layout(constant_id = SPEC_BACKGROUND) const int BACKGROUND = 0;
+layout(constant_id = SPEC_TONEMAP) const int TONEMAP = 0;
+layout(constant_id = SPEC_MATTE) const int MATTE = 0;
 // Per pixel: the radiance a white furnace would lose to the truncated interior bounces (the
 // weight still inside after the last chord, times the share that entered), max over rgb.
 layout(std430, binding = BINDING_TRUNCATION) writeonly buffer Truncation { float truncated[]; };
@@ -49,7 +54,7 @@ float g_truncated = 0.0;  // set by shade() for the pixel being shaded
 layout(push_constant) uniform Push {
   int size;
   int job_base;    // first material of this dispatch
-  int background;
+  int background;  // = BACKGROUND, which the kernel reads (as tonemap and matte below)
   int aa_grid;     // 1: analytic coverage; n >= 2: silhouette pixels take n^2 samples (<= 8)
   int transmission_samples;  // paths per shading point through a rough transmissive ball (2^k <= 64)
   int bounces;               // interior chords traced
@@ -66,7 +71,7 @@ layout(push_constant) uniform Push {
 #include "material.glsl"
 #include "layers.glsl"
 
-vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(pc.background, o, d); }
+vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(BACKGROUND, o, d); }
 #include "transmission.glsl"
 #define TEXTURE_SLOT_COUNT 17
 #include "texture_types.glsl"
@@ -256,7 +261,7 @@ void main() {
       if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS), table);
       else covered = 0.0;  // float rounding grazed the edge: count the pixel as background
     }
-    if (covered < 1.0) behind = backdrop(pc.background, CAMERA_POS, uncovered_ray(c, covered, fsize), spread);
+    if (covered < 1.0) behind = backdrop(BACKGROUND, CAMERA_POS, uncovered_ray(c, covered, fsize), spread);
     sphere *= covered;
     behind *= 1.0 - covered;
   } else {
@@ -273,17 +278,17 @@ void main() {
           sphere += shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS), table) * inv;
           covered += inv;
         } else {
-          behind += backdrop(pc.background, CAMERA_POS, d, spread) * inv;
+          behind += backdrop(BACKGROUND, CAMERA_POS, d, spread) * inv;
         }
       }
     }
   }
   truncated[int(id.z) * size * size + int(id.y) * size + int(id.x)] = g_truncated * covered;
-  vec4 result = pc.background == BACKGROUND_MATTE ? vec4(sphere, covered)
+  vec4 result = BACKGROUND == BACKGROUND_MATTE ? vec4(sphere, covered)
                                                   : vec4(sphere + behind, 1.0);
 #if defined(OUTPUT_DISPLAY)
   display_pixels[int(id.z) * size * size + int(id.y) * size + int(id.x)] =
-      display_pixel(result, pc.tonemap, pc.matte, pc.matte_color.rgb);
+      display_pixel(result, TONEMAP, MATTE, pc.matte_color.rgb);
 #else
   pixels[int(id.z) * size * size + int(id.y) * size + int(id.x)] = result;
 #endif

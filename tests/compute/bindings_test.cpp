@@ -111,7 +111,9 @@ TEST(ShaderInterface, ReadsTheSpecializationConstantsAKernelTakes) {
   EXPECT_EQ(interface->spec_constants,
             (std::vector<std::uint32_t>{
                 std::uint32_t(SpecConstant::WorkgroupX), std::uint32_t(SpecConstant::WorkgroupY),
-                std::uint32_t(SpecConstant::LutSize), std::uint32_t(SpecConstant::SheenLutSize)}));
+                std::uint32_t(SpecConstant::LutSize), std::uint32_t(SpecConstant::SheenLutSize),
+                std::uint32_t(SpecConstant::Background), std::uint32_t(SpecConstant::Tonemap),
+                std::uint32_t(SpecConstant::Matte)}));
 }
 
 // The material, the environment's texels, the GGX table and the environment table are read as
