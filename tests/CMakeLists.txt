@@ -34,6 +34,7 @@ swatchd_test_folder(api swatchd_api)
 swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
 swatchd_precompile(test_compute <gtest/gtest.h> <nlohmann/json.hpp> <vulkan/vulkan_raii.hpp>)
+swatchd_precompile(test_server <gtest/gtest.h> <nlohmann/json.hpp> <httplib.h> <OpenImageIO/imageio.h>)
 # image_io_formats_test reads WebP and AVIF back with the libraries' own decoders.
 target_link_libraries(test_server PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF)
 set_source_files_properties(server/hermetic_cache_test.cpp PROPERTIES
