@@ -13,12 +13,12 @@
 namespace swatchd::compute {
 namespace {
 
+// swatch.comp's push constants; the backdrop, tone mapper and matte are its constants.
 struct SwatchPush {
-  std::int32_t size, job_base, background, aa_grid;
-  std::int32_t transmission_samples, bounces, pad0, pad1;
-  std::array<float, 4> matte_color;  // OUTPUT_DISPLAY: as tonemap_pass.cpp sets them
-  std::int32_t tonemap, matte, pad2, pad3;
-  std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
+  std::int32_t size, job_base, aa_grid, transmission_samples;
+  std::int32_t bounces, pad0, pad1, pad2;
+  std::array<float, 4> matte_color;  // OUTPUT_DISPLAY: as tonemap_pass.cpp sets it
+  std::array<float, 4> env_frame;    // environment_frame(): world -> the map's frame
 };
 
 // Compiles the variants a few at once, one thread per core: on lavapipe each is a
@@ -89,9 +89,7 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
       buffers.push_back({Binding::Linear, c.linear.get()});
     buffers.push_back({Binding::Truncation, c.truncation.get()});
     if (variants[i].count("ENV_TABLE") > 0) buffers.push_back({Binding::EnvTable, t.env_table});
-    SwatchPush push{
-        s.size, int(c.span.first),       background_code(s.background), aa, paths, bounces, 0, 0,
-        {},     tonemap_code(s.tonemap), matte_code(s.background)};
+    SwatchPush push{s.size, int(c.span.first), aa, paths, bounces, 0, 0, 0};
     push.env_frame = environment_frame(s);
     if (s.background.kind == api::Background::Kind::Color)
       for (int i = 0; i < 3; ++i) push.matte_color[i] = api::srgb_decode(s.background.srgb[i]);

@@ -53,16 +53,12 @@ float g_truncated = 0.0;  // set by shade() for the pixel being shaded
 
 layout(push_constant) uniform Push {
   int size;
-  int job_base;    // first material of this dispatch
-  int background;  // = BACKGROUND, which the kernel reads (as tonemap and matte below)
-  int aa_grid;     // 1: analytic coverage; n >= 2: silhouette pixels take n^2 samples (<= 8)
+  int job_base;  // first material of this dispatch
+  int aa_grid;   // 1: analytic coverage; n >= 2: silhouette pixels take n^2 samples (<= 8)
   int transmission_samples;  // paths per shading point through a rough transmissive ball (2^k <= 64)
   int bounces;               // interior chords traced
-  int pad0, pad1;
-  vec4 matte_color;  // OUTPUT_DISPLAY: display_pixel's arguments (tonemap.glsl)
-  int tonemap;
-  int matte;
-  int pad2, pad3;
+  int pad0, pad1, pad2;
+  vec4 matte_color;  // OUTPUT_DISPLAY: display_pixel's colour (tonemap.glsl; the rest: constants)
   vec4 env_frame;  // world -> the environment map's frame (environment.glsl)
 } pc;
 
