@@ -154,6 +154,29 @@ add_executable(swatchd server/main.cpp)
 target_link_libraries(swatchd PRIVATE swatchd_server swatchd_warnings)
 install(TARGETS swatchd RUNTIME DESTINATION bin)
 
+# The seed (server/cli_seed.hpp): after each link, the new binary computes what its workers need
+# before they are ready into <build>/swatchd-seed, installed as share/swatchd/seed, so that a
+# first start (a fresh container, a scale-up) reads it instead of computing it: about 1 s of
+# lavapipe on 2 cores. Its files are keyed on the binary's build id (strip keeps it) and on the
+# device and driver, and ignored anywhere they do not match. Off for sanitizer builds (slow, and
+# nothing ships from them).
+if(SWATCHD_SANITIZE OR SWATCHD_TSAN OR SWATCHD_FUZZ)
+  set(SWATCHD_SEED_DEFAULT OFF)
+else()
+  set(SWATCHD_SEED_DEFAULT ON)
+endif()
+option(SWATCHD_SEED "Compute the workers' start-up files at build time (needs Vulkan)"
+       ${SWATCHD_SEED_DEFAULT})
+if(SWATCHD_SEED)
+  set(SWATCHD_SEED_DIR ${CMAKE_BINARY_DIR}/swatchd-seed)
+  add_custom_command(TARGET swatchd POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${SWATCHD_SEED_DIR}
+    COMMAND ${CMAKE_COMMAND} -E env SWATCHD_PIPELINE_CACHE_DIR=none MESA_SHADER_CACHE_DISABLE=true
+            $<TARGET_FILE:swatchd> seed ${SWATCHD_SEED_DIR}
+    COMMENT "Seeding the workers' start-up files (swatchd seed)" VERBATIM)
+  install(DIRECTORY ${SWATCHD_SEED_DIR}/ DESTINATION share/swatchd/seed)
+endif()
+
 if(SWATCHD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

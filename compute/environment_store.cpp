@@ -47,23 +47,12 @@ std::uint64_t payload_checksum(const PrefilteredEnvironment& env) {
   return checksum64(env.cdf->data(), env.cdf->size(), h);
 }
 
-}  // namespace
-
-std::string stored_environment_path(const Device& device, const std::string& source_key,
-                                    const PrefilterSettings& settings) {
-  if (device.cache_dir().empty() || program_build_id().empty()) return {};
-  return device.cache_dir() + "/" + file_name(source_key, settings);
-}
-
-std::optional<PrefilteredEnvironment> load_stored_environment(Device& device,
-                                                              const std::string& source_key,
-                                                              const PrefilterSettings& settings) {
-  const std::string path = stored_environment_path(device, source_key, settings);
-  if (path.empty()) return std::nullopt;
+// The environment in the file at `path`, if it is whole, unaltered and has exactly `key`.
+std::optional<PrefilteredEnvironment> load_file(Device& device, const std::string& path,
+                                                const std::string& key) {
   std::ifstream in(path, std::ios::binary);
   Header h{};
   if (!in || !in.read(reinterpret_cast<char*>(&h), sizeof h)) return std::nullopt;
-  const std::string key = store_key(device, source_key, settings);
   if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0 || h.key_bytes != key.size() ||
       h.key_bytes > kMaxKeyBytes || h.layout_bytes != sizeof(GpuEnvLayout) || h.texel_bytes == 0 ||
       h.texel_bytes > kMaxPayloadBytes || h.texel_bytes % 16 != 0 || h.cdf_bytes == 0 ||
@@ -89,6 +78,24 @@ std::optional<PrefilteredEnvironment> load_stored_environment(Device& device,
   }
   if (payload_checksum(env) != h.checksum) return std::nullopt;
   return env;
+}
+
+}  // namespace
+
+std::string stored_environment_path(const Device& device, const std::string& source_key,
+                                    const PrefilterSettings& settings) {
+  if (device.cache_dir().empty() || program_build_id().empty()) return {};
+  return device.cache_dir() + "/" + file_name(source_key, settings);
+}
+
+std::optional<PrefilteredEnvironment> load_stored_environment(Device& device,
+                                                              const std::string& source_key,
+                                                              const PrefilterSettings& settings) {
+  if (program_build_id().empty()) return std::nullopt;
+  const std::string key = store_key(device, source_key, settings);
+  for (const std::string& dir : device.cache_read_dirs())
+    if (auto env = load_file(device, dir + "/" + file_name(source_key, settings), key)) return env;
+  return std::nullopt;
 }
 
 void store_environment(const Device& device, const std::string& source_key,

@@ -18,7 +18,8 @@ namespace swatchd::compute {
 std::string stored_environment_path(const Device& device, const std::string& source_key,
                                     const PrefilterSettings& settings);
 
-// The stored environment, if its file is there and valid for this program and device.
+// The stored environment, if its file is in the cache folder or else the seed (Device::
+// cache_read_dirs) and valid for this program and device.
 std::optional<PrefilteredEnvironment> load_stored_environment(Device& device,
                                                               const std::string& source_key,
                                                               const PrefilterSettings& settings);

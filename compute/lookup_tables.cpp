@@ -39,8 +39,8 @@ std::uint64_t ggx_table_key(const DeviceInfo& info) {
 constexpr std::size_t kLutBytes = std::size_t(kLutSize) * kLutSize * 16;
 constexpr std::size_t kLutFileBytes = sizeof kLutMagic + sizeof(std::uint64_t) + kLutBytes;
 
-std::string ggx_table_path(const Device& device) {
-  return device.cache_dir().empty() ? std::string() : device.cache_dir() + "/ggx-table.bin";
+std::string ggx_table_path(const std::string& dir) {
+  return dir.empty() ? std::string() : dir + "/ggx-table.bin";
 }
 
 }  // namespace
@@ -63,23 +63,24 @@ api::Status LookupTables::build_ggx() {
 }
 
 bool LookupTables::load_ggx() {
-  const std::string path = ggx_table_path(device_);
-  if (path.empty()) return false;
-  auto file = read_cache_file(path, kLutFileBytes);
   const std::uint64_t key = ggx_table_key(device_.info());
-  if (!file || file->size() != kLutFileBytes ||
-      std::memcmp(file->data(), kLutMagic, sizeof kLutMagic) != 0 ||
-      std::memcmp(file->data() + sizeof kLutMagic, &key, sizeof key) != 0)
-    return false;
-  auto lut = device_.create_buffer(kLutBytes);
-  if (!lut) return false;
-  std::memcpy((*lut)->data(), file->data() + sizeof kLutMagic + sizeof key, kLutBytes);
-  ggx_ = std::move(*lut);
-  return true;
+  for (const std::string& dir : device_.cache_read_dirs()) {
+    auto file = read_cache_file(ggx_table_path(dir), kLutFileBytes);
+    if (!file || file->size() != kLutFileBytes ||
+        std::memcmp(file->data(), kLutMagic, sizeof kLutMagic) != 0 ||
+        std::memcmp(file->data() + sizeof kLutMagic, &key, sizeof key) != 0)
+      continue;
+    auto lut = device_.create_buffer(kLutBytes);
+    if (!lut) return false;
+    std::memcpy((*lut)->data(), file->data() + sizeof kLutMagic + sizeof key, kLutBytes);
+    ggx_ = std::move(*lut);
+    return true;
+  }
+  return false;
 }
 
 void LookupTables::save_ggx() const {
-  const std::string path = ggx_table_path(device_);
+  const std::string path = ggx_table_path(device_.cache_dir());
   if (path.empty()) return;
   std::vector<std::uint8_t> file(kLutFileBytes);
   const std::uint64_t key = ggx_table_key(device_.info());

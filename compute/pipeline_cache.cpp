@@ -19,6 +19,26 @@ std::string pipeline_cache_dir(const std::function<const char*(const char*)>& en
   return {};
 }
 
+std::string seed_cache_dir(const std::function<const char*(const char*)>& env,
+                           const std::string& exe) {
+  if (const char* dir = env("SWATCHD_SEED_DIR"))
+    return std::string(dir) == "none" ? std::string() : std::string(dir);
+  if (exe.empty()) return {};
+  const std::filesystem::path bin = std::filesystem::path(exe).parent_path();
+  for (const std::filesystem::path& dir :
+       {bin / "swatchd-seed", bin.parent_path() / "share" / "swatchd" / "seed"}) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(dir, ec)) return dir.string();
+  }
+  return {};
+}
+
+std::string running_executable() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.string();
+}
+
 bool pipeline_cache_header_matches(const std::vector<std::uint8_t>& data,
                                    const PipelineCacheIdentity& id) {
   // VkPipelineCacheHeaderVersionOne: length, version (1), vendorID, deviceID (4 bytes each),

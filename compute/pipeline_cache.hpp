@@ -2,7 +2,9 @@
 // VkPipelineCache per device and the GGX table (compute/lookup_tables.cpp), in one folder
 // (SWATCHD_PIPELINE_CACHE_DIR), plus the prefiltered built-in environments
 // (compute/environment_store.hpp) and the kernels' SPIR-V (compute/spirv_cache.hpp). Every file is
-// checked before use; a short, foreign or corrupt one is ignored and rewritten.
+// checked before use; a short, foreign or corrupt one is ignored and rewritten. A second,
+// read-only folder, the seed (SWATCHD_SEED_DIR), holds the same files made at build time by
+// `swatchd seed`, so that a first start with an empty or no cache folder reads them too.
 #pragma once
 
 #include <array>
@@ -18,6 +20,16 @@ namespace swatchd::compute {
 // else $HOME/.cache/swatchd, else none (""). `env` looks a variable up (null: unset).
 std::string pipeline_cache_dir(const std::function<const char*(const char*)>& env);
 inline constexpr const char* kPipelineCacheDefault = "$XDG_CACHE_HOME/swatchd or ~/.cache/swatchd";
+
+// The seed folder from SWATCHD_SEED_DIR ("none": no seed), else the one the build made beside
+// the binary: <bin>/swatchd-seed in a build tree, <bin>/../share/swatchd/seed once installed,
+// whichever is a folder; else none (""). `exe` is the running binary's path.
+std::string seed_cache_dir(const std::function<const char*(const char*)>& env,
+                           const std::string& exe);
+inline constexpr const char* kSeedDirDefault =
+    "swatchd-seed beside the binary, or ../share/swatchd/seed from its folder";
+// The running binary's path (/proc/self/exe), or "" if it cannot be read.
+std::string running_executable();
 
 // What a VkPipelineCache header names: VkPhysicalDeviceProperties' vendorID, deviceID and
 // pipelineCacheUUID.

@@ -163,6 +163,7 @@ struct RendererConfig {
   std::string device_substring;  // SWATCHD_VK_DEVICE: choose the device whose name contains it
   EnvironmentFileLoader load_environment_file;  // reads RenderSettings::environment_file
   std::string cache_dir;  // SWATCHD_PIPELINE_CACHE_DIR: compiled pipelines, tables ("" = none)
+  std::string seed_dir;   // SWATCHD_SEED_DIR: the same files made at build time, read-only
 };
 
 api::Expected<std::unique_ptr<Renderer>> create_vulkan_renderer(const RendererConfig& config);

@@ -64,10 +64,12 @@ vk::DescriptorType Kernel::descriptor_type(std::uint32_t binding) const {
 }
 
 api::Expected<std::unique_ptr<Device>> Device::create(const std::string& device_substring,
-                                                      const std::string& cache_dir) {
+                                                      const std::string& cache_dir,
+                                                      const std::string& seed_dir) {
   if (auto fault = injected_fault(Fault::Device)) return *fault;  // tests: SWATCHD_FAULT=device
   std::unique_ptr<Device> d(new Device());
   d->cache_dir_ = cache_dir;
+  d->seed_dir_ = seed_dir;
   try {
     vk::ApplicationInfo app{.pApplicationName = "swatchd",
                             .applicationVersion = 1,
@@ -293,7 +295,9 @@ api::Expected<std::unique_ptr<Kernel>> Device::build_kernel(
   // is injected: the tests count on meeting it), else glslang's, stored for the next start.
   const std::string variant = variant_key(shader, defines);
   std::optional<std::vector<std::uint32_t>> spirv;
-  if (!fault_active(Fault::Shader)) spirv = load_cached_spirv(cache_dir_, variant);
+  if (!fault_active(Fault::Shader))
+    for (const std::string& dir : cache_read_dirs())
+      if ((spirv = load_cached_spirv(dir, variant))) break;
   if (!spirv) {
     auto compiled = compile_compute_shader(shader, defines);
     if (!compiled) return compiled.error();
@@ -394,6 +398,13 @@ void Device::save_pipeline_cache() {
       (void)write_cache_file(pipeline_cache_path_, data.data(), data.size());
   } catch (const std::exception&) {
   }
+}
+
+std::vector<std::string> Device::cache_read_dirs() const {
+  std::vector<std::string> dirs;
+  for (const std::string* dir : {&cache_dir_, &seed_dir_})
+    if (!dir->empty()) dirs.push_back(*dir);
+  return dirs;
 }
 
 std::size_t Device::compiled_kernels() const {

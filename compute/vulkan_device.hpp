@@ -113,9 +113,11 @@ std::vector<std::uint8_t> push_bytes(const T& value) {
 class Device {
  public:
   // `cache_dir`: where the VkPipelineCache is kept across restarts (compute/pipeline_cache.hpp);
-  // empty: in memory only.
+  // empty: in memory only. `seed_dir`: a read-only folder of the same files, made at build time,
+  // read when the cache folder lacks one (empty: none).
   static api::Expected<std::unique_ptr<Device>> create(const std::string& device_substring,
-                                                       const std::string& cache_dir = "");
+                                                       const std::string& cache_dir = "",
+                                                       const std::string& seed_dir = "");
 
   // A buffer of `bytes` (contents undefined): a recycled one whose capacity fits, else a new
   // one of the next power-of-two capacity. Thread-safe.
@@ -143,6 +145,9 @@ class Device {
   std::size_t compiled_kernels() const;
   // The folder of the on-disk caches ("" = none) and the pipeline cache file's bytes at start.
   const std::string& cache_dir() const { return cache_dir_; }
+  // The folders a kept file is looked for in, in order: the cache folder, then the seed. Each
+  // reader takes the first valid file; files are written to the cache folder only.
+  std::vector<std::string> cache_read_dirs() const;
   std::size_t pipeline_cache_loaded_bytes() const { return pipeline_cache_loaded_; }
   // Kernels compiled so far, and the time their compiles took (glslang, then the pipeline),
   // summed over compiles that ran at once.
@@ -175,6 +180,7 @@ class Device {
   std::size_t idle_bytes_ = 0;
 
   std::string cache_dir_;
+  std::string seed_dir_;
   std::string pipeline_cache_path_;  // "" when there is no folder
   std::size_t pipeline_cache_loaded_ = 0;
   vk::raii::PipelineCache pipeline_cache_{nullptr};

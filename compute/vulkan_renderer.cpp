@@ -29,7 +29,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 class VulkanRenderer final : public Renderer {
  public:
   static api::Expected<std::unique_ptr<Renderer>> create(const RendererConfig& config) {
-    auto device = Device::create(config.device_substring, config.cache_dir);
+    auto device = Device::create(config.device_substring, config.cache_dir, config.seed_dir);
     if (!device) return device.error();
     std::unique_ptr<VulkanRenderer> r(
         new VulkanRenderer(std::move(*device), config.load_environment_file));

@@ -119,6 +119,7 @@ compute::RendererConfig renderer_from_environment(const EnvLookup& env) {
   compute::RendererConfig rc{{}, server::load_environment_file};
   if (const char* dev = env("SWATCHD_VK_DEVICE")) rc.device_substring = dev;
   rc.cache_dir = compute::pipeline_cache_dir(env);
+  rc.seed_dir = compute::seed_cache_dir(env, compute::running_executable());
   return rc;
 }
 
@@ -251,6 +252,13 @@ const std::vector<ServeSetting>& serve_settings() {
          return true;
        },
        [](const ServeConfig& c) { return c.renderer.cache_dir; }, compute::kPipelineCacheDefault},
+      {"", "SWATCHD_SEED_DIR", "",
+       "read-only folder of the same files, made at build time by `swatchd seed` (`none`: no seed)",
+       [](ServeConfig& c, const std::string& v) {
+         c.renderer.seed_dir = v == "none" ? std::string() : v;
+         return true;
+       },
+       [](const ServeConfig& c) { return c.renderer.seed_dir; }, compute::kSeedDirDefault},
   };
   return settings;
 }

@@ -93,6 +93,7 @@ std::string usage() {
   return "usage: swatchd serve [options]      run the HTTP service\n"
          "       swatchd render FILE... [options]  render swatches to files, no HTTP\n"
          "       swatchd health [--port P]       exit 0 when GET /readyz answers 200\n"
+         "       swatchd seed DIR                fill DIR for SWATCHD_SEED_DIR\n"
          "       swatchd doc-tables [options|limits|env]  the README's tables, as Markdown\n"
          "       swatchd COMMAND --help\n";
 }

@@ -11,6 +11,7 @@
 #include "server/cli_health.hpp"
 #include "server/cli_help.hpp"
 #include "server/cli_render.hpp"
+#include "server/cli_seed.hpp"
 #include "server/cli_serve.hpp"
 #include "server/container_limits.hpp"
 #include "server/worker_main.hpp"
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
     };
     return server::worker_main(argc, argv, make_renderer);
   }
+  if (cmd == "seed") return cli::run_seed(argc, argv);
   if (cmd == "doc-tables") return cli::run_doc_tables({argv + 2, argv + argc});
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::cout << cli::usage();

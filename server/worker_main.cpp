@@ -52,20 +52,17 @@ wire::Reply render_one(compute::Renderer& renderer, const wire::RenderRequest& r
   return reply;
 }
 
-// Compiles the variant most first requests need while the worker waits for its first frame: a
-// smallest-size swatch of the default material with display pixels only, as a PNG preview asks
-// for it. Renders are thread-safe, and a request that needs this variant meanwhile waits for
-// this one compile instead of starting its own. The image is dropped, and an error is left to
-// the request that needs the variant.
-void compile_first_variant(compute::Renderer& renderer) {
+}  // namespace
+
+api::Status render_first_variant(compute::Renderer& renderer) {
   compute::RenderBatch batch;
   batch.jobs.push_back({});
   batch.settings.size = api::kSizeRange.min;
   batch.settings.want_linear = false;
-  (void)renderer.render(batch);
+  auto result = renderer.render(batch);
+  if (!result) return result.error();
+  return api::ok_status();
 }
-
-}  // namespace
 
 int run_worker(compute::Renderer& renderer, int fd) {
   wire::Hello hello;
@@ -79,7 +76,7 @@ int run_worker(compute::Renderer& renderer, int fd) {
   std::thread warm;
   if (!compute::fault_active(compute::Fault::Alloc) &&
       !compute::fault_active(compute::Fault::Shader))
-    warm = std::thread(compile_first_variant, std::ref(renderer));
+    warm = std::thread([&renderer] { (void)render_first_variant(renderer); });
   struct Join {
     std::thread& t;
     ~Join() {

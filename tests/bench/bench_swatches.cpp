@@ -2,8 +2,10 @@
 // binary side by side in the same run, each a `swatchd serve` child on loopback (so both pay
 // the same machine load), 256 x 256, default quality (`preview`):
 //   - exec to the first /readyz 200, and a first request needing 6 new shader variants: cold
-//     (an empty SWATCHD_PIPELINE_CACHE_DIR, Mesa's shader cache off) and at a restart (the
-//     folder and Mesa's shader cache as a previous start of the same build left them);
+//     (an empty SWATCHD_PIPELINE_CACHE_DIR, Mesa's shader cache off; the seed the build made
+//     beside the binary, as a fresh install or container has it), cold without a seed
+//     (SWATCHD_SEED_DIR=none: everything computed) and at a restart (the folder and Mesa's
+//     shader cache as a previous start of the same build left them);
 //   - a batch of 64 swatches (8 materials x 8 IORs) per request, ms per swatch end to end;
 //   - one swatch per request, p50 and p99 over sequential requests;
 //   - 1 and 8 concurrent clients sending one-swatch requests for --seconds each: throughput,
@@ -98,6 +100,7 @@ bool post(ServerProcess& s, const std::string& path, const std::string& body, Sa
 // Per build: the figures of the table.
 struct Figures {
   std::vector<double> ready, batch_wall, single_wall, variants6, ready_warm, variants6_warm;
+  std::vector<double> ready_unseeded;
   std::map<std::string, std::vector<double>> batch_stage, single_stage;
   double rps1 = 0, rps8 = 0, p99_1 = 0, p99_8 = 0;
   std::set<std::string> statuses8;
@@ -216,6 +219,12 @@ int main(int argc, char** argv) {
         return 1;
       fig[b].ready.push_back(ready);
       fig[b].variants6.push_back(variants);
+      if (!start(b,
+                 {"MESA_SHADER_CACHE_DISABLE=true", "SWATCHD_PIPELINE_CACHE_DIR=" + cold_dir + "n",
+                  "SWATCHD_SEED_DIR=none"},
+                 &ready, nullptr))
+        return 1;
+      fig[b].ready_unseeded.push_back(ready);
       if (!start(b, warm_env(b), &ready, &variants)) return 1;
       fig[b].ready_warm.push_back(ready);
       fig[b].variants6_warm.push_back(variants);
@@ -280,6 +289,8 @@ int main(int argc, char** argv) {
   };
   row("exec to /readyz 200, cold (ms)", "<= 1000",
       [](const Figures& f) { return bench::median(f.ready); });
+  row("exec to /readyz 200, cold without a seed (ms)", "",
+      [](const Figures& f) { return bench::median(f.ready_unseeded); });
   row("exec to /readyz 200, restart (ms)", "<= 1000",
       [](const Figures& f) { return bench::median(f.ready_warm); });
   row("first request needing 6 new variants, cold (ms)", "<= 1000",

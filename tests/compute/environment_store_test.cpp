@@ -1,6 +1,6 @@
 // compute/environment_store: a built-in environment prefiltered once is read back from the cache
-// folder with the bytes the prefilter computes and without running it, and a truncated, damaged,
-// longer or foreign file is ignored and rewritten.
+// folder, or from the seed, with the bytes the prefilter computes and without running it, and a
+// truncated, damaged, longer or foreign file is ignored and rewritten.
 #include "compute/environment_store.hpp"
 
 #include <gtest/gtest.h>
@@ -150,6 +150,31 @@ TEST(EnvironmentStore, ATruncatedDamagedLongerOrForeignFileIsIgnoredAndRewritten
   ASSERT_TRUE(d);
   EXPECT_FALSE(load_stored_environment(*d, "builtin:studio", small()));
   EXPECT_TRUE(load_stored_environment(*d, "builtin:sky", small()));
+}
+
+TEST(EnvironmentStore, TheSeedServesAnEmptyCacheFolderWithoutAPrefilter) {
+  TempDir seed{"swatchd-environment-seed-"}, cache{"swatchd-environment-cache-"};
+  std::vector<std::uint8_t> expected;
+  {
+    auto maker = device_with_cache(seed.path.string());
+    ASSERT_TRUE(maker);
+    expected = cached_bytes(*maker, "sky");
+  }
+  ASSERT_FALSE(expected.empty());
+  auto d = Device::create("", cache.path.string(), seed.path.string());
+  ASSERT_TRUE(d) << d.error().detail;
+  EXPECT_EQ(cached_bytes(**d, "sky"), expected);
+  EXPECT_EQ((*d)->compiled_kernels(), 0u) << "read from the seed: nothing to prefilter";
+  EXPECT_FALSE(fs::exists(stored_environment_path(**d, "builtin:sky", small())))
+      << "nothing computed, nothing written to the cache folder";
+  // A map the seed does not hold is prefiltered and kept in the cache folder, not the seed.
+  EXPECT_FALSE(cached_bytes(**d, "studio").empty());
+  EXPECT_EQ((*d)->compiled_kernels(), 1u);
+  EXPECT_TRUE(fs::exists(stored_environment_path(**d, "builtin:studio", small())));
+  auto seed_only = Device::create("", "", seed.path.string());
+  ASSERT_TRUE(seed_only);
+  EXPECT_FALSE(load_stored_environment(**seed_only, "builtin:studio", small()));
+  EXPECT_TRUE(load_stored_environment(**seed_only, "builtin:sky", small()));
 }
 
 }  // namespace

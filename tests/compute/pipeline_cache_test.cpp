@@ -1,6 +1,6 @@
-// The on-disk caches of compute/pipeline_cache.hpp: the folder's default, the pipeline cache
-// file's header check, and a device and the GGX table that start from a good, a truncated or a
-// foreign file.
+// The on-disk caches of compute/pipeline_cache.hpp: the folder's default and the seed's, the
+// pipeline cache file's header check, and a device and the GGX table that start from a good, a
+// truncated or a foreign file, in the cache folder or in the seed.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -81,6 +81,27 @@ TEST(PipelineCacheDir, VariableThenXdgThenHomeAndNoneTurnsItOff) {
   EXPECT_EQ(pipeline_cache_dir(env), "/var/cache/s");
   vars["SWATCHD_PIPELINE_CACHE_DIR"] = "none";
   EXPECT_EQ(pipeline_cache_dir(env), "");
+}
+
+TEST(SeedCacheDir, VariableThenTheBuildTreesThenTheInstalledOneAndNoneTurnsItOff) {
+  TempDir dir{"swatchd-seed-dir-", true};
+  std::map<std::string, const char*> vars;
+  const auto env = [&](const char* name) -> const char* {
+    auto it = vars.find(name);
+    return it == vars.end() ? nullptr : it->second;
+  };
+  const std::string exe = (dir.path / "bin" / "swatchd").string();
+  EXPECT_EQ(seed_cache_dir(env, exe), "") << "no folder beside the binary";
+  EXPECT_EQ(seed_cache_dir(env, ""), "");
+  fs::create_directories(dir.path / "share" / "swatchd" / "seed");
+  EXPECT_EQ(fs::path(seed_cache_dir(env, exe)), dir.path / "share" / "swatchd" / "seed");
+  fs::create_directories(dir.path / "bin" / "swatchd-seed");
+  EXPECT_EQ(fs::path(seed_cache_dir(env, exe)), dir.path / "bin" / "swatchd-seed");
+  vars["SWATCHD_SEED_DIR"] = "/opt/seed";
+  EXPECT_EQ(seed_cache_dir(env, exe), "/opt/seed");
+  vars["SWATCHD_SEED_DIR"] = "none";
+  EXPECT_EQ(seed_cache_dir(env, exe), "");
+  EXPECT_EQ(fs::path(running_executable()).filename(), "test_compute");
 }
 
 TEST(PipelineCacheHeader, AcceptsOnlyAWholeHeaderOfThisDevice) {
@@ -203,6 +224,43 @@ TEST(GgxTableCache, ACachedTableIsTheComputedOneAndABadFileIsRecomputed) {
   ASSERT_TRUE(after_key);
   EXPECT_EQ(ggx_bytes(**after_key), expected);
   EXPECT_EQ(d3->compiled_kernels(), 1u) << "a file of another key must not be used";
+}
+
+// A seed (a folder made at build time) gives the table to a device whose cache folder lacks it,
+// without a compile; a damaged seed is ignored, and the computed table goes to the cache folder.
+TEST(GgxTableCache, TheSeedServesAnEmptyCacheFolderAndABadSeedIsRecomputed) {
+  TempDir seed{"swatchd-ggx-seed-"}, cache{"swatchd-ggx-cache-"};
+  std::vector<std::uint8_t> expected;
+  {
+    auto maker = device_with_cache(seed.path.string());
+    ASSERT_TRUE(maker);
+    auto made = LookupTables::create(*maker);
+    ASSERT_TRUE(made);
+    expected = ggx_bytes(**made);
+  }
+  const auto seeded = [&] {
+    auto d = Device::create("", cache.path.string(), seed.path.string());
+    EXPECT_TRUE(d) << d.error().detail;
+    return d ? std::move(*d) : nullptr;
+  };
+  {
+    auto d = seeded();
+    ASSERT_TRUE(d);
+    auto t = LookupTables::create(*d);
+    ASSERT_TRUE(t);
+    EXPECT_EQ(ggx_bytes(**t), expected);
+    EXPECT_EQ(d->compiled_kernels(), 0u) << "read from the seed";
+    EXPECT_FALSE(fs::exists(cache.path / "ggx-table.bin")) << "nothing computed, nothing written";
+  }
+  truncate_to(seed.path / "ggx-table.bin", 100);
+  auto d = seeded();
+  ASSERT_TRUE(d);
+  auto t = LookupTables::create(*d);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(ggx_bytes(**t), expected);
+  EXPECT_EQ(d->compiled_kernels(), 1u) << "a truncated seed must not be used";
+  EXPECT_TRUE(fs::exists(cache.path / "ggx-table.bin")) << "the computed table is kept";
+  EXPECT_EQ(fs::file_size(seed.path / "ggx-table.bin"), 100u) << "the seed is only read";
 }
 
 }  // namespace
