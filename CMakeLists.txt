@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(swatchd VERSION 0.1.0 LANGUAGES CXX)
+# Every executable of the build finds libswatchd-oiio.so (server/oiio_codecs.hpp) here.
+set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR})
 
 # Every option carries the project prefix.
 option(SWATCHD_BUILD_TESTS "Build the test suite (ctest)" ON)
@@ -144,14 +146,28 @@ list(REMOVE_ITEM SWATCHD_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/server/main.
 add_library(swatchd_server STATIC ${SWATCHD_SERVER_SOURCES} ${SWATCHD_EMBEDDED_STATIC})
 target_include_directories(swatchd_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swatchd_server
-  PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB PkgConfig::OIIO Threads::Threads
+  PUBLIC swatchd_api swatchd_compute PkgConfig::HTTPLIB Threads::Threads ${CMAKE_DL_LIBS}
   PRIVATE OpenSSL::Crypto PkgConfig::LIBDEFLATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF
           PkgConfig::PROMETHEUS PkgConfig::HIREDIS swatchd_warnings)
-swatchd_precompile(swatchd_server <nlohmann/json.hpp> <httplib.h> <OpenImageIO/imageio.h>)
+swatchd_precompile(swatchd_server <nlohmann/json.hpp> <httplib.h>)
+
+# OpenImageIO's codecs as a module loaded on first use (server/oiio_codecs.hpp): linked into
+# swatchd, its ~250 libraries cost every process (serve, each worker) ~0.35 s before main.
+# Every executable finds it by its run path: the build folder here, lib/swatchd once installed.
+add_library(swatchd_oiio MODULE server/oiio/codecs.cpp)
+set_target_properties(swatchd_oiio PROPERTIES OUTPUT_NAME swatchd-oiio PREFIX lib
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(swatchd_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(swatchd_oiio PRIVATE PkgConfig::OIIO glm::glm nlohmann_json::nlohmann_json
+                      swatchd_warnings)
+install(TARGETS swatchd_oiio LIBRARY DESTINATION lib/swatchd)
+add_dependencies(swatchd_server swatchd_oiio)
 target_compile_definitions(swatchd_server PRIVATE SWATCHD_VERSION="${PROJECT_VERSION}")
 
 add_executable(swatchd server/main.cpp)
 target_link_libraries(swatchd PRIVATE swatchd_server swatchd_warnings)
+set_target_properties(swatchd PROPERTIES INSTALL_RPATH "$ORIGIN/../lib/swatchd")
 install(TARGETS swatchd RUNTIME DESTINATION bin)
 
 # The seed (server/cli_seed.hpp): after each link, the new binary computes what its workers need

@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "server/oiio_codecs.hpp"
 #include "server/redis_job_store.hpp"
 #include "server/render_stack.hpp"
 
@@ -96,7 +97,10 @@ int run_serve(const ServeConfig& config) {
                "swatchd: listening on http://%s:%d (%d render workers, LP_NUM_THREADS=%s, "
                "each up to %s resident, each starting)\n",
                http.host.c_str(), server.port(), sizing.workers, threads.c_str(), memory.c_str());
+  // OpenImageIO's module (textures, uploaded maps, EXR and JPEG out), loaded while idle.
+  std::thread codecs = server::preload_oiio_codecs();
   const bool ok = server.listen_after_bind();  // returns once every request in flight is answered
+  codecs.join();
   woken = true;
   pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter if listen ended by itself
   waiter.join();

@@ -1,10 +1,8 @@
 // Image encoding (PNG with libdeflate, WebP with libwebp, AVIF with libheif, JPEG and EXR with
 // OIIO) and environment decoding (.hdr, .exr), in memory. Formats are chosen by us from magic
-// bytes, never auto-detected by OIIO (T7, docs/threats.md).
+// bytes, never auto-detected by OIIO (T7, docs/threats.md). What needs OIIO runs in its module,
+// loaded on first use (server/oiio_codecs.hpp).
 #pragma once
-
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include <cstdint>
 #include <memory>
@@ -54,22 +52,6 @@ struct DecodedImage {
   std::vector<float> pixels;  // width * height * channels, as stored (PNG: 0..1 sRGB values)
 };
 api::Expected<DecodedImage> decode_image(const std::string& bytes);
-
-// Encoded bytes opened in memory with the reader for `name`'s extension (the caller picks the
-// format from magic bytes). Every decoder in server/ opens through this: OIIO 2.4 ignores the
-// IOProxy handed to ImageInput::create(name, false, &config, &proxy), and only set_ioproxy keeps
-// open() from reading a file called `name` from the server's working directory. `bytes` must
-// outlive the result.
-struct MemoryImageInput {
-  enum class Failure { None, NoReader, NoProxy, Open };
-  std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;  // outlives `in` (destroyed after it)
-  std::unique_ptr<OIIO::ImageInput> in;                  // open when failure == None
-  OIIO::ImageSpec spec;
-  Failure failure = Failure::None;
-  std::string error;  // OIIO's message when the header could not be read (at most 120 chars)
-};
-MemoryImageInput open_image_in_memory(const std::string& bytes, const char* name,
-                                      const OIIO::ImageSpec& config);
 
 // FNV-1a 64-bit, hex: a content key for caches.
 std::string content_hash(const std::string& bytes);

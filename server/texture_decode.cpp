@@ -2,10 +2,7 @@
 
 #include "api/box_filter.hpp"
 #include "api/srgb8.hpp"
-#include "server/image_io.hpp"
-
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "server/oiio_codecs.hpp"
 
 #include <algorithm>
 #include <array>
@@ -222,57 +219,14 @@ DecodedTexture decode_texture_rgba8(const std::string& bytes, std::size_t max_pi
   }
   const char* name = png ? "texture.png" : jpeg ? "texture.jpg" : "texture.webp";
   const char* format = png ? "PNG" : jpeg ? "JPEG" : "WebP";
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // straight alpha, as stored
-  config.attribute("limits:channels", 8);
-  config.attribute("limits:imagesize_MB",
-                   int(std::min<std::size_t>(max_pixels * 8 / (1u << 20) + 1, 1u << 20)));
-  MemoryImageInput opened = open_image_in_memory(bytes, name, config);
-  using Failure = MemoryImageInput::Failure;
-  if (opened.failure == Failure::NoReader)
-    return fail("texture_undecodable", std::string("no ") + format + " decoder");
-  if (opened.failure == Failure::NoProxy)
-    return fail("texture_undecodable", "the decoder takes no IOProxy");
-  if (opened.failure == Failure::Open)
-    return fail("texture_undecodable", "the header could not be read (" + opened.error + ")");
-  const OIIO::ImageSpec& spec = opened.spec;
-  OIIO::ImageInput* in = opened.in.get();
-  if (spec.width < 1 || spec.height < 1 || spec.depth > 1 || spec.nchannels < 1)
-    return fail("texture_undecodable", "not a 2D image (" + size_text(spec.width, spec.height) +
-                                           ", " + std::to_string(spec.nchannels) + " channels)");
-  out.declared_width = spec.width, out.declared_height = spec.height;
-  if (over(spec.width, spec.height))
-    return fail("texture_too_large",
-                "declares " + size_text(spec.width, spec.height) + "; " + limit_text);
-  const int nch = spec.nchannels;
-  const std::size_t n = std::size_t(spec.width) * std::size_t(spec.height);
-  out.width = spec.width, out.height = spec.height;
-  out.rgba.resize(n * 4);
-  if (nch == 4) {  // straight into the result
-    if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, out.rgba.data()))
-      return fail("texture_undecodable",
-                  "the pixels could not be decoded (" + in->geterror().substr(0, 120) + ")");
-  } else {
-    std::vector<std::uint8_t> raw(n * std::size_t(nch));
-    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data()))
-      return fail("texture_undecodable",
-                  "the pixels could not be decoded (" + in->geterror().substr(0, 120) + ")");
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint8_t* s = &raw[i * std::size_t(nch)];
-      std::uint8_t* d = &out.rgba[i * 4];
-      if (nch == 1)
-        d[0] = d[1] = d[2] = s[0], d[3] = 255;
-      else if (nch == 2)
-        d[0] = d[1] = d[2] = s[0], d[3] = s[1];
-      else if (nch == 3)
-        d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = 255;
-      else
-        d[0] = s[0], d[1] = s[1], d[2] = s[2], d[3] = s[3];
-    }
+  auto codecs = oiio_codecs();
+  if (!codecs) return fail("texture_undecodable", codecs.error().detail);
+  DecodedTexture decoded = (*codecs)->decode_texture(bytes, name, format, max_pixels, max_side);
+  if (decoded.declared_width == 0) {  // the decoder failed before reading a header
+    decoded.declared_width = out.declared_width;
+    decoded.declared_height = out.declared_height;
   }
-  in->close();
-  out.ok = true;
-  return out;
+  return decoded;
 }
 
 api::Expected<TextureResolution> resolve_textures(const api::Asset& asset,

@@ -35,8 +35,9 @@ swatchd_test_folder(compute swatchd_compute)
 swatchd_test_folder(server swatchd_server)
 swatchd_precompile(test_compute <gtest/gtest.h> <nlohmann/json.hpp> <vulkan/vulkan_raii.hpp>)
 swatchd_precompile(test_server <gtest/gtest.h> <nlohmann/json.hpp> <httplib.h> <OpenImageIO/imageio.h>)
-# image_io_formats_test reads WebP and AVIF back with the libraries' own decoders.
-target_link_libraries(test_server PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF)
+# image_io_formats_test reads WebP and AVIF back with the libraries' own decoders, and the
+# texture and e2e tests write and read images with OpenImageIO itself.
+target_link_libraries(test_server PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBHEIF PkgConfig::OIIO)
 set_source_files_properties(server/hermetic_cache_test.cpp PROPERTIES
   COMPILE_DEFINITIONS SWATCHD_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 # tests/server/cli_health_test.cpp runs the built binary (`swatchd health`); the worker pool
