@@ -1,6 +1,8 @@
 #include "compute/batch_plan.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 namespace swatchd::compute {
 namespace {
@@ -76,6 +78,51 @@ std::uint32_t round_samples(const SampleSchedule& s, std::uint32_t done, std::ui
     step *= 2;
   if (step > s.batch) step = step / s.batch * s.batch;
   return step;
+}
+
+SegmentPlan plan_segments(int size, int width, int per_group, bool classify) {
+  size = std::max(size, 1);
+  width = std::max(width, 1);
+  per_group = std::max(per_group, 1);
+  // scene.glsl's constants, as coverage.glsl's pixel_coverage() uses them (in float there:
+  // the margins below are far wider than its rounding, about 1e-4 px at these distances).
+  const double tan_half_fov = 0.26794919243112270, tan_silhouette = 0.25819888974716113;
+  const double silhouette = 0.5 * size * tan_silhouette / tan_half_fov, half = 0.5 * size;
+  // Squared distances from the image centre, compared with the squared bounds: the nearest
+  // and farthest pixel centres of a segment are at its ends, or (nearest) in the column through
+  // the centre.
+  const double outside = (silhouette + 0.51) * (silhouette + 0.51);
+  const double inside = silhouette > 1.0 ? (silhouette - 1.0) * (silhouette - 1.0) : -1.0;
+  std::array<std::vector<std::uint32_t>, 3> classes;
+  for (int y = 0; y < size; ++y) {
+    const double dy = y + 0.5 - half;
+    for (int x0 = 0; x0 < size; x0 += width) {
+      SegmentClass kind = SegmentClass::Edge;
+      if (classify) {
+        const double a = x0 + 0.5 - half, b = std::min(x0 + width, size) - 0.5 - half;
+        const double near_x = a <= 0 && b >= 0 ? 0.0 : std::min(std::abs(a), std::abs(b));
+        const double far_x = std::max(std::abs(a), std::abs(b));
+        if (near_x * near_x + dy * dy >= outside)
+          kind = SegmentClass::Outside;
+        else if (far_x * far_x + dy * dy <= inside)
+          kind = SegmentClass::Inside;
+      }
+      classes[std::size_t(kind)].push_back(segment_code(std::uint32_t(x0), std::uint32_t(y)));
+    }
+  }
+  SegmentPlan plan;
+  const std::uint32_t padding = segment_code(std::uint32_t(size), 0);
+  for (std::size_t k = 0; k < classes.size(); ++k) {
+    if (classes[k].empty()) continue;
+    SegmentRun run{SegmentClass(k), std::uint32_t(plan.codes.size()), 0};
+    plan.codes.insert(plan.codes.end(), classes[k].begin(), classes[k].end());
+    while ((plan.codes.size() - run.first) % std::size_t(per_group) != 0)
+      plan.codes.push_back(padding);
+    run.count = std::uint32_t(plan.codes.size() - run.first);
+    plan.runs.push_back(run);
+  }
+  while (plan.codes.size() % 4 != 0) plan.codes.push_back(padding);
+  return plan;
 }
 
 }  // namespace swatchd::compute

@@ -1,7 +1,8 @@
 // How a batch of swatch jobs becomes dispatches, as plain C++ (no Vulkan; unit-tested in
 // tests/compute/batch_plan_test.cpp): jobs grouped by shader variant and cut into chunks that
 // fit one dispatch's limits, the loop bounds that keep each dispatch under lavapipe's loop cap,
-// and the Monte Carlo sample schedule (batches, and rounds of bounded dispatches).
+// the split-sum kernel's segments of pixels by class, and the Monte Carlo sample schedule
+// (batches, and rounds of bounded dispatches).
 #pragma once
 
 #include <cstddef>
@@ -63,5 +64,31 @@ SampleSchedule plan_samples(int requested, int bounces);
 // close inside a dispatch.
 std::uint32_t round_samples(const SampleSchedule& s, std::uint32_t done, std::uint64_t chunk_pixels,
                             std::uint64_t work_budget);
+
+// swatch.comp's segments: rows of `width` pixels (one lavapipe SIMD vector), which the split-sum
+// kernel shades in classes (its SEGMENTS constant), so that a vector runs only the code its
+// pixels need (lavapipe runs both sides of a branch, masked). With analytic coverage
+// (`classify`), by the coverage the kernel computes at the pixel centres, with margins: Outside,
+// covered exactly 0 at every pixel (centre at least silhouette + 0.51 px from the image centre);
+// Inside, exactly 1 and the camera ray well inside the silhouette (at most silhouette - 1 px);
+// Edge, the rest. Without (supersampling), every segment is Edge.
+enum class SegmentClass : std::int32_t { Edge = 0, Outside = 1, Inside = 2 };
+// A segment's code, as swatch.comp decodes it: (y << 16) | its first pixel's x. The padding
+// code starts at x = size: its invocations write nothing.
+inline constexpr std::uint32_t segment_code(std::uint32_t x, std::uint32_t y) {
+  return (y << 16) | x;
+}
+// The segments of one class: codes[first, first + count); count is a whole number of
+// `per_group` (workgroups of per_group segments), padded with the padding code.
+struct SegmentRun {
+  SegmentClass kind = SegmentClass::Edge;
+  std::uint32_t first = 0, count = 0;
+};
+struct SegmentPlan {
+  std::vector<std::uint32_t> codes;  // a multiple of 4 (one RGBA32F texel holds 4)
+  std::vector<SegmentRun> runs;      // the classes that have segments: Edge, Outside, Inside
+};
+// `size` <= 65535 (x and y fit 16 bits).
+SegmentPlan plan_segments(int size, int width, int per_group, bool classify);
 
 }  // namespace swatchd::compute

@@ -29,6 +29,7 @@ enum class Binding : std::uint32_t {
   ProbeQueries = 17,
   ProbeResults = 18,
   EnvTable = 19,
+  Segments = 20,
 };
 
 enum class SpecConstant : std::uint32_t {
@@ -39,6 +40,8 @@ enum class SpecConstant : std::uint32_t {
   Background = 4,
   Tonemap = 5,
   Matte = 6,
+  AaGrid = 7,
+  Segments = 8,
 };
 
 // The GLSL names, for error messages and the agreement test.
@@ -46,7 +49,7 @@ struct BindingName {
   Binding binding;
   const char* glsl;
 };
-inline constexpr std::array<BindingName, 20> kBindingNames = {{
+inline constexpr std::array<BindingName, 21> kBindingNames = {{
     {Binding::Materials, "BINDING_MATERIALS"},
     {Binding::EnvTexels, "BINDING_ENV_TEXELS"},
     {Binding::EnvLayout, "BINDING_ENV_LAYOUT"},
@@ -67,13 +70,14 @@ inline constexpr std::array<BindingName, 20> kBindingNames = {{
     {Binding::ProbeQueries, "BINDING_PROBE_QUERIES"},
     {Binding::ProbeResults, "BINDING_PROBE_RESULTS"},
     {Binding::EnvTable, "BINDING_ENV_TABLE"},
+    {Binding::Segments, "BINDING_SEGMENTS"},
 }};
 
 struct SpecConstantName {
   SpecConstant id;
   const char* glsl;
 };
-inline constexpr std::array<SpecConstantName, 7> kSpecConstantNames = {{
+inline constexpr std::array<SpecConstantName, 9> kSpecConstantNames = {{
     {SpecConstant::WorkgroupX, "SPEC_WORKGROUP_X"},
     {SpecConstant::WorkgroupY, "SPEC_WORKGROUP_Y"},
     {SpecConstant::LutSize, "SPEC_LUT_SIZE"},
@@ -81,6 +85,8 @@ inline constexpr std::array<SpecConstantName, 7> kSpecConstantNames = {{
     {SpecConstant::Background, "SPEC_BACKGROUND"},
     {SpecConstant::Tonemap, "SPEC_TONEMAP"},
     {SpecConstant::Matte, "SPEC_MATTE"},
+    {SpecConstant::AaGrid, "SPEC_AA_GRID"},
+    {SpecConstant::Segments, "SPEC_SEGMENTS"},
 }};
 
 // Every binding number appears once in the table, in order (so the table is the enum).

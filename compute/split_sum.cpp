@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cstring>
 #include <thread>
 
 #include "api/srgb.hpp"
@@ -13,9 +14,10 @@
 namespace swatchd::compute {
 namespace {
 
-// swatch.comp's push constants; the backdrop, tone mapper and matte are its constants.
+// swatch.comp's push constants; the backdrop, tone mapper, matte, anti-aliasing grid and
+// segment class are its constants.
 struct SwatchPush {
-  std::int32_t size, job_base, aa_grid, transmission_samples;
+  std::int32_t size, job_base, segment_base, transmission_samples;
   std::int32_t bounces, pad0, pad1, pad2;
   std::array<float, 4> matte_color;  // OUTPUT_DISPLAY: as tonemap_pass.cpp sets it
   std::array<float, 4> env_frame;    // environment_frame(): world -> the map's frame
@@ -24,8 +26,11 @@ struct SwatchPush {
 // Compiles the variants a few at once, one thread per core: on lavapipe each is a
 // single-threaded LLVM compile, and a batch of new variants would otherwise wait for them in
 // turn. Errors are left to the caller's own device.kernel() call (failures are not cached).
-void compile_variants(Device& device, const std::vector<Defines>& variants,
-                      const KernelSpec& spec) {
+struct Variant {
+  Defines defines;
+  KernelSpec spec;
+};
+void compile_variants(Device& device, const std::vector<Variant>& variants) {
   if (variants.size() < 2) return;
   const std::size_t threads =
       std::min<std::size_t>(variants.size(), std::max(1u, std::thread::hardware_concurrency()));
@@ -34,10 +39,15 @@ void compile_variants(Device& device, const std::vector<Defines>& variants,
   for (std::size_t i = 0; i < threads; ++i)
     pool.emplace_back([&] {
       for (std::size_t j = next++; j < variants.size(); j = next++)
-        (void)device.kernel("swatch.comp", variants[j], spec);
+        (void)device.kernel("swatch.comp", variants[j].defines, variants[j].spec);
     });
   for (std::thread& t : pool) t.join();
 }
+
+// The workgroup: kSegmentsPerGroup segments of kSegmentWidth pixels (lavapipe's 8 lanes).
+constexpr std::uint32_t kSegmentWidth = 8;
+constexpr std::uint32_t kSegmentsPerGroup = 8;
+constexpr std::uint32_t kMaxGroups = 65535;  // Vulkan's guaranteed maxComputeWorkGroupCount
 
 Defines chunk_defines(const RenderSettings& s, const BatchTables& t, const Chunk& c) {
   Defines defines = kernel_defines(s.model, c.span);
@@ -63,16 +73,28 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
   const int aa = std::clamp(s.quality.aa, 1, 8);
   const int bounces = std::clamp(s.quality.bounces, 1, 256);
   const int paths = split_sum_paths(s.quality.transmission_samples, aa, bounces);
-  // The backdrop, tone mapper and matte are the kernel's constants (bindings.glsl): lavapipe
-  // would otherwise run the code of every one of them for every pixel, masked.
+  // The backdrop, tone mapper, matte and anti-aliasing grid are the kernel's constants
+  // (bindings.glsl): lavapipe would otherwise run the code of every one of them for every
+  // pixel, masked. So is the class of segments a dispatch shades (batch_plan.hpp).
   SpecValues constants = lookup_table_sizes();
   constants[SpecConstant::Background] = background_code(s.background);
   constants[SpecConstant::Tonemap] = tonemap_code(s.tonemap);
   constants[SpecConstant::Matte] = matte_code(s.background);
-  const KernelSpec spec{kSwatchWorkgroup, sizeof(SwatchPush), constants};
-  std::vector<Defines> variants;
-  for (const Chunk& c : chunks) variants.push_back(chunk_defines(s, t, c));
-  compile_variants(device, variants, spec);
+  constants[SpecConstant::AaGrid] = aa;
+  const SegmentPlan segments =
+      plan_segments(s.size, int(kSegmentWidth), int(kSegmentsPerGroup), aa == 1);
+  auto segment_buffer = device.create_buffer(segments.codes.size() * sizeof(std::uint32_t));
+  if (!segment_buffer) return segment_buffer.error();
+  std::memcpy((*segment_buffer)->data(), segments.codes.data(),
+              segments.codes.size() * sizeof(std::uint32_t));
+  const Workgroup workgroup{kSegmentWidth, kSegmentsPerGroup};
+  std::vector<Variant> variants;  // per chunk, per run of segments
+  for (const Chunk& c : chunks)
+    for (const SegmentRun& run : segments.runs) {
+      constants[SpecConstant::Segments] = std::int32_t(run.kind);
+      variants.push_back({chunk_defines(s, t, c), {workgroup, sizeof(SwatchPush), constants}});
+    }
+  compile_variants(device, variants);
   std::vector<Dispatch> pass;
   for (std::size_t i = 0; i < chunks.size(); ++i) {
     Chunk& c = chunks[i];
@@ -80,25 +102,35 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
     if (!truncation) return truncation.error();
     c.truncation = std::move(*truncation);
     const bool display = !c.linear;
-    auto kernel = device.kernel("swatch.comp", variants[i], spec);
-    if (!kernel) return kernel.error();
-    std::vector<BufferBinding> buffers = table_bindings(t);
-    if (display)
-      buffers.push_back({Binding::Display, c.display.get()});
-    else
-      buffers.push_back({Binding::Linear, c.linear.get()});
-    buffers.push_back({Binding::Truncation, c.truncation.get()});
-    if (variants[i].count("ENV_TABLE") > 0) buffers.push_back({Binding::EnvTable, t.env_table});
-    SwatchPush push{s.size, int(c.span.first), aa, paths, bounces, 0, 0, 0};
-    push.env_frame = environment_frame(s);
-    if (s.background.kind == api::Background::Kind::Color)
-      for (int i = 0; i < 3; ++i) push.matte_color[i] = api::srgb_decode(s.background.srgb[i]);
-    pass.push_back({*kernel, std::move(buffers), push_bytes(push),
-                    groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
-                    std::uint32_t(c.span.count)});
+    for (std::size_t r = 0; r < segments.runs.size(); ++r) {
+      const Variant& v = variants[i * segments.runs.size() + r];
+      auto kernel = device.kernel("swatch.comp", v.defines, v.spec);
+      if (!kernel) return kernel.error();
+      std::vector<BufferBinding> buffers = table_bindings(t);
+      if (display)
+        buffers.push_back({Binding::Display, c.display.get()});
+      else
+        buffers.push_back({Binding::Linear, c.linear.get()});
+      buffers.push_back({Binding::Truncation, c.truncation.get()});
+      buffers.push_back({Binding::Segments, segment_buffer->get()});
+      if (v.defines.count("ENV_TABLE") > 0) buffers.push_back({Binding::EnvTable, t.env_table});
+      SwatchPush push{s.size, int(c.span.first), 0, paths, bounces, 0, 0, 0};
+      push.env_frame = environment_frame(s);
+      if (s.background.kind == api::Background::Kind::Color)
+        for (int k = 0; k < 3; ++k) push.matte_color[k] = api::srgb_decode(s.background.srgb[k]);
+      const SegmentRun& run = segments.runs[r];
+      const std::uint32_t groups = run.count / kSegmentsPerGroup;
+      for (std::uint32_t g = 0; g < groups; g += kMaxGroups) {
+        push.segment_base = std::int32_t(run.first + g * kSegmentsPerGroup);
+        pass.push_back({*kernel, buffers, push_bytes(push), std::min(kMaxGroups, groups - g), 1,
+                        std::uint32_t(c.span.count)});
+      }
+    }
   }
   result.dispatches += int(pass.size());
-  return device.run(pass);
+  const api::Status status = device.run(pass);
+  device.recycle(std::move(*segment_buffer));
+  return status;
 }
 
 }  // namespace swatchd::compute

@@ -1,6 +1,7 @@
-// The split-sum integrator (swatch.comp): one dispatch per chunk, writing each chunk's linear
-// pixels (or, for a chunk without a linear buffer, its display pixels: no tone-map pass) and,
-// per pixel, the radiance a white furnace would lose to truncated interior bounces.
+// The split-sum integrator (swatch.comp): one dispatch per chunk and class of segments
+// (batch_plan.hpp), writing each chunk's linear pixels (or, for a chunk without a linear buffer,
+// its display pixels: no tone-map pass) and, per pixel, the radiance a white furnace would lose
+// to truncated interior bounces.
 #pragma once
 
 #include <vector>

@@ -3,7 +3,8 @@
 // mirror is compute/bindings.hpp; tests/compute/bindings_test.cpp checks that the two agree and
 // that no kernel writes a literal binding number or workgroup size. All buffers are in
 // descriptor set 0: std430 storage buffers, except the read-only records and tables the swatch
-// kernels read per pixel (BINDING_MATERIALS, BINDING_ENV_TEXELS, BINDING_LUT, BINDING_ENV_TABLE),
+// kernels read per pixel (BINDING_MATERIALS, BINDING_ENV_TEXELS, BINDING_LUT, BINDING_ENV_TABLE,
+// BINDING_SEGMENTS),
 // which the kernels that read them declare as uniform texel buffers (RGBA32F), and the
 // environment's layout (BINDING_ENV_LAYOUT), a uniform block (std140: for EnvLayout's ivec4 and
 // vec4 arrays the same bytes as std430), read at the same index by every invocation, which
@@ -22,6 +23,7 @@
 #define BINDING_TEXELS 7          // every texture's levels, RGBA8 per uint
 #define BINDING_MATERIAL_SLOTS 8  // GpuTextureSlot per job and slot
 #define BINDING_ENV_TABLE 19      // the environment per pixel of a plain swatch (env_table.comp)
+#define BINDING_SEGMENTS 20       // swatch.comp: the pixel rows each dispatch shades (split_sum.cpp)
 
 // What they write.
 #define BINDING_LINEAR 9        // linear RGBA per pixel (split sum writes, tonemap.comp reads)
@@ -53,5 +55,9 @@
 #define SPEC_BACKGROUND 4
 #define SPEC_TONEMAP 5
 #define SPEC_MATTE 6
+// swatch.comp's supersampling grid (1: analytic coverage) and the class of the segments a
+// dispatch shades (swatch.comp's SEGMENTS_*), constants for the same reason.
+#define SPEC_AA_GRID 7
+#define SPEC_SEGMENTS 8
 
 #endif

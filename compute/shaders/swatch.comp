@@ -1,5 +1,5 @@
 #version 460
-// Renders every swatch of a batch in one dispatch: x, y = pixel, z = swatch (job).
+// Renders the swatches of a batch: z = swatch (job), each row of a workgroup a segment of pixels.
 // Variant defines (the pipeline cache key): MODEL_PHYSICAL or MODEL_GLTF,
 // LIGHTING_DRAFT (the cheaper lighting of the draft rung: see shade()), OUTPUT_DISPLAY (write
 // tone-mapped RGBA8, tonemap.glsl, instead of linear pixels: no second pass), ENV_TABLE (read
@@ -46,6 +46,24 @@ layout(constant_id = SPEC_SHEEN_LUT_SIZE) const int SHEEN_LUT_SIZE = 2;  // set 
 layout(constant_id = SPEC_BACKGROUND) const int BACKGROUND = 0;
 layout(constant_id = SPEC_TONEMAP) const int TONEMAP = 0;
 layout(constant_id = SPEC_MATTE) const int MATTE = 0;
+// The supersampling grid (1: analytic coverage; n >= 2: silhouette pixels take n^2 samples,
+// n <= 8), a constant so that the path not taken is not compiled in (both would run, masked).
+layout(constant_id = SPEC_AA_GRID) const int AA_GRID = 1;
+// Which segments this dispatch shades (bindings.glsl): a segment is a row of
+// gl_WorkGroupSize.x pixels, one SIMD vector of lavapipe's (which runs both sides of every
+// branch its lanes could take, masked). compute/split_sum.cpp sorts a swatch's segments by what
+// analytic coverage makes of them, with margins, and dispatches each class with its kernel:
+// SEGMENTS_OUTSIDE: covered is exactly 0 at every pixel (no shade()), SEGMENTS_INSIDE: exactly 1
+// and the camera ray hits the sphere (no backdrop()), SEGMENTS_EDGE: the rest, or every segment
+// when supersampling (the whole kernel).
+layout(constant_id = SPEC_SEGMENTS) const int SEGMENTS = 0;
+const int SEGMENTS_EDGE = 0;
+const int SEGMENTS_OUTSIDE = 1;
+const int SEGMENTS_INSIDE = 2;
+// Four segments per texel, each the bits (y << 16) | x of its first pixel (batch_plan.hpp's
+// segment_code); the dispatch's segment of an invocation is pc.segment_base +
+// gl_WorkGroupID.x * gl_WorkGroupSize.y + gl_LocalInvocationID.y.
+layout(binding = BINDING_SEGMENTS) uniform samplerBuffer segment_texels;
 // Per pixel: the radiance a white furnace would lose to the truncated interior bounces (the
 // weight still inside after the last chord, times the share that entered), max over rgb.
 layout(std430, binding = BINDING_TRUNCATION) writeonly buffer Truncation { float truncated[]; };
@@ -53,8 +71,8 @@ float g_truncated = 0.0;  // set by shade() for the pixel being shaded
 
 layout(push_constant) uniform Push {
   int size;
-  int job_base;  // first material of this dispatch
-  int aa_grid;   // 1: analytic coverage; n >= 2: silhouette pixels take n^2 samples (<= 8)
+  int job_base;      // first material of this dispatch
+  int segment_base;  // this dispatch's first entry of segment_texels
   int transmission_samples;  // paths per shading point through a rough transmissive ball (2^k <= 64)
   int bounces;               // interior chords traced
   int pad0, pad1, pad2;
@@ -228,7 +246,9 @@ vec3 shade(GpuMaterial material, vec3 p, vec3 v, uint job, uvec2 pixel, float fo
 }
 
 void main() {
-  uvec3 id = gl_GlobalInvocationID;
+  int segment = pc.segment_base + int(gl_WorkGroupID.x * gl_WorkGroupSize.y + gl_LocalInvocationID.y);
+  uint code = floatBitsToUint(texelFetch(segment_texels, segment >> 2))[segment & 3];
+  uvec3 id = uvec3((code & 0xffffu) + gl_LocalInvocationID.x, code >> 16, gl_WorkGroupID.z);
   int size = pc.size;
   if (id.x >= uint(size) || id.y >= uint(size)) return;
   uint job = uint(pc.job_base) + id.z;
@@ -244,25 +264,31 @@ void main() {
   const bool analytic = true;  // the host sets ENV_TABLE only for aa 1
   int table = (int(id.y) * size + int(id.x)) * (env_layout.counts.x + 1);
 #else
-  bool analytic = pc.aa_grid <= 1;
+  const bool analytic = AA_GRID <= 1;
   int table = 0;
 #endif
   if (analytic) {
     // Analytic coverage (coverage.glsl).
     covered = c.covered;
     float spread = 2.0 * TAN_HALF_FOV / fsize;
-    if (covered > 0.0) {
+    // A segment wholly outside (inside) skips the call whose result is multiplied by 0 below;
+    // that 0 stays a value of the pixel's (covered, 1 - covered: +0 there), not a literal the
+    // compiler would fold, so that the arithmetic after it is the edge kernel's, bit for bit.
+    if (SEGMENTS == SEGMENTS_OUTSIDE) {
+      sphere = vec3(covered);
+    } else if (covered > 0.0) {
       vec3 d = covered_ray(c, fsize);
       vec3 p;
       if (hit_unit_sphere(CAMERA_POS, d, p)) sphere = shade(m, p, -d, job, id.xy, spread * length(p - CAMERA_POS), table);
       else covered = 0.0;  // float rounding grazed the edge: count the pixel as background
     }
-    if (covered < 1.0) behind = backdrop(BACKGROUND, CAMERA_POS, uncovered_ray(c, covered, fsize), spread);
+    if (SEGMENTS == SEGMENTS_INSIDE) behind = vec3(1.0 - covered);
+    else if (covered < 1.0) behind = backdrop(BACKGROUND, CAMERA_POS, uncovered_ray(c, covered, fsize), spread);
     sphere *= covered;
     behind *= 1.0 - covered;
   } else {
     // Supersampling: pixels within one pixel of the silhouette take aa_grid^2 samples.
-    int grid = abs(c.dist - c.silhouette) < 1.0 ? min(pc.aa_grid, 8) : 1;
+    int grid = abs(c.dist - c.silhouette) < 1.0 ? min(AA_GRID, 8) : 1;
     float spread = 2.0 * TAN_HALF_FOV / (fsize * float(grid));
     float inv = 1.0 / float(grid * grid);
     for (int sy = 0; sy < grid; ++sy) {

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <map>
 #include <set>
 
 namespace swatchd::compute {
@@ -132,6 +135,68 @@ TEST(SampleSchedule, RoundsAddUpToTheTotalAndNeverSplitABatchAcrossDispatchesUne
         ++rounds;
       }
       EXPECT_EQ(done, s.total) << requested;
+    }
+  }
+}
+
+// swatch.comp's analytic coverage of a pixel, in float as the kernel computes it
+// (coverage.glsl's pixel_coverage with scene.glsl's constants): covered, and the distance of the
+// pixel's centre from the image centre over the silhouette's radius.
+struct FloatCoverage {
+  float covered, dist, silhouette;
+};
+FloatCoverage float_coverage(int x, int y, int size) {
+  const float fsize = float(size);
+  const float silhouette = 0.5f * fsize * 0.25819888974716113f / 0.26794919243112270f;
+  const float dx = float(x) + 0.5f - 0.5f * fsize, dy = float(y) + 0.5f - 0.5f * fsize;
+  const float dist = std::sqrt(dx * dx + dy * dy);
+  return {std::clamp(silhouette - dist + 0.5f, 0.0f, 1.0f), dist, silhouette};
+}
+
+// Every pixel is in exactly one segment; padding starts at x = size; each run is a whole number
+// of workgroups; an Outside segment's pixels are covered exactly 0 and an Inside one's exactly
+// 1, with the centre well inside the silhouette, as the kernel will compute them.
+TEST(SegmentPlan, CoversEveryPixelOnceAndClassesMatchTheKernelsCoverage) {
+  for (int size : {1, 7, 16, 100, 255, 256, 257, 512}) {
+    for (bool classify : {true, false}) {
+      const SegmentPlan plan = plan_segments(size, 8, 8, classify);
+      EXPECT_EQ(plan.codes.size() % 4, 0u);
+      std::vector<int> seen(std::size_t(size) * size, 0);
+      std::map<SegmentClass, int> segments;
+      std::uint32_t next = 0;
+      for (const SegmentRun& run : plan.runs) {
+        EXPECT_EQ(run.first, next);
+        EXPECT_EQ(run.count % 8, 0u);
+        EXPECT_GT(run.count, 0u);
+        next = run.first + run.count;
+        if (!classify) EXPECT_EQ(run.kind, SegmentClass::Edge);
+        for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
+          const int x0 = int(plan.codes[i] & 0xffffu), y = int(plan.codes[i] >> 16);
+          if (x0 >= size) {
+            EXPECT_EQ(x0, size);
+            continue;
+          }
+          ++segments[run.kind];
+          for (int x = x0; x < std::min(x0 + 8, size); ++x) {
+            ++seen[std::size_t(y) * size + x];
+            const FloatCoverage c = float_coverage(x, y, size);
+            if (run.kind == SegmentClass::Outside) EXPECT_EQ(c.covered, 0.0f) << x << " " << y;
+            if (run.kind == SegmentClass::Inside) {
+              EXPECT_EQ(c.covered, 1.0f) << x << " " << y;
+              EXPECT_LE(c.dist, c.silhouette - 0.9f) << x << " " << y;
+            }
+          }
+        }
+      }
+      EXPECT_LE(next, plan.codes.size());
+      for (int v : seen) ASSERT_EQ(v, 1) << size;
+      if (size == 256 && classify) {
+        // The sphere covers 73% of the pixels: most segments are one or the other.
+        const int all = size * size / 8;
+        EXPECT_GT(segments[SegmentClass::Outside], all / 5) << size;
+        EXPECT_GT(segments[SegmentClass::Inside], all * 6 / 10) << size;
+        EXPECT_LT(segments[SegmentClass::Edge], all / 10) << size;
+      }
     }
   }
 }

@@ -85,10 +85,10 @@ TEST(Bindings, NoKernelWritesALiteralBindingOrWorkgroupSize) {
 TEST(Bindings, BothSwatchKernelsBindTheTablesUnderTheSameNumbers) {
   const auto split_sum = declared_buffers("swatch.comp", {{"MODEL_PHYSICAL", "1"}});
   const auto monte_carlo = declared_buffers("swatch_mc.comp", {{"MODEL_PHYSICAL", "1"}});
-  EXPECT_EQ(split_sum,
-            numbers({Binding::Materials, Binding::EnvTexels, Binding::EnvLayout, Binding::Lut,
-                     Binding::SheenLut, Binding::TextureTable, Binding::Texels,
-                     Binding::MaterialSlots, Binding::Linear, Binding::Truncation}));
+  EXPECT_EQ(split_sum, numbers({Binding::Materials, Binding::EnvTexels, Binding::EnvLayout,
+                                Binding::Lut, Binding::SheenLut, Binding::TextureTable,
+                                Binding::Texels, Binding::MaterialSlots, Binding::Linear,
+                                Binding::Truncation, Binding::Segments}));
   EXPECT_EQ(monte_carlo, numbers({Binding::Materials, Binding::EnvTexels, Binding::EnvLayout,
                                   Binding::EnvCdf, Binding::Lut, Binding::SheenLut,
                                   Binding::TextureTable, Binding::Texels, Binding::MaterialSlots,
@@ -113,20 +113,21 @@ TEST(ShaderInterface, ReadsTheSpecializationConstantsAKernelTakes) {
                 std::uint32_t(SpecConstant::WorkgroupX), std::uint32_t(SpecConstant::WorkgroupY),
                 std::uint32_t(SpecConstant::LutSize), std::uint32_t(SpecConstant::SheenLutSize),
                 std::uint32_t(SpecConstant::Background), std::uint32_t(SpecConstant::Tonemap),
-                std::uint32_t(SpecConstant::Matte)}));
+                std::uint32_t(SpecConstant::Matte), std::uint32_t(SpecConstant::AaGrid),
+                std::uint32_t(SpecConstant::Segments)}));
 }
 
-// The material, the environment's texels, the GGX table and the environment table are read as
-// texel buffers (lavapipe fetches texels with vector gathers, storage buffers lane by lane), the
-// environment's layout as a uniform buffer (read at one index by every lane: loaded once); every
-// other binding, and every buffer a kernel writes, is a storage buffer.
+// The material, the environment's texels, the GGX table, the environment table and the segments
+// are read as texel buffers (lavapipe fetches texels with vector gathers, storage buffers lane by
+// lane), the environment's layout as a uniform buffer (read at one index by every lane: loaded
+// once); every other binding, and every buffer a kernel writes, is a storage buffer.
 TEST(ShaderInterface, TellsTheTexelBuffersFromTheStorageBuffers) {
   auto spirv = compile_compute_shader("swatch.comp", {{"MODEL_PHYSICAL", "1"}, {"ENV_TABLE", "1"}});
   ASSERT_TRUE(spirv) << spirv.error().detail;
   auto interface = read_shader_interface(*spirv, "swatch.comp");
   ASSERT_TRUE(interface) << interface.error().detail;
-  EXPECT_EQ(interface->texel_buffers,
-            numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut, Binding::EnvTable}));
+  EXPECT_EQ(interface->texel_buffers, numbers({Binding::Materials, Binding::EnvTexels, Binding::Lut,
+                                               Binding::EnvTable, Binding::Segments}));
   for (std::uint32_t b : interface->texel_buffers)
     EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(), b)) << b;
   EXPECT_TRUE(std::binary_search(interface->buffers.begin(), interface->buffers.end(),
