@@ -57,7 +57,7 @@ wire::Reply render_one(compute::Renderer& renderer, const wire::RenderRequest& r
 api::Status render_first_variant(compute::Renderer& renderer) {
   compute::RenderBatch batch;
   batch.jobs.push_back({});
-  batch.settings.size = api::kSizeRange.min;
+  batch.settings.size = kFirstVariantSize;
   batch.settings.want_linear = false;
   auto result = renderer.render(batch);
   if (!result) return result.error();

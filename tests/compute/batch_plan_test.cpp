@@ -169,7 +169,9 @@ TEST(SegmentPlan, CoversEveryPixelOnceAndClassesMatchTheKernelsCoverage) {
         EXPECT_EQ(run.count % 8, 0u);
         EXPECT_GT(run.count, 0u);
         next = run.first + run.count;
-        if (!classify) EXPECT_EQ(run.kind, SegmentClass::Edge);
+        if (!classify) {
+          EXPECT_EQ(run.kind, SegmentClass::Edge);
+        }
         for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
           const int x0 = int(plan.codes[i] & 0xffffu), y = int(plan.codes[i] >> 16);
           if (x0 >= size) {
@@ -180,7 +182,9 @@ TEST(SegmentPlan, CoversEveryPixelOnceAndClassesMatchTheKernelsCoverage) {
           for (int x = x0; x < std::min(x0 + 8, size); ++x) {
             ++seen[std::size_t(y) * size + x];
             const FloatCoverage c = float_coverage(x, y, size);
-            if (run.kind == SegmentClass::Outside) EXPECT_EQ(c.covered, 0.0f) << x << " " << y;
+            if (run.kind == SegmentClass::Outside) {
+              EXPECT_EQ(c.covered, 0.0f) << x << " " << y;
+            }
             if (run.kind == SegmentClass::Inside) {
               EXPECT_EQ(c.covered, 1.0f) << x << " " << y;
               EXPECT_LE(c.dist, c.silhouette - 0.9f) << x << " " << y;
