@@ -3,6 +3,10 @@
 // material against the `reference` preset of the same material model, environment and size.
 //   build/tests/bench/bench_quality [--shared DIR] [--error-size N] [--runs N] [--out DIR]
 //       [--cache DIR] [--quick] [--no-timing] [--no-reference-timing] [--hdr-only]
+//       [--env NAME]...
+// --env NAME (repeatable) measures under these environments instead: `studio`, `sun` (a small,
+// very bright sun over a dim sky, the tests' sun_map) or a file name under DIR/assets/env/ (e.g.
+// venice_sunset_1k.hdr) or a path to an HDR file; the first is the one timed.
 // Writes DIR/quality.csv and the generated part of DIR/quality.md (between its markers, the rest
 // kept: write_generated); tests/bench/plot_quality.py draws DIR/quality.png.
 // --cache DIR keeps each reference image (keyed by environment, model, size, material and the
@@ -114,6 +118,23 @@ std::shared_ptr<compute::EnvironmentImage> load_hdr(const std::string& path) {
   return *img;
 }
 
+// A map with a small, very bright sun over a dim sky gradient: the 128 x 64 map of
+// tests/compute/quality_test.cpp (sun_map), 3 x 3 texels of radiance 300.
+std::shared_ptr<compute::EnvironmentImage> sun_map() {
+  auto env = std::make_shared<compute::EnvironmentImage>();
+  env->width = 128, env->height = 64, env->key = "test:sun-and-sky";
+  env->rgb.assign(128 * 64 * 3, 0.0f);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 128; ++x)
+      for (int c = 0; c < 3; ++c)
+        env->rgb[(y * 128 + x) * 3 + c] =
+            0.2f + 0.6f * float(64 - y) / 64.0f * (c == 2 ? 1.0f : 0.6f);
+  for (int y = 20; y < 23; ++y)
+    for (int x = 40; x < 43; ++x)
+      for (int c = 0; c < 3; ++c) env->rgb[(y * 128 + x) * 3 + c] = 300.0f;
+  return env;
+}
+
 // A cached reference image: width, height, the batch's samples per pixel and standard errors,
 // linear floats, display bytes.
 bool read_cached(const std::string& path, compute::LinearImage& lin, compute::DisplayImage& disp,
@@ -147,11 +168,13 @@ void write_cached(const std::string& path, const compute::LinearImage& lin,
 }
 
 // The reference preset's parameters, for the cache key: without the filtered-sampling fields,
-// which the reference does not use (0), so that references cached before they existed stay valid.
+// which the reference does not use (0), so that references cached before they existed stay valid,
+// nor the specular prefilter's samples (Monte Carlo reads level 0 and the irradiance only).
 std::string reference_key(const api::Quality& q) {
   nlohmann::json j = api::quality_json(q);
   j.erase("filtered_samples");
   j.erase("filtered_rays");
+  j.erase("prefilter_samples");
   return j.dump();
 }
 
@@ -181,7 +204,7 @@ void write_generated(const std::string& path, const std::string& body) {
 
 int main(int argc, char** argv) {
   std::string shared = "../shared", out = "docs", cache, only;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, env_names;
   int error_size = 96, runs = 3, time_size = 256;
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--shared"))
@@ -198,6 +221,8 @@ int main(int argc, char** argv) {
       only = argv[++i];
     else if (!std::strcmp(argv[i], "--set"))
       sets.push_back(argv[++i]);
+    else if (!std::strcmp(argv[i], "--env"))
+      env_names.push_back(argv[++i]);
   }
   if (!cache.empty()) std::filesystem::create_directories(cache);
   // --quick: studio and model=physical only (for trying a change; the published run has both).
@@ -227,6 +252,20 @@ int main(int argc, char** argv) {
     envs.push_back({"empty_warehouse_01_1k.hdr", load_hdr(hdr)});
   else
     std::fprintf(stderr, "note: %s absent, measuring under studio only\n", hdr.c_str());
+  if (!env_names.empty()) envs.clear();
+  for (const auto& name : env_names) {
+    if (name == "studio") {
+      envs.push_back({"studio", nullptr});
+    } else if (name == "sun") {
+      envs.push_back({"sun", sun_map()});
+    } else {
+      const std::string path =
+          std::filesystem::exists(name) ? name : shared + "/assets/env/" + name;
+      auto image = load_hdr(path);
+      if (!image) return 1;
+      envs.push_back({std::filesystem::path(path).filename().string(), image});
+    }
+  }
 
   // --presets a,b: only these rungs (the reference is always measured); --set preset.samples=N
   // or preset.target_error=E, .light_samples, .specular_levels, .prefilter_samples, .env_width:

@@ -6,7 +6,7 @@
 //   LP_NUM_THREADS=1 build/tests/bench/bench_startup [--runs N]
 //   LP_NUM_THREADS=1 valgrind --tool=callgrind build/tests/bench/bench_startup --runs 1
 // --only STAGE (device, ggx, bake, prefilter) times that stage alone (the ones it needs still run,
-// untimed).
+// untimed). --prefilter-samples N prefilters with N GGX samples per texel instead of preview's.
 #include <valgrind/callgrind.h>
 
 #include <algorithm>
@@ -55,12 +55,14 @@ bool measure(const char* name, int runs, const std::function<bool()>& stage) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int runs = 3;
+  int runs = 3, prefilter_samples = 0;
   for (int i = 1; i + 1 < argc; ++i)
     if (std::strcmp(argv[i], "--runs") == 0)
       runs = std::max(1, std::atoi(argv[i + 1]));
     else if (std::strcmp(argv[i], "--only") == 0)
       only = argv[i + 1];
+    else if (std::strcmp(argv[i], "--prefilter-samples") == 0)
+      prefilter_samples = std::atoi(argv[i + 1]);
 
   std::unique_ptr<compute::Device> device;
   const bool ok_device = measure("device", runs, [&] {
@@ -78,8 +80,9 @@ int main(int argc, char** argv) {
         return studio != nullptr;
       }))
     return 1;
-  const compute::PrefilterSettings settings =
+  compute::PrefilterSettings settings =
       compute::prefilter_settings(*api::quality_preset("preview"));
+  if (prefilter_samples > 0) settings.samples = prefilter_samples;
   if (!measure("prefilter studio", runs,
                [&] { return bool(compute::prefilter_environment(*device, *studio, settings)); }))
     return 1;
