@@ -28,10 +28,10 @@ struct Quality {
   // Split sum: 1 = analytic silhouette coverage, n >= 2 = n x n samples in silhouette pixels.
   // Monte Carlo always jitters each sample over the pixel (a box filter).
   int aa = 1;
-  int env_width = 1024;         // environment level-0 width (downsampled to it)
-  int prefilter_samples = 256;  // GGX samples per prefiltered texel
-  int specular_levels = 6;      // prefiltered roughness levels
-  int irradiance_width = 64;    // irradiance level width (the diffuse lighting, both integrators)
+  int env_width = 1024;          // environment level-0 width (downsampled to it)
+  int prefilter_samples = 1024;  // GGX samples per prefiltered texel (docs/quality.md)
+  int specular_levels = 6;       // prefiltered roughness levels
+  int irradiance_width = 64;     // irradiance level width (the diffuse lighting, both integrators)
   Precision precision = Precision::Fp32;  // Monte Carlo arithmetic and accumulation
   // Transmission: interior chords followed per path (a smooth ball leaves out at most
   // 1 / (e (bounces + 1)) of what entered; a rough one more: transmission_test.cpp), and, split sum

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -12,6 +14,8 @@ namespace swatchd::compute {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// prefilter.comp's source_layout: 16 level records and the info texel before the sample groups.
+constexpr int kPrefilterLayoutTexels = 17;
 
 // Same mapping as compute/shaders/equirect.glsl, from the sines and cosines of
 // phi = (u - 0.5) 2 pi and theta = v pi.
@@ -233,6 +237,72 @@ std::vector<float> build_environment_cdf(const float* rgba, int w, int h) {
   return out;
 }
 
+std::vector<float> prefilter_sample_table(const MipChain& chain, float roughness, int samples) {
+  const int count = int(chain.levels.size());
+  const double alpha = double(roughness) * roughness, a2 = alpha * alpha;
+  const double texel_solid_angle = 4.0 * kPi / (double(chain.levels[0][1]) * chain.levels[0][2]);
+  const int n = std::clamp(samples, 1, 4096);
+  struct Sample {
+    int level;
+    std::array<float, 4> texel;
+  };
+  std::vector<Sample> kept;
+  double weight = 0;
+  for (int i = 0; i < n; ++i) {
+    // Point i of the Hammersley set (sampling.glsl's hammersley), then a visible normal of GGX at
+    // V = N (sample_ggx_vndf with v = +Z): the cap z in (-1, 1], plus +Z, scaled by alpha.
+    std::uint32_t bits = std::uint32_t(i);
+    bits = (bits << 16u) | (bits >> 16u);
+    bits = ((bits & 0x55555555u) << 1u) | ((bits & 0xAAAAAAAAu) >> 1u);
+    bits = ((bits & 0x33333333u) << 2u) | ((bits & 0xCCCCCCCCu) >> 2u);
+    bits = ((bits & 0x0F0F0F0Fu) << 4u) | ((bits & 0xF0F0F0F0u) >> 4u);
+    bits = ((bits & 0x00FF00FFu) << 8u) | ((bits & 0xFF00FF00u) >> 8u);
+    const double u0 = double(i) / n, u1 = double(bits) * 2.3283064365386963e-10;
+    const double phi = 2.0 * kPi * u0, z = 1.0 - 2.0 * u1;
+    const double sin_theta = std::sqrt(std::max(0.0, 1.0 - z * z));
+    glm::dvec3 m(alpha * sin_theta * std::cos(phi), alpha * sin_theta * std::sin(phi), z + 1.0);
+    const double len = glm::length(m);
+    m = len > 0 ? m / len : glm::dvec3(0, 0, 1);
+    const glm::dvec3 l = 2.0 * m.z * m - glm::dvec3(0, 0, 1);
+    if (l.z <= 0) continue;
+    // Its density over directions, D(h) N.H / (4 V.H) = D / 4 with V = N, gives its solid angle
+    // and so the source level whose texels are as large (filtered importance sampling, no bias:
+    // a bias of +1 blurred the warehouse's windows out of gold r0.3, docs/quality.md).
+    const double d = m.z * m.z * (a2 - 1.0) + 1.0;
+    const double pdf = a2 / (kPi * d * d) * 0.25;
+    const double lod =
+        std::clamp(0.5 * std::log2(1.0 / (n * pdf * texel_solid_angle)), 0.0, double(count - 1));
+    // One level per sample, not a blend of two: level floor(lod) + 1 when a third coordinate of
+    // the set (the base-3 radical inverse of i) is below lod's fraction. Over the lobe this is
+    // the trilinear blend in the mean, at half the reads (measured: docs/quality.md).
+    int level = int(std::floor(lod));
+    double xi = 0;
+    for (int k = i, f = 3; k > 0; k /= 3, f *= 3) xi += double(k % 3) / f;
+    if (xi < lod - level) level = std::min(level + 1, count - 1);
+    kept.push_back({level, {float(l.x), float(l.y), float(l.z), 0.0f}});
+    weight += l.z;
+  }
+  // Grouped by source level (stable: within a group, in the set's order).
+  std::stable_sort(kept.begin(), kept.end(),
+                   [](const Sample& x, const Sample& y) { return x.level < y.level; });
+  std::vector<std::array<float, 4>> groups;
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    if (i == 0 || kept[i].level != kept[i - 1].level)
+      groups.push_back({float(kept[i].level), float(i), float(i + 1), 0.0f});
+    else
+      groups.back()[2] = float(i + 1);
+  const float first = float(kPrefilterLayoutTexels + groups.size());
+  for (auto& g : groups) g[1] += first, g[2] += first;
+  std::vector<float> out;
+  out.reserve(4 * (1 + groups.size() + kept.size()));
+  const float info[4] = {float(count), float(groups.size()),
+                         weight > 0 ? float(1.0 / weight) : 0.0f, 0.0f};
+  out.insert(out.end(), info, info + 4);
+  for (const auto& g : groups) out.insert(out.end(), g.begin(), g.end());
+  for (const auto& k : kept) out.insert(out.end(), k.texel.begin(), k.texel.end());
+  return out;
+}
+
 api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
                                                             const EnvironmentImage& image,
                                                             const PrefilterSettings& settings) {
@@ -276,18 +346,6 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   auto source = device.create_buffer(chain.texels.size() * sizeof(float));
   if (!source) return source.error();
   std::memcpy((*source)->data(), chain.texels.data(), chain.texels.size() * sizeof(float));
-  // prefilter.comp's source_layout texels: the level records, then the count, as floats.
-  struct SourceLayout {
-    std::array<std::array<float, 4>, 16> levels;
-    std::array<float, 4> count;
-  } src_layout{};
-  for (std::size_t i = 0; i < chain.levels.size(); ++i)
-    for (int c = 0; c < 4; ++c) src_layout.levels[i][c] = float(chain.levels[i][c]);
-  src_layout.count = {float(chain.levels.size()), 0, 0, 0};
-  auto source_layout = device.create_buffer(sizeof src_layout);
-  if (!source_layout) return source_layout.error();
-  std::memcpy((*source_layout)->data(), &src_layout, sizeof src_layout);
-
   PrefilteredEnvironment out;
   auto texels = device.create_buffer(std::size_t(next) * 16);
   if (!texels) return texels.error();
@@ -311,32 +369,47 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
 
   struct Push {
     std::array<int, 4> target;
-    float roughness;
-    std::uint32_t samples;
     int irradiance_source;
-    int pad;
+    int pad[3];
   };
   constexpr Workgroup kWorkgroup{8, 8};
   auto kernel = device.kernel("prefilter.comp", {}, {kWorkgroup, sizeof(Push), {}});
   if (!kernel) return kernel.error();
+  // prefilter.comp's source_layout texels, one buffer per dispatch: the source's level records,
+  // then the level's samples (prefilter_sample_table; none for the irradiance).
+  std::vector<float> level_records(std::size_t(4) * 16, 0.0f);
+  for (std::size_t i = 0; i < chain.levels.size(); ++i)
+    for (int c = 0; c < 4; ++c) level_records[i * 4 + c] = float(chain.levels[i][c]);
+  std::vector<std::unique_ptr<Buffer>> tables;
   std::vector<Dispatch> dispatches;
-  auto add = [&](std::array<int, 4> target, float roughness) {
-    Push push{target, roughness, std::uint32_t(std::clamp(settings.samples, 1, 4096)), irr_source,
-              0};
+  auto add = [&](std::array<int, 4> target, const std::vector<float>& samples) -> api::Status {
+    auto table = device.create_buffer((level_records.size() + samples.size()) * sizeof(float));
+    if (!table) return table.error();
+    std::memcpy((*table)->data(), level_records.data(), level_records.size() * sizeof(float));
+    std::memcpy((*table)->as<float>() + level_records.size(), samples.data(),
+                samples.size() * sizeof(float));
+    Push push{target, irr_source, {0, 0, 0}};
     dispatches.push_back({*kernel,
                           {{Binding::PrefilterSource, source->get()},
                            {Binding::EnvTexels, out.texels.get()},
-                           {Binding::PrefilterSourceLayout, source_layout->get()}},
+                           {Binding::PrefilterSourceLayout, table->get()}},
                           push_bytes(push),
                           groups_for(std::uint32_t(target[1]), kWorkgroup.x),
                           groups_for(std::uint32_t(target[2]), kWorkgroup.y),
                           1});
+    tables.push_back(std::move(*table));
+    return api::ok_status();
   };
   for (int i = 1; i < levels; ++i) {
     auto t = layout.spec[i];
-    add({t[0], t[1], t[2], 0}, float(i) / float(levels - 1));
+    auto added = add({t[0], t[1], t[2], 0},
+                     prefilter_sample_table(chain, float(i) / float(levels - 1), settings.samples));
+    if (!added) return added.error();
   }
-  add({layout.irradiance[0], iw, ih, 1}, 1.0f);
+  const float irradiance_info[4] = {float(chain.levels.size()), 0, 0, 0};
+  auto added = add({layout.irradiance[0], iw, ih, 1},
+                   std::vector<float>(irradiance_info, irradiance_info + 4));
+  if (!added) return added.error();
   auto status = device.run(dispatches);
   if (!status) return status.error();
   // Project the (smooth, cosine-convolved) irradiance level onto 9 spherical harmonics: the

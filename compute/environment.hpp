@@ -22,7 +22,7 @@ std::shared_ptr<const EnvironmentImage> make_builtin_environment(const std::stri
 struct PrefilterSettings {
   int max_base_width = 1024;  // level 0 (roughness 0) is the source, downsampled to this
   int specular_levels = 6;    // roughness i / (levels - 1)
-  int samples = 256;          // GGX samples per texel per level
+  int samples = 1024;         // GGX samples per texel per level
   int irradiance_width = 64;  // irradiance level width; brute force over a source mip as wide
   std::string key() const;
 };
@@ -33,6 +33,14 @@ struct MipChain {
   std::vector<std::array<int, 4>> levels;
 };
 MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width);
+
+// One specular level's GGX samples as prefilter.comp reads them after the source's 16 level
+// records (texels of 4 floats): (source level count, groups, 1 / summed weight, 0), one texel
+// per group of samples that read the same source level (level, first texel, end, 0), then per
+// sample the reflected direction in the texel's tangent frame (z = N.L, its weight) and 0.
+// `samples` Hammersley points at V = N, those below the horizon dropped; each reads the level
+// whose texels are as large as its solid angle, or the next (dithered by its fraction).
+std::vector<float> prefilter_sample_table(const MipChain& chain, float roughness, int samples);
 
 struct PrefilteredEnvironment {
   std::unique_ptr<Buffer> texels;  // every level, vec4 each

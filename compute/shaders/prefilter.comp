@@ -2,65 +2,53 @@
 // Builds one level of a prefiltered environment from the source mip chain.
 //  mode 0, specular: GGX-weighted radiance around direction N with V = N = R (the split-sum
 //          assumption), importance sampled, source level chosen per sample by the sample's solid
-//          angle (filtered importance sampling, Krivanek & Colbert 2008).
+//          angle (filtered importance sampling, Krivanek & Colbert 2008, no level bias). With
+//          V = N a sample is the same in the texel's tangent frame for every texel, so the host
+//          computes the level's samples once (compute/environment.cpp, prefilter_sample_table):
+//          each sample's reflected direction in that frame and its source level (one, dithered
+//          between the two around its footprint), grouped by level; a texel turns each into its
+//          frame and reads one bilinear lookup there.
 //  mode 1, irradiance: cosine-weighted mean radiance (E / pi) by brute force over a small source
 //          level, weighted by each texel's exact solid angle. No spherical harmonics: a tiny bright
 //          sun cannot ring into negative values.
 #include "bindings.glsl"
 #include "sampling.glsl"
-#include "brdf.glsl"
 
 layout(local_size_x_id = SPEC_WORKGROUP_X, local_size_y_id = SPEC_WORKGROUP_Y) in;
 layout(binding = BINDING_PREFILTER_SOURCE) uniform samplerBuffer env_texels;  // texels: see equirect.glsl
 layout(std430, binding = BINDING_ENV_TEXELS) writeonly buffer Target { vec4 target_texels[]; };
-// The source's levels: 16 records (first texel, width, height, 0) as floats (exact: every
-// count is below 2^24), level 0 full resolution, then one whose x is the number of levels. A
-// texel buffer, not a storage buffer: an index that differs between lanes (each sample's level)
-// is one gather there, and one load per lane from a storage buffer (docs/performance.md).
+// The source's levels and this level's samples, as floats (exact: every count and index is
+// below 2^24): texels 0-15 the level records (first texel, width, height, 0), level 0 full
+// resolution; texel 16 (level count, sample group count, 1 / the samples' summed weight, 0);
+// then one texel per group (source level, first sample texel, end, 0), then the samples (x, y,
+// z = the reflected direction in the tangent frame, z = N.L its weight; 0). Every invocation
+// reads the same texel at the same time. A texel buffer, not a storage buffer:
+// docs/performance.md.
 layout(binding = BINDING_PREFILTER_SOURCE_LAYOUT) uniform samplerBuffer source_layout;
 ivec4 source_level(int i) { return ivec4(texelFetch(source_layout, i)); }
-int source_level_count() { return int(texelFetch(source_layout, 16).x); }
 layout(push_constant) uniform Push {
   ivec4 target;      // (first texel, width, height, mode)
-  float roughness;
-  uint samples;      // <= 4096
   int irradiance_source;  // source level used by mode 1
-  int pad;
+  int pad[3];
 } pc;
 
 #include "equirect.glsl"
 
-// The source read at a fractional level, between two of its `count` levels.
-vec3 source_lod(vec3 dir, float lod, int count) {
-  float l = clamp(lod, 0.0, float(count - 1));
-  int i0 = int(floor(l));
-  int i1 = min(i0 + 1, count - 1);
-  vec3 a = env_bilinear(source_level(i0), dir);
-  return i1 == i0 ? a : mix(a, env_bilinear(source_level(i1), dir), l - float(i0));
-}
-
 vec3 prefilter_specular(vec3 n) {
-  float alpha = pc.roughness * pc.roughness;
   vec3 t, b;
   orthonormal_basis(n, t, b);
-  ivec4 s0 = source_level(0);
-  int count = source_level_count();
-  float texel_solid_angle = 4.0 * PI / float(s0.y * s0.z);
+  vec4 info = texelFetch(source_layout, 16);
+  int groups = int(info.y);
   vec3 sum = vec3(0.0);
-  float weight = 0.0;
-  for (uint i = 0u; i < pc.samples; ++i) {
-    vec3 ht = sample_ggx_vndf(vec3(0.0, 0.0, 1.0), alpha, hammersley(i, pc.samples));
-    vec3 h = t * ht.x + b * ht.y + n * ht.z;
-    vec3 l = 2.0 * dot(n, h) * h - n;
-    float n_dot_l = dot(n, l);
-    if (n_dot_l <= 0.0) continue;
-    float pdf = ggx_d(ht.z, alpha) * 0.25;  // D(h) n.h / (4 v.h) with v = n
-    float sample_solid_angle = 1.0 / (float(pc.samples) * pdf + 1e-20);
-    float lod = 0.5 * log2(sample_solid_angle / texel_solid_angle) + 1.0;
-    sum += source_lod(l, lod, count) * n_dot_l;
-    weight += n_dot_l;
+  for (int g = 0; g < groups; ++g) {
+    ivec4 group = ivec4(texelFetch(source_layout, 17 + g));
+    ivec4 level = source_level(group.x);
+    for (int i = group.y; i < group.z; ++i) {
+      vec4 s = texelFetch(source_layout, i);
+      sum += env_bilinear(level, t * s.x + b * s.y + n * s.z) * s.z;
+    }
   }
-  return weight > 0.0 ? sum / weight : source_lod(n, 0.0, count);
+  return groups > 0 ? sum * info.z : env_bilinear(source_level(0), n);
 }
 
 vec3 prefilter_irradiance(vec3 n) {
