@@ -14,10 +14,14 @@ bash "$root/deploy/install-deps.sh" --fuzz
 SWATCHD_FUZZ_BUILD=$build bash "$root/tests/fuzz/run.sh" build
 echo "fuzz ci: build $((SECONDS - start)) s"
 status=0
+# The targets that reach OpenImageIO need the slow unwinder for their leak suppression
+# (tests/sanitizers/lsan.supp).
+unwind_option() { case $1 in texture | environment) echo ":fast_unwind_on_malloc=0" ;; esac; }
 for t in gltf_json glb multipart options environment texture; do
   inputs=("$root/tests/fuzz/corpus/$t")
   [ -d "$root/tests/fuzz/regressions/$t" ] && inputs+=("$root/tests/fuzz/regressions/$t")
-  if ! LSAN_OPTIONS=suppressions=$root/tests/sanitizers/lsan.supp "$build/tests/fuzz/fuzz_$t" -runs=0 "${inputs[@]}" >"$build/replay-$t.log" 2>&1; then
+  if ! LSAN_OPTIONS=suppressions=$root/tests/sanitizers/lsan.supp$(unwind_option "$t") \
+    "$build/tests/fuzz/fuzz_$t" -runs=0 "${inputs[@]}" >"$build/replay-$t.log" 2>&1; then
     echo "fuzz ci: replay of $t failed:" >&2
     tail -40 "$build/replay-$t.log" >&2
     status=1

@@ -77,14 +77,17 @@ fuzz_one() {
   mkdir -p "$work" "$art" "$build/logs"
   local dict=()  # glTF keywords for the three targets whose input holds glTF JSON
   case $target in gltf_json | glb | multipart) dict=(-dict="$root/tests/fuzz/gltf.dict") ;; esac
-  local start
+  local start unwind=""
+  # The targets that reach OpenImageIO need the slow unwinder for their leak suppression
+  # (tests/sanitizers/lsan.supp).
+  case $target in texture | environment) unwind=":fast_unwind_on_malloc=0" ;; esac
   start=$(date +%s)
   local before
   before=$(ls "$art" | wc -l)
   set +e
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1} \
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-  LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0} \
+  LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0$unwind} \
     nice -n "$nice_level" "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=512 \
       -print_final_stats=1 -artifact_prefix="$art/" "${dict[@]}" "$work" \
       "$root/tests/fuzz/corpus/$target" >"$log" 2>&1
