@@ -18,8 +18,10 @@ using namespace std::chrono_literals;
 using swatchd::testkit::kRedGltf;
 using swatchd::testkit::ServeProcess;
 
-// A render of about 3 s on lavapipe here (2 cores, loaded): one Monte Carlo swatch.
-constexpr const char* kSlowQuery = "/v1/swatches?size=64&integrator=monte-carlo&samples=256";
+// A render that must outlast the tests' 500 ms wait plus a 300 ms drain grace: one Monte Carlo
+// swatch of 1024 samples, about 2.5 s on lavapipe here on an idle 2-core machine (256 samples
+// took 0.6 s once start-up and the kernels got faster, and finished inside the grace).
+constexpr const char* kSlowQuery = "/v1/swatches?size=64&integrator=monte-carlo&samples=1024";
 
 std::string maps_of(int pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/maps");
