@@ -4,8 +4,43 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cstddef>
+#include <filesystem>
+#include <vector>
+
 namespace swatchd::server {
 namespace {
+
+// The folders dlopen searches for the executable itself (LD_LIBRARY_PATH, its run path with
+// $ORIGIN resolved, the system's), as the loader reports them. dlopen searches the run path of its
+// caller, and a sanitizer that intercepts dlopen (gcc's TSan) becomes that caller, so the module
+// is also looked for in these folders, by absolute path.
+std::vector<std::filesystem::path> executable_search_path() {
+  std::vector<std::filesystem::path> dirs;
+  void* self = ::dlopen(nullptr, RTLD_NOW);
+  Dl_serinfo size{};
+  if (!self || ::dlinfo(self, RTLD_DI_SERINFOSIZE, &size) != 0 || size.dls_size == 0) return dirs;
+  std::vector<std::max_align_t> buffer(size.dls_size / sizeof(std::max_align_t) + 1);
+  auto* info = reinterpret_cast<Dl_serinfo*>(buffer.data());
+  *info = size;
+  if (::dlinfo(self, RTLD_DI_SERINFO, info) != 0) return dirs;
+  for (unsigned i = 0; i < info->dls_cnt; ++i)
+    if (info->dls_serpath[i].dls_name && *info->dls_serpath[i].dls_name)
+      dirs.emplace_back(info->dls_serpath[i].dls_name);
+  return dirs;
+}
+
+void* open_module() {
+  // RTLD_LOCAL: the module's copies of our code (api/, its own helpers) stay its own.
+  if (void* handle = ::dlopen(kOiioModuleName, RTLD_NOW | RTLD_LOCAL)) return handle;
+  for (const std::filesystem::path& dir : executable_search_path()) {
+    std::error_code ec;
+    const std::filesystem::path file = dir / kOiioModuleName;
+    if (std::filesystem::is_regular_file(file, ec))
+      if (void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL)) return handle;
+  }
+  return ::dlopen(kOiioModuleName, RTLD_NOW | RTLD_LOCAL);  // again, for dlerror's reason
+}
 
 struct Loaded {
   const OiioCodecs* codecs = nullptr;
@@ -14,8 +49,7 @@ struct Loaded {
 
 Loaded load() {
   Loaded r;
-  // RTLD_LOCAL: the module's copies of our code (api/, its own helpers) stay its own.
-  void* handle = ::dlopen(kOiioModuleName, RTLD_NOW | RTLD_LOCAL);
+  void* handle = open_module();
   if (!handle) {
     const char* why = ::dlerror();
     r.error = std::string("the image codecs module could not be loaded: ") + (why ? why : "");
