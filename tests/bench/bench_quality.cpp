@@ -27,6 +27,7 @@
 #include "api/quality.hpp"
 #include "compute/renderer.hpp"
 #include "server/image_io.hpp"
+#include "tests/support/sun_map.hpp"
 
 using namespace swatchd;
 
@@ -116,23 +117,6 @@ std::shared_ptr<compute::EnvironmentImage> load_hdr(const std::string& path) {
     return nullptr;
   }
   return *img;
-}
-
-// A map with a small, very bright sun over a dim sky gradient: the 128 x 64 map of
-// tests/compute/quality_test.cpp (sun_map), 3 x 3 texels of radiance 300.
-std::shared_ptr<compute::EnvironmentImage> sun_map() {
-  auto env = std::make_shared<compute::EnvironmentImage>();
-  env->width = 128, env->height = 64, env->key = "test:sun-and-sky";
-  env->rgb.assign(128 * 64 * 3, 0.0f);
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 128; ++x)
-      for (int c = 0; c < 3; ++c)
-        env->rgb[(y * 128 + x) * 3 + c] =
-            0.2f + 0.6f * float(64 - y) / 64.0f * (c == 2 ? 1.0f : 0.6f);
-  for (int y = 20; y < 23; ++y)
-    for (int x = 40; x < 43; ++x)
-      for (int c = 0; c < 3; ++c) env->rgb[(y * 128 + x) * 3 + c] = 300.0f;
-  return env;
 }
 
 // A cached reference image: width, height, the batch's samples per pixel and standard errors,
@@ -257,7 +241,7 @@ int main(int argc, char** argv) {
     if (name == "studio") {
       envs.push_back({"studio", nullptr});
     } else if (name == "sun") {
-      envs.push_back({"sun", sun_map()});
+      envs.push_back({"sun", test::sun_map()});
     } else {
       const std::string path =
           std::filesystem::exists(name) ? name : shared + "/assets/env/" + name;

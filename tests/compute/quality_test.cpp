@@ -8,6 +8,7 @@
 #include "api/quality.hpp"
 #include "tests/compute/literal_brdf.hpp"
 #include "tests/compute/render_fixture.hpp"
+#include "tests/support/sun_map.hpp"
 
 namespace swatchd::test {
 namespace {
@@ -254,22 +255,6 @@ TEST(QualityLadder, Fp32AndFp64AgreeWhereTheyShould) {
   }
 }
 
-// A map with a small, very bright sun over a dim sky gradient: the hard case for sampling.
-static std::shared_ptr<compute::EnvironmentImage> sun_map() {
-  auto env = std::make_shared<compute::EnvironmentImage>();
-  env->width = 128, env->height = 64, env->key = "test:sun-and-sky";
-  env->rgb.assign(128 * 64 * 3, 0.0f);
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 128; ++x)
-      for (int c = 0; c < 3; ++c)
-        env->rgb[(y * 128 + x) * 3 + c] =
-            0.2f + 0.6f * float(64 - y) / 64.0f * (c == 2 ? 1.0f : 0.6f);
-  for (int y = 20; y < 23; ++y)
-    for (int x = 40; x < 43; ++x)
-      for (int c = 0; c < 3; ++c) env->rgb[(y * 128 + x) * 3 + c] = 300.0f;
-  return env;
-}
-
 // More environment samples per path (MIS counts them) change the noise, never the mean: against
 // 4096 paths of one environment sample each (another seed), the per-pixel differences of 1024
 // paths of four average to 0 within their own noise (a z-test over the sphere's pixels). At
@@ -286,7 +271,7 @@ TEST(QualityLadder, MoreLightSamplesKeepTheMeanAndLowerTheNoise) {
     compute::RenderSettings s;
     s.size = size;
     s.want_display = false;
-    s.custom_environment = std::string(env) == "sun" ? sun_map() : nullptr;
+    s.custom_environment = std::string(env) == "sun" ? test::sun_map() : nullptr;
     s.environment = s.custom_environment ? s.custom_environment->key : env;
     s.quality = monte_carlo(4096);
     s.quality.seed = 11;
@@ -430,7 +415,7 @@ TEST(QualityLadder, FilteredSamplingConvergesToMonteCarlo) {
     compute::RenderSettings s;
     s.size = size;
     s.want_display = false;
-    s.custom_environment = std::string(env) == "sun" ? sun_map() : nullptr;
+    s.custom_environment = std::string(env) == "sun" ? test::sun_map() : nullptr;
     s.environment = s.custom_environment ? s.custom_environment->key : env;
     s.quality = monte_carlo(4096);
     auto truth = render_or_die(jobs, s);
