@@ -97,8 +97,8 @@ int run_serve(const ServeConfig& config) {
                "swatchd: listening on http://%s:%d (%d render workers, LP_NUM_THREADS=%s, "
                "each up to %s resident, each starting)\n",
                http.host.c_str(), server.port(), sizing.workers, threads.c_str(), memory.c_str());
-  // OpenImageIO's module (textures, uploaded maps, EXR and JPEG out), loaded while idle.
-  std::thread codecs = server::preload_oiio_codecs();
+  // OpenImageIO's module (textures, uploaded maps, EXR and JPEG out), loaded once a worker is up.
+  std::thread codecs = server::preload_oiio_codecs([&runner] { return runner.ready(); }, woken);
   const bool ok = server.listen_after_bind();  // returns once every request in flight is answered
   codecs.join();
   woken = true;

@@ -1,9 +1,8 @@
 #include "server/oiio_codecs.hpp"
 
 #include <dlfcn.h>
-#include <sys/resource.h>
-#include <unistd.h>
 
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <vector>
@@ -80,12 +79,10 @@ api::Expected<const OiioCodecs*> oiio_codecs() {
   return l.codecs;
 }
 
-std::thread preload_oiio_codecs() {
-  return std::thread([] {
-    // At the lowest priority (Linux nices threads one by one): the workers starting at the
-    // same time come first.
-    (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 19);
-    (void)loaded();
+std::thread preload_oiio_codecs(std::function<bool()> ready, const std::atomic<bool>& stop) {
+  return std::thread([ready = std::move(ready), &stop] {
+    while (!stop.load() && !ready()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!stop.load()) (void)loaded();
   });
 }
 

@@ -9,8 +9,10 @@
 // still chosen by magic bytes, and their sizes checked, before the module sees a byte.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -49,7 +51,12 @@ inline constexpr const char* kOiioModuleName = "libswatchd-oiio.so";
 api::Expected<const OiioCodecs*> oiio_codecs();
 
 // Loads the module on a thread of its own, so that the first request that needs it does not
-// wait for the loader (serve starts it once its workers are starting). Join it before exit.
-std::thread preload_oiio_codecs();
+// wait for the loader: once `ready()` says true (serve: a render worker is ready, so the load
+// takes no CPU from the workers' start), or never if `stop` is set first. At normal priority:
+// dlopen holds the loader's locks while the module's libraries run their constructors, and a
+// thread starved while holding them stalls every thread that starts a thread meanwhile (a
+// nice-19 load kept serve's HTTP pool from starting for over 2 minutes beside 6 busy
+// processes). Join it before exit.
+std::thread preload_oiio_codecs(std::function<bool()> ready, const std::atomic<bool>& stop);
 
 }  // namespace swatchd::server

@@ -1,13 +1,17 @@
 // server/oiio_codecs: OpenImageIO's codecs come from their module, loaded once, and the swatchd
-// binary itself starts without loading OpenImageIO (what serve and every worker save at start).
+// binary itself starts without loading OpenImageIO (what serve and every worker save at start);
+// serve loads it in the background only once a render worker is ready.
 #include "server/oiio_codecs.hpp"
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "serve_process.hpp"
 #include "tests/support/build_paths.hpp"
 
 namespace {
@@ -46,6 +50,35 @@ TEST(OiioCodecs, SwatchdStartsWithoutLoadingOpenImageIo) {
   ::pclose(p);
   ASSERT_NE(log.find("libstdc++"), std::string::npos) << "LD_DEBUG gave no account:\n" << log;
   EXPECT_EQ(log.find("libOpenImageIO"), std::string::npos) << log;
+}
+
+TEST(OiioCodecs, ServeLoadsTheModuleOnceAWorkerIsReady) {
+  // LD_DEBUG=libs: every process (serve, its worker) reports the constructors it runs, each line
+  // prefixed by its pid. serve's own load of the module must come after a worker's ready line:
+  // the module's constructors take no CPU from the workers' start, and its load, at normal
+  // priority, holds the loader's locks only briefly (oiio_codecs.hpp).
+  swatchd::testkit::ServeProcess serve({"--workers", "1"}, {{"LD_DEBUG", "libs"}});
+  ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
+  ASSERT_TRUE(serve.wait_ready()) << serve.log();
+  const std::string init = std::to_string(serve.pid()) + ":\tcalling init: ";
+  const auto loaded_at = [&](const std::string& log) {
+    for (auto at = log.find(init); at != std::string::npos; at = log.find(init, at + 1)) {
+      const auto end = log.find('\n', at);
+      if (log.substr(at, end - at).find(sv::kOiioModuleName) != std::string::npos) return at;
+    }
+    return std::string::npos;
+  };
+  std::string log = serve.log();
+  for (int i = 0; i < 1500 && loaded_at(log) == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    log = serve.log();
+  }
+  const auto module = loaded_at(log);
+  ASSERT_NE(module, std::string::npos) << "serve did not load " << sv::kOiioModuleName;
+  const auto ready = log.find("swatchd: render worker ");
+  ASSERT_NE(ready, std::string::npos);
+  ASSERT_NE(log.find(" ready", ready), std::string::npos);
+  EXPECT_LT(log.find(" ready", ready), module) << "the module loaded before a worker was ready";
 }
 
 }  // namespace

@@ -320,16 +320,20 @@ std::vector<std::pair<std::string, std::string>> replica_env(const RedisServer& 
 }
 const std::vector<std::string> kReplicaFlags = {"--workers", "1", "--job-threads", "1"};
 
-// Polls until the job's status is `status` (or the timeout): the last document seen.
+// Polls until the job's status is `status` (or the timeout), with a start time other than
+// `not_started` when given (a claim by another replica): the last document seen.
 nlohmann::json poll_until(httplib::Client& c, const std::string& location,
-                          const std::string& status, std::chrono::seconds timeout = 60s) {
+                          const std::string& status, const std::string& not_started = "",
+                          std::chrono::seconds timeout = 60s) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   nlohmann::json j;
   while (std::chrono::steady_clock::now() < end) {
     auto r = c.Get(location.c_str());
     if (r && r->status == 200) {
       j = nlohmann::json::parse(r->body, nullptr, false);
-      if (j.value("status", "") == status) return j;
+      if (j.value("status", "") == status &&
+          (not_started.empty() || j.value("started", "") != not_started))
+        return j;
     }
     std::this_thread::sleep_for(20ms);
   }
@@ -381,27 +385,27 @@ TEST(RedisJobs, AJobWhoseReplicaIsKilledMidRenderIsFinishedByAnother) {
 TEST(RedisJobs, AJobThatLosesTwoReplicasFailsWithAProblem) {
   SKIP_WITHOUT_REDIS();
   std::string location;
+  std::string first_start;  // the first replica's claim, still in the job until its lease lapses
   for (int life = 0; life < 2; ++life) {
     ServeProcess replica(kReplicaFlags, replica_env(redis));
     ASSERT_GT(replica.wait_for_port(), 0) << replica.log();
-    ASSERT_TRUE(replica.wait_ready()) << replica.log();
     if (life == 0) {
+      ASSERT_TRUE(replica.wait_ready()) << replica.log();
       auto submitted =
           replica.client()->Post("/v1/jobs?size=32", swatchd::testkit::kRedGltf, "model/gltf+json");
       ASSERT_TRUE(submitted);
       ASSERT_EQ(submitted->status, 202) << submitted->body;
       location = submitted->get_header_value("Location");
     }
-    // The second replica takes the job the first one lost (its lease ran out), and dies too.
+    // The second replica takes the job the first one lost (its lease ran out), and dies too. It
+    // may claim the job before its own /readyz says 200 (its worker is still starting), so the
+    // test watches the job from the moment the port is open: a render lasts kSlowRenderMs.
+    const auto running = poll_until(*replica.client(), location, "running", first_start);
+    ASSERT_EQ(running.value("status", ""), "running") << running << replica.log();
+    first_start = running.value("started", "");
     if (life == 1) {
-      const auto end = std::chrono::steady_clock::now() + 60s;
-      while (replica.log().find("queued again") == std::string::npos &&
-             std::chrono::steady_clock::now() < end)
-        std::this_thread::sleep_for(20ms);
       ASSERT_NE(replica.log().find("queued again"), std::string::npos) << replica.log();
     }
-    const auto running = poll_until(*replica.client(), location, "running");
-    ASSERT_EQ(running.value("status", ""), "running") << running << replica.log();
     ASSERT_TRUE(kill_replica(replica));
   }
   ServeProcess last(kReplicaFlags, replica_env(redis));
