@@ -72,7 +72,12 @@ IoOutcome receive_frame(int fd, std::uint64_t max_payload, Clock::time_point dea
   if (!h) return {IoStatus::Broken, h.error().detail};
   out.header = *h;
   out.payload.clear();
-  // Grow with what arrives, not with what the header claims.
+  // Address space for what the header claims, up to kReserve, taken without touching it: the
+  // bytes written, so the memory used, grow with what arrives, and a payload within it (a
+  // 64-swatch sheet's images are 16 MiB) is not copied again at each step. Past it, the
+  // payload grows by doubling: a header's claim never makes one allocation larger than that.
+  constexpr std::size_t kReserve = std::size_t(256) << 20;
+  out.payload.reserve(std::min<std::uint64_t>(h->length, kReserve));
   constexpr std::size_t kStep = std::size_t(1) << 20;
   while (out.payload.size() < h->length) {
     const std::size_t have = out.payload.size();

@@ -26,8 +26,9 @@ namespace {
 constexpr std::uint64_t kMaxRequestBytes = std::uint64_t(4) << 30;
 
 bool send(int fd, wire::MessageType type, const std::string& payload) {
-  const std::string frame = wire::encode_frame(type, payload);
-  return send_frame(fd, frame, Clock::time_point::max()).ok();
+  // The header, then the payload: a reply's images are not copied into one frame string.
+  return send_frame(fd, wire::frame_header(type, payload.size()), Clock::time_point::max()).ok() &&
+         send_frame(fd, payload, Clock::time_point::max()).ok();
 }
 
 wire::Reply render_one(compute::Renderer& renderer, const wire::RenderRequest& request) {

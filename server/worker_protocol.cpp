@@ -450,15 +450,17 @@ api::Expected<FrameHeader> decode_header(std::string_view bytes, std::uint64_t m
   return h;
 }
 
-std::string encode_frame(MessageType type, std::string_view payload) {
+std::string frame_header(MessageType type, std::uint64_t payload_bytes) {
   Writer w;
   w.u32(kMagic);
   w.u16(kVersion);
   w.u16(std::uint16_t(type));
-  w.u64(payload.size());
-  std::string out = w.take();
-  out.append(payload);
-  return out;
+  w.u64(payload_bytes);
+  return w.take();
+}
+
+std::string encode_frame(MessageType type, std::string_view payload) {
+  return frame_header(type, payload.size()).append(payload);
 }
 
 std::string encode(const Hello& m) {
@@ -488,7 +490,14 @@ std::string encode(const RenderRequest& m) {
 }
 
 std::string encode(const Reply& m) {
+  // The images are almost all of a reply: room for them at once, so that the payload is not
+  // copied (and its pages faulted in) again at each doubling of the string.
+  std::size_t bytes = 4096 + m.result.truncation_max.size() * 4;
+  for (const auto& i : m.result.display) bytes += i.rgba.size() + 16;
+  for (const auto& i : m.result.linear) bytes += i.rgba.size() * sizeof(float) + 16;
+  for (const auto& t : m.result.truncation) bytes += t.size() * sizeof(float) + 8;
   Writer w;
+  w.reserve(bytes);
   w.u64(m.id);
   w.boolean(m.ok);
   if (m.ok)

@@ -35,6 +35,9 @@ struct FrameHeader {
 api::Expected<FrameHeader> decode_header(std::string_view bytes, std::uint64_t max_payload);
 // Header + payload, ready to send.
 std::string encode_frame(MessageType type, std::string_view payload);
+// The frame's header alone, for a sender that writes a large payload after it without copying
+// the two into one string (the worker's replies: their images).
+std::string frame_header(MessageType type, std::uint64_t payload_bytes);
 
 struct Hello {
   bool ok = false;
