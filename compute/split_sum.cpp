@@ -48,6 +48,10 @@ void compile_variants(Device& device, const std::vector<Variant>& variants) {
 constexpr std::uint32_t kSegmentWidth = 8;
 constexpr std::uint32_t kSegmentsPerGroup = 8;
 constexpr std::uint32_t kMaxGroups = 65535;  // Vulkan's guaranteed maxComputeWorkGroupCount
+// The smallest chunk (swatches of one variant) whose segments are shaded by class: measured, one
+// swatch rendered 3.4 ms by class against 3.0 as Edge alone, a batch of 64 2.2 against 2.5 ms per
+// swatch (bench_swatches, idle, 2026-12-21).
+constexpr std::size_t kClassesFrom = 8;
 
 Defines chunk_defines(const RenderSettings& s, const BatchTables& t, const Chunk& c) {
   Defines defines = kernel_defines(s.model, c.span);
@@ -81,20 +85,37 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
   constants[SpecConstant::Tonemap] = tonemap_code(s.tonemap);
   constants[SpecConstant::Matte] = matte_code(s.background);
   constants[SpecConstant::AaGrid] = aa;
-  const SegmentPlan segments =
-      plan_segments(s.size, int(kSegmentWidth), int(kSegmentsPerGroup), aa == 1);
-  auto segment_buffer = device.create_buffer(segments.codes.size() * sizeof(std::uint32_t));
+  // Segment classes pay two more dispatches per chunk and, for a variant not compiled yet, two
+  // more pipelines: used for chunks of kClassesFrom swatches or more, where the shading they
+  // skip outweighs both (docs/performance.md); a smaller chunk shades every segment as Edge.
+  const auto classified = [aa](const Chunk& c) { return aa == 1 && c.span.count >= kClassesFrom; };
+  std::vector<std::uint32_t> codes;  // the classified plan's, then the Edge-only plan's
+  std::vector<SegmentRun> classes_runs, edge_runs;
+  for (const bool classify : {true, false}) {
+    if (std::none_of(chunks.begin(), chunks.end(),
+                     [&](const Chunk& c) { return classified(c) == classify; }))
+      continue;
+    SegmentPlan plan = plan_segments(s.size, int(kSegmentWidth), int(kSegmentsPerGroup), classify);
+    for (SegmentRun& run : plan.runs) run.first += std::uint32_t(codes.size());
+    codes.insert(codes.end(), plan.codes.begin(), plan.codes.end());
+    (classify ? classes_runs : edge_runs) = std::move(plan.runs);
+  }
+  auto segment_buffer = device.create_buffer(codes.size() * sizeof(std::uint32_t));
   if (!segment_buffer) return segment_buffer.error();
-  std::memcpy((*segment_buffer)->data(), segments.codes.data(),
-              segments.codes.size() * sizeof(std::uint32_t));
+  std::memcpy((*segment_buffer)->data(), codes.data(), codes.size() * sizeof(std::uint32_t));
   const Workgroup workgroup{kSegmentWidth, kSegmentsPerGroup};
-  std::vector<Variant> variants;  // per chunk, per run of segments
-  for (const Chunk& c : chunks)
-    for (const SegmentRun& run : segments.runs) {
+  std::vector<std::vector<Variant>> variants;  // per chunk, per run of segments
+  std::vector<Variant> all;
+  for (const Chunk& c : chunks) {
+    variants.emplace_back();
+    for (const SegmentRun& run : classified(c) ? classes_runs : edge_runs) {
       constants[SpecConstant::Segments] = std::int32_t(run.kind);
-      variants.push_back({chunk_defines(s, t, c), {workgroup, sizeof(SwatchPush), constants}});
+      variants.back().push_back(
+          {chunk_defines(s, t, c), {workgroup, sizeof(SwatchPush), constants}});
+      all.push_back(variants.back().back());
     }
-  compile_variants(device, variants);
+  }
+  compile_variants(device, all);
   std::vector<Dispatch> pass;
   for (std::size_t i = 0; i < chunks.size(); ++i) {
     Chunk& c = chunks[i];
@@ -102,8 +123,9 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
     if (!truncation) return truncation.error();
     c.truncation = std::move(*truncation);
     const bool display = !c.linear;
-    for (std::size_t r = 0; r < segments.runs.size(); ++r) {
-      const Variant& v = variants[i * segments.runs.size() + r];
+    const std::vector<SegmentRun>& runs = classified(c) ? classes_runs : edge_runs;
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      const Variant& v = variants[i][r];
       auto kernel = device.kernel("swatch.comp", v.defines, v.spec);
       if (!kernel) return kernel.error();
       std::vector<BufferBinding> buffers = table_bindings(t);
@@ -118,7 +140,7 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
       push.env_frame = environment_frame(s);
       if (s.background.kind == api::Background::Kind::Color)
         for (int k = 0; k < 3; ++k) push.matte_color[k] = api::srgb_decode(s.background.srgb[k]);
-      const SegmentRun& run = segments.runs[r];
+      const SegmentRun& run = runs[r];
       const std::uint32_t groups = run.count / kSegmentsPerGroup;
       for (std::uint32_t g = 0; g < groups; g += kMaxGroups) {
         push.segment_base = std::int32_t(run.first + g * kSegmentsPerGroup);
