@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "server/heap_policy.hpp"
 #include "server/oiio_codecs.hpp"
 #include "server/redis_job_store.hpp"
 #include "server/render_stack.hpp"
@@ -40,6 +41,9 @@ int run_serve(const ServeConfig& config) {
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGHUP);  // re-reads the auth tokens file
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // Replies, sheets and PNGs reuse freed heap (heap_policy.hpp): two arenas for the HTTP,
+  // scheduler and job threads, so at most 2 x 64 MiB kept free.
+  server::keep_freed_heap(std::size_t(64) << 20, 2);
 
   // Renders run in worker processes behind the scheduler: this process creates no Vulkan device.
   server::RenderStackConfig stack_config = config.stack;

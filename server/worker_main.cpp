@@ -1,6 +1,5 @@
 #include "server/worker_main.hpp"
 
-#include <malloc.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -16,6 +15,7 @@
 #include <thread>
 
 #include "compute/fault_injection.hpp"
+#include "server/heap_policy.hpp"
 #include "server/worker_channel.hpp"
 #include "server/worker_protocol.hpp"
 
@@ -67,14 +67,9 @@ api::Status render_first_variant(compute::Renderer& renderer) {
 }
 
 int run_worker(compute::Renderer& renderer, int fd) {
-  // A reply's images (a 64-swatch batch: 16 MiB read back from the device, then serialised)
-  // are allocated and freed once per request. glibc gave them back to the kernel each time, so
-  // every request faulted their pages in anew: timed in this loop, a batch of 64 spent 45 ms
-  // reading back and 41 ms encoding the reply, 4 and 1 ms with the heap kept. Free memory up to
-  // kHeapKept stays in the heap, as the device keeps its buffers (Device::recycle).
-  constexpr int kHeapKept = 128 << 20;
-  (void)::mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest: anything smaller from the heap
-  (void)::mallopt(M_TRIM_THRESHOLD, kHeapKept);
+  // A reply's images reuse freed heap (heap_policy.hpp). The renderer's threads already have
+  // their arenas, so their number stays glibc's.
+  keep_freed_heap(std::size_t(64) << 20, 0);
   wire::Hello hello;
   hello.ok = true;
   hello.pid = int(::getpid());
