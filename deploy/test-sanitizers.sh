@@ -75,8 +75,11 @@ shared_sweep='E2eShared.*'
 # -fsanitize is given (`gcc -dumpspecs`), so the binary keeps libvulkan as a NEEDED library and
 # every process maps it. The Release suite runs it.
 vulkan_map='ServeProcess.RendersInAWorkerAndTheHttpProcessLoadsNoVulkanDriver'
-asan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map")
-tsan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map"
+# Reads glibc's heap (mallinfo2) after setting it (server/heap_policy.hpp): a sanitizer's
+# allocator replaces that heap. The Release suite runs it.
+heap_policy='HeapPolicy.*'
+asan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map" "$heap_policy")
+tsan_skip=("${timing_bound[@]}" "$shared_sweep" "$vulkan_map" "$heap_policy"
   # TSan's shadow memory multiplies a process's resident set (the small render that must pass
   # reached 267 MiB against the test's 256 MiB limit)
   'WorkerPool.AWorkerPastItsMemoryLimitIsKilled'
