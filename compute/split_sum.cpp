@@ -103,29 +103,26 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
   auto segment_buffer = device.create_buffer(codes.size() * sizeof(std::uint32_t));
   if (!segment_buffer) return segment_buffer.error();
   std::memcpy((*segment_buffer)->data(), codes.data(), codes.size() * sizeof(std::uint32_t));
+  const auto runs_of = [&](const Chunk& c) -> const std::vector<SegmentRun>& {
+    return classified(c) ? classes_runs : edge_runs;
+  };
   const Workgroup workgroup{kSegmentWidth, kSegmentsPerGroup};
-  std::vector<std::vector<Variant>> variants;  // per chunk, per run of segments
-  std::vector<Variant> all;
-  for (const Chunk& c : chunks) {
-    variants.emplace_back();
-    for (const SegmentRun& run : classified(c) ? classes_runs : edge_runs) {
+  std::vector<Variant> variants;  // per chunk, per run of its segments, in that order
+  for (const Chunk& c : chunks)
+    for (const SegmentRun& run : runs_of(c)) {
       constants[SpecConstant::Segments] = std::int32_t(run.kind);
-      variants.back().push_back(
-          {chunk_defines(s, t, c), {workgroup, sizeof(SwatchPush), constants}});
-      all.push_back(variants.back().back());
+      variants.push_back({chunk_defines(s, t, c), {workgroup, sizeof(SwatchPush), constants}});
     }
-  }
-  compile_variants(device, all);
+  compile_variants(device, variants);
+  std::size_t next_variant = 0;
   std::vector<Dispatch> pass;
-  for (std::size_t i = 0; i < chunks.size(); ++i) {
-    Chunk& c = chunks[i];
+  for (Chunk& c : chunks) {
     auto truncation = device.create_buffer(c.span.count * pixels * sizeof(float));
     if (!truncation) return truncation.error();
     c.truncation = std::move(*truncation);
     const bool display = !c.linear;
-    const std::vector<SegmentRun>& runs = classified(c) ? classes_runs : edge_runs;
-    for (std::size_t r = 0; r < runs.size(); ++r) {
-      const Variant& v = variants[i][r];
+    for (const SegmentRun& run : runs_of(c)) {
+      const Variant& v = variants[next_variant++];
       auto kernel = device.kernel("swatch.comp", v.defines, v.spec);
       if (!kernel) return kernel.error();
       std::vector<BufferBinding> buffers = table_bindings(t);
@@ -140,7 +137,6 @@ api::Status render_split_sum(Device& device, const RenderSettings& s, const Batc
       push.env_frame = environment_frame(s);
       if (s.background.kind == api::Background::Kind::Color)
         for (int k = 0; k < 3; ++k) push.matte_color[k] = api::srgb_decode(s.background.srgb[k]);
-      const SegmentRun& run = runs[r];
       const std::uint32_t groups = run.count / kSegmentsPerGroup;
       for (std::uint32_t g = 0; g < groups; g += kMaxGroups) {
         push.segment_base = std::int32_t(run.first + g * kSegmentsPerGroup);
