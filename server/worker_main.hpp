@@ -18,14 +18,15 @@ int run_worker(compute::Renderer& renderer, int fd);
 // Says Hello with the error that kept the worker from having a renderer; returns 3.
 int report_worker_failure(const api::ApiError& error, int fd);
 
-// Compiles the variant most first requests need: a small swatch of the default material with
-// display pixels only, as a PNG preview asks for it. kFirstVariantSize is large enough to have
-// segments of all three classes (compute/batch_plan.hpp: outside, inside and edge of the
-// sphere), each its own pipeline, so a first request of any size finds all three compiled. The
-// worker runs it while it waits for its first frame (renders are thread-safe, and a request that
-// needs this variant meanwhile waits for this one compile instead of starting its own); the image
-// is dropped, and an error is left to the request that needs the variant. `swatchd seed` runs it to
-// keep its SPIR-V.
+// Compiles the variant most first requests need: one swatch of the default material with
+// display pixels only, as a PNG preview asks for it. One swatch is a chunk under
+// compute/split_sum.cpp's kClassesFrom, so this compiles the Edge pipeline that single-swatch
+// requests use; a first batch of 8 or more of one variant still compiles its Outside and Inside
+// pipelines. kFirstVariantSize dates from when every chunk was shaded by class (its segments
+// have all three, tests/server/worker_warmup_test.cpp). The worker runs it while it waits for
+// its first frame (renders are thread-safe, and a request that needs this variant meanwhile
+// waits for this one compile instead of starting its own); the image is dropped, and an error is
+// left to the request that needs the variant. `swatchd seed` runs it to keep its SPIR-V.
 inline constexpr int kFirstVariantSize = 64;
 api::Status render_first_variant(compute::Renderer& renderer);
 

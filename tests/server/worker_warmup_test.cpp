@@ -1,6 +1,7 @@
-// The worker's warm-up render (server/worker_main.hpp, render_first_variant) is large enough that
-// its split-sum plan has all three segment classes, so each class's pipeline is compiled before
-// the first request (a 16 x 16 swatch, the smallest size, has Edge segments only).
+// The worker's warm-up size (server/worker_main.hpp, kFirstVariantSize) is large enough that a
+// classified split-sum plan has all three segment classes (a 16 x 16 swatch, the smallest size,
+// has Edge segments only). The warm-up itself is one swatch, which compute/split_sum.cpp shades
+// as Edge segments alone (a chunk under kClassesFrom): only its Edge pipeline is compiled.
 #include <gtest/gtest.h>
 
 #include <set>
