@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstddef>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace swatchd::server {
@@ -29,16 +30,19 @@ std::vector<std::filesystem::path> executable_search_path() {
   return dirs;
 }
 
-void* open_module() {
+// The module's handle, or nullptr and in `why` dlerror's reason for the load by name.
+void* open_module(std::string& why) {
   // RTLD_LOCAL: the module's copies of our code (api/, its own helpers) stay its own.
   if (void* handle = ::dlopen(kOiioModuleName, RTLD_NOW | RTLD_LOCAL)) return handle;
+  const char* reason = ::dlerror();
+  why = reason ? reason : "";
   for (const std::filesystem::path& dir : executable_search_path()) {
     std::error_code ec;
     const std::filesystem::path file = dir / kOiioModuleName;
     if (std::filesystem::is_regular_file(file, ec))
       if (void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL)) return handle;
   }
-  return ::dlopen(kOiioModuleName, RTLD_NOW | RTLD_LOCAL);  // again, for dlerror's reason
+  return nullptr;
 }
 
 struct Loaded {
@@ -48,10 +52,10 @@ struct Loaded {
 
 Loaded load() {
   Loaded r;
-  void* handle = open_module();
+  std::string why;
+  void* handle = open_module(why);
   if (!handle) {
-    const char* why = ::dlerror();
-    r.error = std::string("the image codecs module could not be loaded: ") + (why ? why : "");
+    r.error = "the image codecs module could not be loaded: " + why;
     return r;
   }
   using Entry = const OiioCodecs* (*)();
