@@ -18,7 +18,7 @@ using namespace std::chrono_literals;
 using swatchd::testkit::kRedGltf;
 using swatchd::testkit::ServeProcess;
 
-// A render that must outlast the tests' 500 ms wait plus a 300 ms drain grace: one Monte Carlo
+// A render that must outlast a 300 ms drain grace once it runs in a worker: one Monte Carlo
 // swatch of 1024 samples, about 2.5 s on lavapipe here on an idle 2-core machine (256 samples
 // took 0.6 s once start-up and the kernels got faster, and finished inside the grace).
 constexpr const char* kSlowQuery = "/v1/swatches?size=64&integrator=monte-carlo&samples=1024";
@@ -32,6 +32,28 @@ std::string maps_of(int pid) {
 
 httplib::Result post(const ServeProcess& s, const std::string& target) {
   return s.client()->Post(target.c_str(), kRedGltf, "model/gltf+json");
+}
+
+// The value of an unlabelled series ("name value") in a /metrics scrape; -1 when it is absent.
+double series(const std::string& scrape, const std::string& name) {
+  std::istringstream in(scrape);
+  for (std::string line; std::getline(in, line);)
+    if (line.compare(0, name.size() + 1, name + " ") == 0)
+      return std::stod(line.substr(name.size()));
+  return -1;
+}
+
+// Waits until a render runs in a worker (the scheduler's gauge in /metrics), up to 60 s: a
+// fixed sleep was too short under a sanitizer, where the request may still be in the HTTP
+// process when the test sends SIGTERM.
+bool wait_render_in_flight(const ServeProcess& s) {
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < end) {
+    auto r = s.client(5)->Get("/metrics");
+    if (r && r->status == 200 && series(r->body, "swatchd_renders_in_flight") >= 1) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
 }
 
 TEST(ServeProcess, RendersInAWorkerAndTheHttpProcessLoadsNoVulkanDriver) {
@@ -53,7 +75,7 @@ TEST(ServeProcess, SigtermTurnsReadyzAndNewRendersTo503AndFinishesTheRenderInFli
   ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
   ASSERT_TRUE(serve.wait_ready()) << serve.log();
   auto slow = std::async(std::launch::async, [&] { return post(serve, kSlowQuery); });
-  std::this_thread::sleep_for(500ms);  // the render is in the worker now
+  ASSERT_TRUE(wait_render_in_flight(serve)) << serve.log();
   ASSERT_EQ(slow.wait_for(0s), std::future_status::timeout) << "the slow render was not slow";
   ASSERT_EQ(::kill(serve.pid(), SIGTERM), 0);
   std::this_thread::sleep_for(100ms);
@@ -79,7 +101,7 @@ TEST(ServeProcess, SigtermPastTheGraceAnswersTheRenderInFlight503AndExitsZero) {
   ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
   ASSERT_TRUE(serve.wait_ready()) << serve.log();
   auto slow = std::async(std::launch::async, [&] { return post(serve, kSlowQuery); });
-  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(wait_render_in_flight(serve)) << serve.log();
   ASSERT_EQ(slow.wait_for(0s), std::future_status::timeout) << "the slow render was not slow";
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(::kill(serve.pid(), SIGTERM), 0);
@@ -203,7 +225,7 @@ TEST(ServeProcess, ABusyQueueAnswers503WithTheSchedulersRetryAfter) {
   ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
   ASSERT_TRUE(serve.wait_ready()) << serve.log();
   auto slow = std::async(std::launch::async, [&] { return post(serve, kSlowQuery); });
-  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(wait_render_in_flight(serve)) << serve.log();
   auto r = post(serve, "/v1/swatches?size=32");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 503) << r->body;
@@ -214,15 +236,6 @@ TEST(ServeProcess, ABusyQueueAnswers503WithTheSchedulersRetryAfter) {
   EXPECT_GE(std::atoi(retry.c_str()), 1);
   EXPECT_EQ(r->get_header_value_count("Retry-After"), 1u);
   ASSERT_TRUE(slow.get());
-}
-
-// The value of an unlabelled series ("name value") in a /metrics scrape; -1 when it is absent.
-double series(const std::string& scrape, const std::string& name) {
-  std::istringstream in(scrape);
-  for (std::string line; std::getline(in, line);)
-    if (line.compare(0, name.size() + 1, name + " ") == 0)
-      return std::stod(line.substr(name.size()));
-  return -1;
 }
 
 // What the workers did reaches the HTTP process's /metrics: their compiles and the time taken,
