@@ -114,8 +114,20 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
   DEPENDS ${SWATCHD_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
   COMMENT "Embedding compute/shaders into the binary" VERBATIM)
+# The sheen albedo table (compute/sheen_albedo.hpp), computed at build time by a host program.
+add_executable(swatchd_sheen_albedo compute/generators/sheen_albedo.cpp)
+target_include_directories(swatchd_sheen_albedo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(swatchd_sheen_albedo PRIVATE swatchd_warnings)
+set(SWATCHD_SHEEN_ALBEDO ${CMAKE_CURRENT_BINARY_DIR}/generated/sheen_albedo_table.cpp)
+add_custom_command(
+  OUTPUT ${SWATCHD_SHEEN_ALBEDO}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND swatchd_sheen_albedo ${SWATCHD_SHEEN_ALBEDO}
+  DEPENDS swatchd_sheen_albedo
+  COMMENT "Computing the sheen albedo table" VERBATIM)
 file(GLOB SWATCHD_COMPUTE_SOURCES CONFIGURE_DEPENDS compute/*.cpp)
-add_library(swatchd_compute STATIC ${SWATCHD_COMPUTE_SOURCES} ${SWATCHD_EMBEDDED_SHADERS})
+add_library(swatchd_compute STATIC ${SWATCHD_COMPUTE_SOURCES} ${SWATCHD_EMBEDDED_SHADERS}
+                                   ${SWATCHD_SHEEN_ALBEDO})
 target_include_directories(swatchd_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(swatchd_compute PRIVATE VULKAN_HPP_NO_CONSTRUCTORS VULKAN_HPP_NO_SPACESHIP_OPERATOR)
 target_link_libraries(swatchd_compute

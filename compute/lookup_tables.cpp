@@ -1,7 +1,6 @@
 #include "compute/lookup_tables.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
 
 #include "compute/embedded_shaders.hpp"
@@ -52,6 +51,7 @@ SpecValues lookup_table_sizes() {
 api::Expected<std::unique_ptr<LookupTables>> LookupTables::create(Device& device) {
   std::unique_ptr<LookupTables> t(new LookupTables(device));
   if (auto st = t->build_ggx(); !st) return st.error();
+  if (auto st = t->copy_sheen(); !st) return st.error();
   return t;
 }
 
@@ -122,46 +122,10 @@ api::Status LookupTables::compute_ggx() {
   return api::ok_status();
 }
 
-api::Expected<const Buffer*> LookupTables::sheen(bool needed) {
-  if (!needed) return ggx_.get();
-  std::lock_guard<std::mutex> lock(sheen_mutex_);
-  if (!sheen_)
-    if (auto st = build_sheen(); !st) return st.error();
-  return sheen_.get();
-}
-
-// Directional albedo of the sheen lobe (Charlie D, Ashikhmin V, no Fresnel), on the CPU:
-// E(mu, r) = Int f(v, l) (n.l) dl by a midpoint rule over (cos theta_l, phi), 128 x 64 cells
-// (the lobe is smooth for r >= 0.07, layers.glsl's floor). r spans [0.07, 1].
-api::Status LookupTables::build_sheen() {
-  auto lut = device_.create_buffer(std::size_t(kSheenLutSize) * kSheenLutSize * sizeof(float));
+api::Status LookupTables::copy_sheen() {
+  auto lut = device_.create_buffer(sizeof kSheenAlbedo);
   if (!lut) return lut.error();
-  float* out = (*lut)->as<float>();
-  constexpr int kTheta = 128, kPhi = 64;
-  for (int j = 0; j < kSheenLutSize; ++j) {
-    const double r = 0.07 + 0.93 * j / (kSheenLutSize - 1);
-    const double inv_alpha = 1.0 / (r * r);
-    for (int i = 0; i < kSheenLutSize; ++i) {
-      const double mu_v = std::max(double(i) / (kSheenLutSize - 1), 1e-4);
-      const double vx = std::sqrt(1 - mu_v * mu_v), vz = mu_v;
-      double e = 0;
-      for (int a = 0; a < kTheta; ++a) {
-        const double mu_l = (a + 0.5) / kTheta;
-        const double sl = std::sqrt(1 - mu_l * mu_l);
-        for (int b = 0; b < kPhi; ++b) {
-          const double phi = 2 * M_PI * (b + 0.5) / kPhi;
-          double hx = vx + sl * std::cos(phi), hy = sl * std::sin(phi), hz = vz + mu_l;
-          const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
-          const double nh = hz / len;
-          const double d =
-              (2 + inv_alpha) * std::pow(std::max(1 - nh * nh, 0.0), 0.5 * inv_alpha) / (2 * M_PI);
-          const double v = 1 / (4 * (mu_l + mu_v - mu_l * mu_v));
-          e += d * v * mu_l;  // dl = d(mu_l) d(phi)
-        }
-      }
-      out[j * kSheenLutSize + i] = float(e * (1.0 / kTheta) * (2 * M_PI / kPhi));
-    }
-  }
+  std::memcpy((*lut)->data(), kSheenAlbedo, sizeof kSheenAlbedo);
   sheen_ = std::move(*lut);
   return api::ok_status();
 }

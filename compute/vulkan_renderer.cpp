@@ -103,13 +103,8 @@ class VulkanRenderer final : public Renderer {
     result.prepare_ms = ms_since(t_prepare);
 
     const auto t_render = std::chrono::steady_clock::now();
-    const bool sheen_needed =
-        std::any_of(plan.chunks.begin(), plan.chunks.end(),
-                    [](const ChunkSpan& c) { return c.features.count("FEATURE_SHEEN") > 0; });
-    auto sheen = tables_->sheen(sheen_needed);
-    if (!sheen) return sheen.error();
-    const BatchTables tables{**materials,    **env,   textures,
-                             tables_->ggx(), **sheen, env_table.get()};
+    const BatchTables tables{**materials,    **env,           textures,
+                             tables_->ggx(), tables_->sheen(), env_table.get()};
     auto status = monte_carlo
                       ? render_monte_carlo(*device_, s, tables, *chunks, batch.deadline, result)
                       : render_split_sum(*device_, s, tables, *chunks, result);

@@ -3,8 +3,8 @@
 // fixed IOR 1.5 on top). Shared by both integrators.
 //
 // The including kernel declares `buffer { float sheen_lut[]; }` (BINDING_SHEEN_LUT:
-// SHEEN_LUT_SIZE^2 directional albedos of the sheen lobe, x = N.V, y = sheen roughness, built on
-// the CPU by compute/lookup_tables.cpp) and has included material.glsl.
+// SHEEN_LUT_SIZE^2 directional albedos of the sheen lobe, x = N.V, y = sheen roughness, computed
+// at build time, compute/sheen_albedo.hpp) and has included material.glsl.
 #ifndef SWATCHD_LAYERS_GLSL
 #define SWATCHD_LAYERS_GLSL
 
