@@ -103,8 +103,8 @@ class VulkanRenderer final : public Renderer {
     result.prepare_ms = ms_since(t_prepare);
 
     const auto t_render = std::chrono::steady_clock::now();
-    const BatchTables tables{**materials,    **env,           textures,
-                             tables_->ggx(), tables_->sheen(), env_table.get()};
+    const BatchTables tables{**materials,      **env,          textures, tables_->ggx(),
+                             tables_->sheen(), env_table.get()};
     auto status = monte_carlo
                       ? render_monte_carlo(*device_, s, tables, *chunks, batch.deadline, result)
                       : render_split_sum(*device_, s, tables, *chunks, result);

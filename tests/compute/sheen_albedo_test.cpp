@@ -33,7 +33,9 @@ double sheen_albedo_mc(double mu_v, double r, int samples) {
   return sum / samples;
 }
 
-double table(int i, int j) { return kSheenAlbedo[j * kSheenLutSize + i]; }
+double table(int i, int j) {
+  return kSheenAlbedo[j * kSheenLutSize + i];
+}
 
 TEST(SheenAlbedo, EveryEntryIsFiniteAndNotNegative) {
   for (int k = 0; k < kSheenLutSize * kSheenLutSize; ++k) {
