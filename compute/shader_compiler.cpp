@@ -46,31 +46,12 @@ bool clean_token(const std::string& s) {
   return !s.empty() && s.find_first_of("|=\n\r") == std::string::npos;
 }
 
-}  // namespace
-
-std::string variant_key(const std::string& shader, const Defines& defines) {
-  std::string key = shader;
-  for (const auto& [name, value] : defines) key += "|" + name + "=" + value;
-  return key;
-}
-
-api::Expected<std::vector<std::uint32_t>> compile_compute_shader(const std::string& shader,
-                                                                 const Defines& defines) {
-  const EmbeddedShader* source = find_shader(shader);
-  if (!source)
-    return api::make_error(api::ErrorCode::Internal, "no embedded shader named " + shader);
-  std::string preamble = "#extension GL_GOOGLE_include_directive : require\n";
-  for (const auto& [name, value] : defines) {
-    if (!clean_token(name) || !clean_token(value))
-      return api::make_error(api::ErrorCode::Internal, "bad define in variant of " + shader);
-    preamble += "#define " + name + " " + value + "\n";
-  }
-  if (fault_active(Fault::Shader)) preamble += "#error fault injected by SWATCHD_FAULT=shader\n";
-
+// GLSL -> SPIR-V for Vulkan 1.2 (SPIR-V 1.5), #includes from the embedded shaders.
+api::Expected<std::vector<std::uint32_t>> to_spirv(const char* name, const char* text,
+                                                   const std::string& preamble) {
+  const std::string shader = name;
   initialise_glslang_once();
   glslang::TShader glsl(EShLangCompute);
-  const char* text = source->source;
-  const char* name = source->name;
   glsl.setStringsWithLengthsAndNames(&text, nullptr, &name, 1);
   glsl.setPreamble(preamble.c_str());
   glsl.setEnvInput(glslang::EShSourceGlsl, EShLangCompute, glslang::EShClientVulkan, 100);
@@ -95,6 +76,37 @@ api::Expected<std::vector<std::uint32_t>> compile_compute_shader(const std::stri
     return api::make_error(api::ErrorCode::RenderFailed,
                            "shader " + shader + " produced no SPIR-V:\n" + logger.getAllMessages());
   return spirv;
+}
+
+}  // namespace
+
+std::string variant_key(const std::string& shader, const Defines& defines) {
+  std::string key = shader;
+  for (const auto& [name, value] : defines) key += "|" + name + "=" + value;
+  return key;
+}
+
+api::Expected<std::vector<std::uint32_t>> compile_compute_shader(const std::string& shader,
+                                                                 const Defines& defines) {
+  const EmbeddedShader* source = find_shader(shader);
+  if (!source)
+    return api::make_error(api::ErrorCode::Internal, "no embedded shader named " + shader);
+  std::string preamble = "#extension GL_GOOGLE_include_directive : require\n";
+  for (const auto& [name, value] : defines) {
+    if (!clean_token(name) || !clean_token(value))
+      return api::make_error(api::ErrorCode::Internal, "bad define in variant of " + shader);
+    preamble += "#define " + name + " " + value + "\n";
+  }
+  if (fault_active(Fault::Shader)) preamble += "#error fault injected by SWATCHD_FAULT=shader\n";
+
+  return to_spirv(source->name, source->source, preamble);
+}
+
+api::Status warm_shader_compiler() {
+  static const char kEmpty[] = "#version 460\nlayout(local_size_x = 1) in;\nvoid main() {}\n";
+  auto spirv = to_spirv("warm-up.comp", kEmpty, "");
+  if (!spirv) return spirv.error();
+  return api::ok_status();
 }
 
 }  // namespace swatchd::compute

@@ -23,4 +23,8 @@ std::string variant_key(const std::string& shader, const Defines& defines);
 api::Expected<std::vector<std::uint32_t>> compile_compute_shader(const std::string& shader,
                                                                  const Defines& defines);
 
+// Compiles an empty compute shader, so that glslang builds its built-in symbol tables (about
+// 0.2 s of one core, once per process) before a request needs a variant compiled.
+api::Status warm_shader_compiler();
+
 }  // namespace swatchd::compute

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "compute/fault_injection.hpp"
+#include "compute/shader_compiler.hpp"
 #include "server/heap_policy.hpp"
 #include "server/worker_channel.hpp"
 #include "server/worker_protocol.hpp"
@@ -81,7 +82,10 @@ int run_worker(compute::Renderer& renderer, int fd) {
   std::thread warm;
   if (!compute::fault_active(compute::Fault::Alloc) &&
       !compute::fault_active(compute::Fault::Shader))
-    warm = std::thread([&renderer] { (void)render_first_variant(renderer); });
+    warm = std::thread([&renderer] {
+      (void)render_first_variant(renderer);
+      (void)compute::warm_shader_compiler();  // a seeded start has not needed glslang yet
+    });
   struct Join {
     std::thread& t;
     ~Join() {
