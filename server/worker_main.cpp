@@ -71,27 +71,22 @@ int run_worker(compute::Renderer& renderer, int fd) {
   // A reply's images reuse freed heap (heap_policy.hpp). The renderer's threads already have
   // their arenas, so their number stays glibc's.
   keep_freed_heap(std::size_t(64) << 20, 0);
+  // Before the worker says it is ready: the first request's variant, and glslang's tables (a
+  // seeded start has not needed glslang yet), so that a first request does not share the
+  // device's queue and the cores with them. Not with alloc or shader faults injected: the tests
+  // that inject them count on their requests meeting them.
+  if (!compute::fault_active(compute::Fault::Alloc) &&
+      !compute::fault_active(compute::Fault::Shader)) {
+    (void)render_first_variant(renderer);
+    (void)compute::warm_shader_compiler();
+  }
+  compute::arm_render_faults();
   wire::Hello hello;
   hello.ok = true;
   hello.pid = int(::getpid());
   hello.device = renderer.device_info();
   hello.environments = renderer.builtin_environments();
   if (!send(fd, wire::MessageType::Hello, wire::encode(hello))) return 0;
-  compute::arm_render_faults();
-  // Not with faults injected: the tests that inject them count on their requests meeting them.
-  std::thread warm;
-  if (!compute::fault_active(compute::Fault::Alloc) &&
-      !compute::fault_active(compute::Fault::Shader))
-    warm = std::thread([&renderer] {
-      (void)render_first_variant(renderer);
-      (void)compute::warm_shader_compiler();  // a seeded start has not needed glslang yet
-    });
-  struct Join {
-    std::thread& t;
-    ~Join() {
-      if (t.joinable()) t.join();
-    }
-  } join{warm};
   for (;;) {
     ReceivedFrame frame;
     const IoOutcome in = receive_frame(fd, kMaxRequestBytes, Clock::time_point::max(), frame);

@@ -23,10 +23,10 @@ int report_worker_failure(const api::ApiError& error, int fd);
 // compute/split_sum.cpp's kClassesFrom, so this compiles the Edge pipeline that single-swatch
 // requests use; a first batch of 8 or more of one variant still compiles its Outside and Inside
 // pipelines. kFirstVariantSize dates from when every chunk was shaded by class (its segments
-// have all three, tests/server/worker_warmup_test.cpp). The worker runs it while it waits for
-// its first frame (renders are thread-safe, and a request that needs this variant meanwhile
-// waits for this one compile instead of starting its own); the image is dropped, and an error is
-// left to the request that needs the variant. `swatchd seed` runs it to keep its SPIR-V.
+// have all three, tests/server/worker_warmup_test.cpp). The worker runs it before it says Hello
+// (ready): run beside a first request, it held up that request's dispatches in the device's one
+// queue. The image is dropped, and an error is left to the request that needs the variant.
+// `swatchd seed` runs it to keep its SPIR-V.
 inline constexpr int kFirstVariantSize = 64;
 api::Status render_first_variant(compute::Renderer& renderer);
 

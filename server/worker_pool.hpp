@@ -34,7 +34,7 @@ struct WorkerPoolConfig {
   std::vector<std::string> command{"/proc/self/exe", "worker"};
   int workers = 1;
   std::chrono::milliseconds render_deadline{120000};  // the server's maximum for one render
-  std::chrono::milliseconds startup_timeout{60000};   // device + tables, from spawn to Hello
+  std::chrono::milliseconds startup_timeout{60000};   // device, tables, warm-up: spawn to Hello
   std::uint64_t memory_limit_bytes = 0;               // resident memory of one worker; 0 = none
   std::uint64_t max_reply_bytes = std::uint64_t(4) << 30;
   std::chrono::milliseconds restart_backoff_max{30000};  // after repeated start-up failures
