@@ -1,14 +1,17 @@
 // Benchmark helpers (not a test): the roofline of docs/performance.md. The roof is lavapipe's
-// measured FMA rate (fma_probe.comp on a fresh device); the work is the split-sum kernel's
-// floating-point operations per shaded pixel, counted statically in the SPIR-V of the plain
-// variant (every arithmetic instruction once, weighted by its components; a fused multiply-add
-// is 2 FLOPs, a dot product of n 2n - 1, a transcendental 1). Straight-line code counts once,
-// both sides of a branch count, so it is an estimate of the order of the work, stated as such.
+// measured FMA rate (fma_probe.comp on a fresh device with the measured render's threads); the work
+// is the split-sum kernel's floating-point operations per shaded pixel, counted statically in the
+// SPIR-V of the plain variant (every arithmetic instruction once, weighted by its components; a
+// fused multiply-add is 2 FLOPs, a dot product of n 2n - 1, a transcendental 1). Straight-line code
+// counts once, both sides of a branch count, so it is an estimate of the order of the work, stated
+// as such.
 #pragma once
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "compute/bindings.hpp"
@@ -63,9 +66,19 @@ inline double spirv_flops(const std::vector<std::uint32_t>& words) {
   return flops;
 }
 
-inline swatchd::api::Expected<Roofline> measure_roofline(int size = 256) {
+// `threads`: lavapipe threads of the probe's device (LP_NUM_THREADS, read when a device is
+// created), so that the roof is for the cores the measured render had: a serve worker renders on
+// its own LP_NUM_THREADS (server/render_stack.hpp, size_workers), not on every core.
+inline swatchd::api::Expected<Roofline> measure_roofline(int threads, int size = 256) {
   using namespace swatchd::compute;
+  const char* before = std::getenv("LP_NUM_THREADS");
+  const std::string kept = before ? before : "";
+  ::setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
   auto device = Device::create("");
+  if (before)
+    ::setenv("LP_NUM_THREADS", kept.c_str(), 1);
+  else
+    ::unsetenv("LP_NUM_THREADS");
   if (!device) return device.error();
   constexpr std::uint32_t kInvocations = 1u << 16, kWorkgroup = 64;
   struct Push {

@@ -29,6 +29,8 @@
 
 #include "bench_process.hpp"
 #include "bench_roofline.hpp"
+#include "server/render_stack.hpp"
+#include "server/worker_pool.hpp"
 
 using bench::ServerProcess;
 
@@ -333,15 +335,20 @@ int main(int argc, char** argv) {
       "quality preview; warm servers run with MESA_SHADER_CACHE_DISABLE=true\n\n",
       starts, runs, (single + 9) / 10 * 10, seconds);
 
-  // The roofline, in this process once the servers are gone.
-  const auto roof = bench::measure_roofline();
+  // The roofline, in this process once the servers are gone, on as many lavapipe threads as
+  // each of serve's workers has (the renders measured above ran on one worker each).
+  const int threads =
+      swatchd::server::size_workers(swatchd::server::default_worker_count(), 0).threads_per_worker;
+  const auto roof = bench::measure_roofline(threads);
   if (!roof) {
     std::fprintf(stderr, "roofline: %s\n", roof.error().detail.c_str());
     return 1;
   }
   const double single_render = bench::median(fig[0].single_stage["render"]);
   std::printf("| roofline (this build) | value |\n|---|---|\n");
-  std::printf("| lavapipe FMA rate, fma_probe.comp (GFLOP/s) | %.1f |\n", roof->gflops);
+  std::printf(
+      "| lavapipe FMA rate, fma_probe.comp on %d thread(s), a worker's (GFLOP/s) | %.1f |\n",
+      threads, roof->gflops);
   std::printf(
       "| split-sum kernel, plain variant: FLOPs per shaded pixel (static SPIR-V count) | %.0f |\n",
       roof->flops_per_pixel);
@@ -349,5 +356,10 @@ int main(int argc, char** argv) {
   std::printf("| roofline time per swatch (ms) | %.2f |\n", roof->roofline_ms);
   std::printf("| measured render of one swatch, p50 (ms) | %.2f |\n", single_render);
   std::printf("| measured / roofline | %.1fx |\n", single_render / roof->roofline_ms);
+  // The kernel's throughput: the batch of 64's render per swatch, where the fixed cost of a
+  // request (upload, submit, wait, read back) is shared by 64.
+  const double batch_render = per_swatch(bench::median(fig[0].batch_stage["render"]));
+  std::printf("| measured render per swatch in the batch of 64 (ms) | %.2f |\n", batch_render);
+  std::printf("| batch of 64 / roofline | %.1fx |\n", batch_render / roof->roofline_ms);
   return 0;
 }
