@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -159,11 +160,23 @@ inline std::string environment_key(const RenderSettings& s) {
   return "builtin:" + s.environment;
 }
 
+inline constexpr std::size_t kDefaultIdleBufferBytes = std::size_t(384) << 20;
+// The idle-buffer bound for a worker whose resident memory is capped at `limit_mb` (0: no cap).
+inline std::size_t idle_buffer_bytes_for(std::uint64_t limit_mb) {
+  constexpr std::uint64_t kUncappedFromMb = (kDefaultIdleBufferBytes >> 20) * 4;
+  if (limit_mb == 0 || limit_mb >= kUncappedFromMb) return kDefaultIdleBufferBytes;
+  return std::size_t(limit_mb << 20) / 4;
+}
+
 struct RendererConfig {
   std::string device_substring;  // SWATCHD_VK_DEVICE: choose the device whose name contains it
   EnvironmentFileLoader load_environment_file;  // reads RenderSettings::environment_file
   std::string cache_dir;  // SWATCHD_PIPELINE_CACHE_DIR: compiled pipelines, tables ("" = none)
   std::string seed_dir;   // SWATCHD_SEED_DIR: the same files made at build time, read-only
+  // What the device keeps of freed buffers for later requests: kDefaultIdleBufferBytes, or a
+  // quarter of the worker's resident limit (idle_buffer_bytes_for), so that a worker is not
+  // killed for what it keeps idle.
+  std::size_t max_idle_buffer_bytes = kDefaultIdleBufferBytes;
 };
 
 api::Expected<std::unique_ptr<Renderer>> create_vulkan_renderer(const RendererConfig& config);

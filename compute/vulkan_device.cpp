@@ -207,12 +207,27 @@ api::Expected<std::unique_ptr<Buffer>> Device::create_buffer(std::size_t bytes) 
 }
 
 void Device::recycle(std::unique_ptr<Buffer> buffer) {
-  if (!buffer || buffer->capacity_ > kMaxIdleBufferBytes) return;
+  if (!buffer) return;
   std::vector<std::unique_ptr<Buffer>> dropped;  // freed outside the lock
   std::lock_guard<std::mutex> lock(pool_mutex_);
+  if (buffer->capacity_ > max_idle_bytes_) {
+    dropped.push_back(std::move(buffer));
+    return;
+  }
   idle_bytes_ += buffer->capacity_;
   idle_.push_back(std::move(buffer));
-  while (idle_bytes_ > kMaxIdleBufferBytes) {
+  trim_idle(dropped);
+}
+
+void Device::set_max_idle_buffer_bytes(std::size_t bytes) {
+  std::vector<std::unique_ptr<Buffer>> dropped;
+  std::lock_guard<std::mutex> lock(pool_mutex_);
+  max_idle_bytes_ = bytes;
+  trim_idle(dropped);
+}
+
+void Device::trim_idle(std::vector<std::unique_ptr<Buffer>>& dropped) {
+  while (idle_bytes_ > max_idle_bytes_) {
     idle_bytes_ -= idle_.front()->capacity_;
     dropped.push_back(std::move(idle_.front()));
     idle_.erase(idle_.begin());

@@ -123,11 +123,13 @@ class Device {
   // one of the next power-of-two capacity. Thread-safe.
   api::Expected<std::unique_ptr<Buffer>> create_buffer(std::size_t bytes);
   // Gives a buffer back for reuse by a later create_buffer: requests reuse their memory rather
-  // than allocate and fault in fresh pages. Idle buffers are bounded (kMaxIdleBufferBytes;
+  // than allocate and fault in fresh pages. Idle buffers are bounded (max_idle_buffer_bytes;
   // the oldest go first). Thread-safe; null is ignored.
   void recycle(std::unique_ptr<Buffer> buffer);
   std::size_t idle_buffer_bytes() const;
-  static constexpr std::size_t kMaxIdleBufferBytes = std::size_t(384) << 20;
+  // The bound on idle buffers (default kDefaultIdleBufferBytes, compute/renderer.hpp); lowering it
+  // drops the oldest at once. Thread-safe.
+  void set_max_idle_buffer_bytes(std::size_t bytes);
   static constexpr std::size_t kMaxPipelineCacheBytes = std::size_t(256) << 20;
 
   // Compiles (once per variant and constants) and returns the kernel. Fails if the shader has a
@@ -164,6 +166,7 @@ class Device {
       const std::string& key, const std::string& shader, const Defines& defines,
       const KernelSpec& spec, const std::map<std::uint32_t, std::int32_t>& constants);
   void save_pipeline_cache();  // under kernels_mutex_
+  void trim_idle(std::vector<std::unique_ptr<Buffer>>& dropped);  // under pool_mutex_
 
   vk::raii::Context context_;
   vk::raii::Instance instance_{nullptr};
@@ -178,6 +181,7 @@ class Device {
   mutable std::mutex pool_mutex_;
   std::vector<std::unique_ptr<Buffer>> idle_;  // oldest first
   std::size_t idle_bytes_ = 0;
+  std::size_t max_idle_bytes_ = kDefaultIdleBufferBytes;
 
   std::string cache_dir_;
   std::string seed_dir_;

@@ -31,6 +31,7 @@ class VulkanRenderer final : public Renderer {
   static api::Expected<std::unique_ptr<Renderer>> create(const RendererConfig& config) {
     auto device = Device::create(config.device_substring, config.cache_dir, config.seed_dir);
     if (!device) return device.error();
+    (*device)->set_max_idle_buffer_bytes(config.max_idle_buffer_bytes);
     std::unique_ptr<VulkanRenderer> r(
         new VulkanRenderer(std::move(*device), config.load_environment_file));
     auto tables = LookupTables::create(*r->device_);

@@ -120,6 +120,10 @@ compute::RendererConfig renderer_from_environment(const EnvLookup& env) {
   if (const char* dev = env("SWATCHD_VK_DEVICE")) rc.device_substring = dev;
   rc.cache_dir = compute::pipeline_cache_dir(env);
   rc.seed_dir = compute::seed_cache_dir(env, compute::running_executable());
+  // A worker's resident limit, which the pool sets in its environment (server/render_stack.cpp).
+  unsigned long long limit_mb = 0;
+  if (const char* mb = env("SWATCHD_WORKER_MEMORY_MB"); mb && parse_count(mb, limit_mb))
+    rc.max_idle_buffer_bytes = compute::idle_buffer_bytes_for(limit_mb);
   return rc;
 }
 

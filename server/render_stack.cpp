@@ -44,6 +44,9 @@ WorkerPoolConfig pool_config(const RenderStackConfig& c, const WorkerSizing& siz
   p.environment = c.worker_environment;
   if (std::getenv("LP_NUM_THREADS") == nullptr)
     p.environment.emplace_back("LP_NUM_THREADS", std::to_string(sizing.threads_per_worker));
+  // The effective cap (the flag's, or the container's share): a worker bounds what it keeps of
+  // freed buffers by it (server/cli_config.cpp, renderer_from_environment).
+  p.environment.emplace_back("SWATCHD_WORKER_MEMORY_MB", std::to_string(sizing.memory_mb));
   // lavapipe keeps no pipelines in a VkPipelineCache (its data is the header alone); what it
   // keeps is Mesa's shader cache of compiled kernels. Put that in the workers' cache folder too,
   // unless the operator placed it.

@@ -222,3 +222,24 @@ TEST(CliRender, NoFileExits2WithTheHelp) {
 }
 
 }  // namespace
+
+namespace {
+
+// The pool puts each worker's effective resident cap in SWATCHD_WORKER_MEMORY_MB; the worker's
+// renderer keeps at most a quarter of it in idle device buffers.
+TEST(CliWorker, AWorkersMemoryCapBoundsTheBuffersItKeepsIdle) {
+  EXPECT_EQ(cli::renderer_from_environment(kNoEnv).max_idle_buffer_bytes,
+            compute::kDefaultIdleBufferBytes);
+  EXPECT_EQ(cli::renderer_from_environment(fake_env({{"SWATCHD_WORKER_MEMORY_MB", "128"}}))
+                .max_idle_buffer_bytes,
+            std::size_t(32) << 20);
+  EXPECT_EQ(cli::renderer_from_environment(fake_env({{"SWATCHD_WORKER_MEMORY_MB", "0"}}))
+                .max_idle_buffer_bytes,
+            compute::kDefaultIdleBufferBytes);  // 0: no cap
+  EXPECT_EQ(cli::renderer_from_environment(fake_env({{"SWATCHD_WORKER_MEMORY_MB", "4096"}}))
+                .max_idle_buffer_bytes,
+            compute::kDefaultIdleBufferBytes);  // a quarter would be more than the default
+  EXPECT_EQ(compute::idle_buffer_bytes_for(~std::uint64_t(0)), compute::kDefaultIdleBufferBytes);
+}
+
+}  // namespace

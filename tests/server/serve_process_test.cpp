@@ -3,12 +3,15 @@
 // and new renders turn 503 at once, the render in flight finishes within the grace, exit 0.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "serve_process.hpp"
 
@@ -68,6 +71,28 @@ TEST(ServeProcess, RendersInAWorkerAndTheHttpProcessLoadsNoVulkanDriver) {
   const std::string maps = maps_of(serve.pid());
   ASSERT_FALSE(maps.empty());
   EXPECT_EQ(maps.find("libvulkan"), std::string::npos) << "the HTTP process mapped Vulkan";
+}
+
+// Each worker is told its effective resident cap (it bounds its idle device buffers by it,
+// compute/renderer.hpp), and its lavapipe threads.
+TEST(ServeProcess, WorkersGetTheirMemoryCapAndThreadsInTheirEnvironment) {
+  ServeProcess serve({"--workers", "1", "--worker-memory-mb", "300"});
+  ASSERT_GT(serve.wait_for_port(), 0) << serve.log();
+  ASSERT_TRUE(serve.wait_ready()) << serve.log();
+  int worker = 0;  // a child of whichever of serve's threads started it
+  for (const auto& task :
+       std::filesystem::directory_iterator("/proc/" + std::to_string(serve.pid()) + "/task")) {
+    std::ifstream children(task.path() / "children");
+    if (children >> worker) break;
+  }
+  ASSERT_GT(worker, 0) << "no worker process";
+  std::ifstream environ("/proc/" + std::to_string(worker) + "/environ");
+  std::string entry;
+  std::vector<std::string> vars;
+  while (std::getline(environ, entry, '\0')) vars.push_back(entry);
+  EXPECT_NE(std::find(vars.begin(), vars.end(), "SWATCHD_WORKER_MEMORY_MB=300"), vars.end());
+  EXPECT_TRUE(std::any_of(vars.begin(), vars.end(),
+                          [](const std::string& v) { return v.rfind("LP_NUM_THREADS=", 0) == 0; }));
 }
 
 TEST(ServeProcess, SigtermTurnsReadyzAndNewRendersTo503AndFinishesTheRenderInFlight) {
