@@ -165,7 +165,7 @@ class Device {
   api::Expected<std::unique_ptr<Kernel>> build_kernel(
       const std::string& key, const std::string& shader, const Defines& defines,
       const KernelSpec& spec, const std::map<std::uint32_t, std::int32_t>& constants);
-  void save_pipeline_cache();  // under kernels_mutex_
+  void save_pipeline_cache();                                     // under kernels_mutex_
   void trim_idle(std::vector<std::unique_ptr<Buffer>>& dropped);  // under pool_mutex_
 
   vk::raii::Context context_;
