@@ -22,11 +22,12 @@ int report_worker_failure(const api::ApiError& error, int fd);
 // display pixels only, as a PNG preview asks for it. One swatch is a chunk under
 // compute/split_sum.cpp's kClassesFrom, so this compiles the Edge pipeline that single-swatch
 // requests use; a first batch of 8 or more of one variant still compiles its Outside and Inside
-// pipelines. kFirstVariantSize dates from when every chunk was shaded by class (its segments
-// have all three, tests/server/worker_warmup_test.cpp). The worker runs it before it says Hello
-// (ready): run beside a first request, it held up that request's dispatches in the device's one
-// queue. The image is dropped, and an error is left to the request that needs the variant.
-// `swatchd seed` runs it to keep its SPIR-V.
+// pipelines. The pipeline does not depend on the size; kFirstVariantSize keeps the warm-up's
+// environment table small (a 256 x 256 one takes about 0.1 s, which a first request at the
+// default size pays; warming at 256 moved it into start-up: ready 0.1-0.2 s later, not kept).
+// The worker runs it before it says Hello (ready): run beside a first request, it held up that
+// request's dispatches in the device's one queue. The image is dropped, and an error is left to
+// the request that needs the variant. `swatchd seed` runs it to keep its SPIR-V.
 inline constexpr int kFirstVariantSize = 64;
 api::Status render_first_variant(compute::Renderer& renderer);
 
