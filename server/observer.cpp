@@ -1,7 +1,9 @@
 #include "server/observer.hpp"
 
 #include <chrono>
+#include <memory>
 #include <string>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -20,7 +22,12 @@ struct Active {
   Metrics* metrics = nullptr;
 };
 // One request per connection and one connection per thread at a time (server/connection).
-thread_local std::optional<Active> t_active;
+// A plain pointer, owned by begin() and end(): a thread_local with a destructor registers it
+// at the thread's first use (__cxa_thread_atexit), which takes the dynamic loader's lock, and
+// a first request then waited for the whole load of the image codecs module (0.3-0.4 s, in
+// about a third of cold starts: the module loads as the workers turn ready).
+thread_local Active* t_active = nullptr;
+static_assert(std::is_trivially_destructible_v<decltype(t_active)>);
 
 void set_header(httplib::Response& res, const char* name, const std::string& value) {
   res.headers.erase(name);
@@ -94,7 +101,8 @@ void RequestObserver::install(httplib::Server& svr) {
 }
 
 void RequestObserver::begin() {
-  t_active.emplace();
+  delete t_active;  // a request that never reached end()
+  t_active = new Active();
   t_active->record.time = std::chrono::system_clock::now();
   t_active->start = Clock::now();
   t_active->metrics = &metrics_;
@@ -102,9 +110,10 @@ void RequestObserver::begin() {
 
 void RequestObserver::end(std::size_t bytes_in, std::size_t bytes_out) {
   if (!t_active) return;
-  RequestRecord r = std::move(t_active->record);
-  const Clock::time_point start = t_active->start;
-  t_active.reset();
+  const std::unique_ptr<Active> active(t_active);
+  t_active = nullptr;
+  RequestRecord r = std::move(active->record);
+  const Clock::time_point start = active->start;
   if (r.status == 0) return;  // the connection closed before a request arrived
   r.bytes_in = bytes_in;
   r.bytes_out = bytes_out;
