@@ -327,19 +327,28 @@ bool OneShotServer::serve(int sock, Clock::time_point accepted, std::string head
     return false;
   }
   bool ok = false;
+  bool observed = false;  // begun and not ended yet
   try {
     DeadlineStream stream(sock, config_.read_timeout, config_.write_timeout,
                           accepted + config_.request_read_deadline, std::move(head));
     bool connection_closed = false;
-    if (config_.observer != nullptr) config_.observer->begin();
+    if (config_.observer != nullptr) {
+      config_.observer->begin();
+      observed = true;
+    }
     // Ranges are never served (the guards refuse them); dropping them here keeps httplib from
     // slicing or multiplying any body it writes (threat T10).
     ok = process_request(stream, /*close_connection=*/true, connection_closed,
                          [](httplib::Request& req) { req.ranges.clear(); });
-    if (config_.observer != nullptr) config_.observer->end(stream.bytes_in(), stream.bytes_out());
+    if (observed) {
+      observed = false;
+      config_.observer->end(stream.bytes_in(), stream.bytes_out());
+    }
   } catch (...) {
     ok = false;  // never let an exception end the worker thread
   }
+  // A request an exception cut short is ended too: the observer's state for it is freed.
+  if (observed) config_.observer->end(0, 0);
   linger_and_close(sock);
   return ok;
 }
