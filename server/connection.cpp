@@ -347,8 +347,7 @@ bool OneShotServer::serve(int sock, Clock::time_point accepted, std::string head
   } catch (...) {
     ok = false;  // never let an exception end the worker thread
   }
-  // A request an exception cut short is ended too: the observer's state for it is freed.
-  if (observed) config_.observer->end(0, 0);
+  if (observed) config_.observer->abandon();  // an exception cut the request short
   linger_and_close(sock);
   return ok;
 }

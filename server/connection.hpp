@@ -22,12 +22,14 @@
 namespace swatchd::server {
 
 // Told of each connection's request on the connection's thread: before its first byte is read,
-// and once it has been answered, with the bytes read and written (server/observer.hpp).
+// and once it has been answered, with the bytes read and written (server/observer.hpp). Every
+// begin() is followed by end(), or by abandon() when an exception cut the request short.
 class ConnectionObserver {
  public:
   virtual ~ConnectionObserver() = default;
   virtual void begin() = 0;
   virtual void end(std::size_t bytes_in, std::size_t bytes_out) = 0;
+  virtual void abandon() = 0;
 };
 
 struct ConnectionConfig {

@@ -22,10 +22,10 @@ struct Active {
   Metrics* metrics = nullptr;
 };
 // One request per connection and one connection per thread at a time (server/connection).
-// A plain pointer, owned by begin() and end(): a thread_local with a destructor registers it
-// at the thread's first use (__cxa_thread_atexit), which takes the dynamic loader's lock, and
-// a first request then waited for the whole load of the image codecs module (0.3-0.4 s, in
-// about a third of cold starts: the module loads as the workers turn ready).
+// A plain pointer, owned by begin() and end() or abandon(): a thread_local with a destructor
+// registers it at the thread's first use (__cxa_thread_atexit), which takes the dynamic loader's
+// lock, and a first request then waited for the whole load of the image codecs module (0.3-0.4 s,
+// in about a third of cold starts: the module loads as the workers turn ready).
 thread_local Active* t_active = nullptr;
 static_assert(std::is_trivially_destructible_v<decltype(t_active)>);
 
@@ -101,8 +101,7 @@ void RequestObserver::install(httplib::Server& svr) {
 }
 
 void RequestObserver::begin() {
-  delete t_active;  // a request that never reached end()
-  t_active = new Active();
+  t_active = new Active();  // freed by end() or abandon()
   t_active->record.time = std::chrono::system_clock::now();
   t_active->start = Clock::now();
   t_active->metrics = &metrics_;
@@ -120,6 +119,11 @@ void RequestObserver::end(std::size_t bytes_in, std::size_t bytes_out) {
   r.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   metrics_.request(r.route, r.status, seconds(r.total_ms), bytes_in, bytes_out);
   if (log_ != nullptr) log_->write(r);
+}
+
+void RequestObserver::abandon() {
+  delete t_active;
+  t_active = nullptr;
 }
 
 }  // namespace swatchd::server

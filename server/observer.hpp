@@ -28,6 +28,7 @@ class RequestObserver final : public ConnectionObserver {
 
   void begin() override;
   void end(std::size_t bytes_in, std::size_t bytes_out) override;
+  void abandon() override;  // forgets the request: no metrics, no log line
 
  private:
   Metrics& metrics_;
