@@ -369,8 +369,9 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
 
   struct Push {
     std::array<int, 4> target;
-    int irradiance_source;
-    int pad[3];
+    int source;
+    float alpha;
+    int pad[2];
   };
   constexpr Workgroup kWorkgroup{8, 8};
   auto kernel = device.kernel("prefilter.comp", {}, {kWorkgroup, sizeof(Push), {}});
@@ -382,13 +383,14 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
     for (int c = 0; c < 4; ++c) level_records[i * 4 + c] = float(chain.levels[i][c]);
   std::vector<std::unique_ptr<Buffer>> tables;
   std::vector<Dispatch> dispatches;
-  auto add = [&](std::array<int, 4> target, const std::vector<float>& samples) -> api::Status {
+  auto add = [&](std::array<int, 4> target, const std::vector<float>& samples, int source_level,
+                 float alpha) -> api::Status {
     auto table = device.create_buffer((level_records.size() + samples.size()) * sizeof(float));
     if (!table) return table.error();
     std::memcpy((*table)->data(), level_records.data(), level_records.size() * sizeof(float));
     std::memcpy((*table)->as<float>() + level_records.size(), samples.data(),
                 samples.size() * sizeof(float));
-    Push push{target, irr_source, {0, 0, 0}};
+    Push push{target, source_level, alpha, {0, 0}};
     dispatches.push_back({*kernel,
                           {{Binding::PrefilterSource, source->get()},
                            {Binding::EnvTexels, out.texels.get()},
@@ -400,15 +402,26 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
     tables.push_back(std::move(*table));
     return api::ok_status();
   };
+  const float info[4] = {float(chain.levels.size()), 0, 0, 0};
+  const std::vector<float> no_samples(info, info + 4);
   for (int i = 1; i < levels; ++i) {
     auto t = layout.spec[i];
-    auto added = add({t[0], t[1], t[2], 0},
-                     prefilter_sample_table(chain, float(i) / float(levels - 1), settings.samples));
+    const float roughness = float(i) / float(levels - 1);
+    // A rough level sums its lobe over every texel of the first mip no wider than twice the
+    // level (prefilter.comp mode 2): the lobe spans tens of that mip's texels, so the sum is
+    // exact to the map's resolution, at 1-17 M lobe terms for the six levels of 1024 x 512.
+    // The smoother levels sample theirs (mode 0): a mip fine enough for them would cost 10x
+    // more, and their weight (N.L) is the one the view's lobe and the level interpolation
+    // were fitted on (docs/quality.md: D G1 there made gold r0.3 worse under every map).
+    int src = 0;
+    while (src + 1 < int(chain.levels.size()) && chain.levels[src][1] > t[1]) ++src;
+    auto added = roughness > kExactPrefilterRoughness
+                     ? add({t[0], t[1], t[2], 2}, no_samples, src, roughness * roughness)
+                     : add({t[0], t[1], t[2], 0},
+                           prefilter_sample_table(chain, roughness, settings.samples), 0, 0.0f);
     if (!added) return added.error();
   }
-  const float irradiance_info[4] = {float(chain.levels.size()), 0, 0, 0};
-  auto added = add({layout.irradiance[0], iw, ih, 1},
-                   std::vector<float>(irradiance_info, irradiance_info + 4));
+  auto added = add({layout.irradiance[0], iw, ih, 1}, no_samples, irr_source, 0.0f);
   if (!added) return added.error();
   auto status = device.run(dispatches);
   if (!status) return status.error();

@@ -34,6 +34,11 @@ struct MipChain {
 };
 MipChain build_mip_chain(const EnvironmentImage& image, int max_base_width);
 
+// Specular levels rougher than this are prefiltered by summing the GGX lobe at V = N, weight
+// D(h) G1(L), over every texel of a small mip (prefilter.comp mode 2); the smoother ones by
+// importance sampling (mode 0, weight N.L; prefilter_sample_table).
+constexpr float kExactPrefilterRoughness = 0.5f;
+
 // One specular level's GGX samples as prefilter.comp reads them after the source's 16 level
 // records (texels of 4 floats): (source level count, groups, 1 / summed weight, 0), one texel
 // per group of samples that read the same source level (level, first texel, end, 0), then per

@@ -11,6 +11,12 @@
 //  mode 1, irradiance: cosine-weighted mean radiance (E / pi) by brute force over a small source
 //          level, weighted by each texel's exact solid angle. No spherical harmonics: a tiny bright
 //          sun cannot ring into negative values.
+//  mode 2, a rough specular level: mode 0's lobe by brute force over a small source level, as
+//          mode 1: each texel weighted by what the lobe gives it at V = N, D(h) G1(L) / 4 (F left
+//          to the albedo), times its solid angle. Importance samples of so wide a lobe read
+//          coarse source levels at a few hundred fixed directions per texel, and a small bright
+//          sun fell between them (qwantani); and mode 0's N.L weight, narrower than G1(L), made
+//          such a lobe too dark where the map is brighter toward the horizon (docs/quality.md).
 #include "bindings.glsl"
 #include "sampling.glsl"
 
@@ -28,8 +34,9 @@ layout(binding = BINDING_PREFILTER_SOURCE_LAYOUT) uniform samplerBuffer source_l
 ivec4 source_level(int i) { return ivec4(texelFetch(source_layout, i)); }
 layout(push_constant) uniform Push {
   ivec4 target;      // (first texel, width, height, mode)
-  int irradiance_source;  // source level used by mode 1
-  int pad[3];
+  int source;        // the source level of modes 1 and 2
+  float alpha;       // mode 2: the level's GGX alpha
+  int pad[2];
 } pc;
 
 #include "equirect.glsl"
@@ -52,7 +59,7 @@ vec3 prefilter_specular(vec3 n) {
 }
 
 vec3 prefilter_irradiance(vec3 n) {
-  ivec4 src = source_level(pc.irradiance_source);
+  ivec4 src = source_level(pc.source);
   vec3 sum = vec3(0.0);
   float weight = 0.0;
   for (int y = 0; y < src.z; ++y) {
@@ -71,11 +78,38 @@ vec3 prefilter_irradiance(vec3 n) {
   return weight > 0.0 ? sum / weight : vec3(0.0);
 }
 
+vec3 prefilter_specular_exact(vec3 n) {
+  ivec4 src = source_level(pc.source);
+  float a2 = pc.alpha * pc.alpha;
+  vec3 sum = vec3(0.0);
+  float weight = 0.0;
+  for (int y = 0; y < src.z; ++y) {
+    float theta0 = PI * float(y) / float(src.z);
+    float theta1 = PI * float(y + 1) / float(src.z);
+    float solid_angle = (TWO_PI / float(src.y)) * (cos(theta0) - cos(theta1));
+    for (int x = 0; x < src.y; ++x) {
+      vec3 l = equirect_to_direction(vec2((float(x) + 0.5) / float(src.y),
+                                          (float(y) + 0.5) / float(src.z)));
+      float nl = dot(n, l);
+      if (nl <= 0.0) continue;
+      // V = N: N.H^2 = (1 + N.L) / 2.
+      float d = 0.5 * (1.0 + nl) * (a2 - 1.0) + 1.0;
+      float g1 = 2.0 * nl / (nl + sqrt(a2 + (1.0 - a2) * nl * nl));
+      float w = a2 / (d * d) * g1 * solid_angle;  // D G1 / 4 dOmega, without the constant 1 / (4 pi)
+      sum += env_texel(src, x, y) * w;
+      weight += w;
+    }
+  }
+  return weight > 0.0 ? sum / weight : vec3(0.0);
+}
+
 void main() {
   ivec2 id = ivec2(gl_GlobalInvocationID.xy);
   if (id.x >= pc.target.y || id.y >= pc.target.z) return;
   vec3 n = equirect_to_direction(vec2((float(id.x) + 0.5) / float(pc.target.y),
                                       (float(id.y) + 0.5) / float(pc.target.z)));
-  vec3 c = pc.target.w == 0 ? prefilter_specular(n) : prefilter_irradiance(n);
+  vec3 c = pc.target.w == 0   ? prefilter_specular(n)
+          : pc.target.w == 1 ? prefilter_irradiance(n)
+                             : prefilter_specular_exact(n);
   target_texels[pc.target.x + id.y * pc.target.y + id.x] = vec4(c, 1.0);
 }

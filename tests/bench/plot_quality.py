@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Plots the quality ladder: error against time per swatch, one line per panel material, one
-panel per environment x material model. Usage: plot_quality.py docs/quality.csv docs/quality.png
-(needs python3-matplotlib: deploy/install-deps.sh --bench)."""
+panel per environment x material model, with the peers' points. Usage: plot_quality.py
+docs/quality.csv docs/quality.png (needs python3-matplotlib: deploy/install-deps.sh --bench)."""
 import csv
 import sys
 from collections import defaultdict
@@ -10,6 +10,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+# The peers as ../shared/research/peers.md measured them on a machine like ours: marginal time
+# per swatch (end to end, not render alone) and error against their own reference (Cycles at
+# 1024 spp), on its shared scene: not the same yardstick as our points, hence labelled apart.
+PEERS = [
+    ("three.js r187", 48, 4.8),
+    ("Cycles 16 spp", 1130, 5.1),
+    ("Cycles 64 spp", 3900, 1.6),
+    ("Cycles 256 spp", 18000, 0.42),
+]
 
 rows = list(csv.DictReader(open(sys.argv[1])))
 groups = defaultdict(lambda: defaultdict(list))
@@ -25,6 +35,10 @@ for ax, key in zip(axes[0], keys):
         for p, x, y in zip(pts, xs, ys):
             if material == sorted(groups[key])[0]:
                 ax.annotate(p["preset"], (x, y), textcoords="offset points", xytext=(4, 6), fontsize=8)
+    for i, (label, ms, err) in enumerate(PEERS):
+        ax.plot([ms], [err], marker="x", color="black", markersize=7, linestyle="none",
+                label="peers (vs Cycles 1024 spp, their own reference)" if i == 0 else None)
+        ax.annotate(label, (ms, err), textcoords="offset points", xytext=(4, -10), fontsize=7)
     ax.axhline(1.0, color="grey", linestyle="--", linewidth=0.8)
     ax.set_xscale("log")
     ax.set_yscale("log")

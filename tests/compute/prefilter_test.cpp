@@ -81,15 +81,18 @@ TEST(Prefilter, SamplesFurtherFromTheAxisReadCoarserLevels) {
   EXPECT_GE(z_level.front().second, z_level.back().second + 2) << "the tail reads coarser levels";
 }
 
-// With radiance 1 + d.y, a level prefiltered about n (weights D(h) N.L over L, V = N) is
-// 1 + n.y mu, mu the weighted mean of N.L: integrated here over the half-vector's angle.
-double weighted_mean_cos(double alpha) {
+// With radiance 1 + d.y, a level prefiltered about n is 1 + n.y mu, mu the weighted mean of N.L
+// over its lobe at V = N: weights D(h) N.L over L for a sampled level, D(h) G1(L) for a summed
+// one (roughness > kExactPrefilterRoughness). Integrated here over the half-vector's angle.
+double weighted_mean_cos(double alpha, bool summed) {
   const int steps = 200000;
   double num = 0, den = 0;
   for (int i = 0; i < steps; ++i) {
     const double th = (i + 0.5) / steps * (M_PI / 4);  // N.L = cos 2 th > 0
     const double c = std::cos(th), a2 = alpha * alpha, d = c * c * (a2 - 1) + 1;
-    const double w = a2 / (M_PI * d * d) * c * std::sin(th) * std::cos(2 * th);
+    const double nl = std::cos(2 * th);
+    const double g1 = 2 * nl / (nl + std::sqrt(a2 + (1 - a2) * nl * nl));
+    const double w = a2 / (M_PI * d * d) * c * std::sin(th) * (summed ? g1 : nl);
     num += w * std::cos(2 * th);
     den += w;
   }
@@ -107,7 +110,7 @@ TEST(Prefilter, LevelsOfALinearMapMatchTheClosedForm) {
   const auto* layout = env->layout->as<GpuEnvLayout>();
   const float* texels = env->texels->as<float>();
   for (int level = 1; level < 6; ++level) {
-    const double r = level / 5.0, mu = weighted_mean_cos(r * r);
+    const double r = level / 5.0, mu = weighted_mean_cos(r * r, r > kExactPrefilterRoughness);
     const auto l = layout->spec[level];
     double worst = 0;
     for (int y = 0; y < l[2]; ++y)
@@ -116,8 +119,9 @@ TEST(Prefilter, LevelsOfALinearMapMatchTheClosedForm) {
         const double got = texels[(std::size_t(l[0]) + std::size_t(y) * l[1] + x) * 4];
         worst = std::max(worst, std::abs(got - (1 + ny * mu)));
       }
-    // The map is linear in d.y within each texel only to O(texel^2), and 1024 samples leave a
-    // quadrature error: both well below 1 % of the radiance (which is 0 to 2).
+    // The map is linear in d.y within each texel only to O(texel^2), 1024 samples leave a
+    // quadrature error and a summed level's mip is coarse: all well below 1 % of the radiance
+    // (which is 0 to 2).
     EXPECT_LT(worst, 0.01) << "level " << level << ", mu " << mu;
   }
 }
