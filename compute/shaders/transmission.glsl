@@ -145,7 +145,17 @@ vec3 trace_through_sphere(vec3 p, vec3 n, vec3 v, float ior, float alpha, vec3 s
     }
 #else
     float f = fresnel_dielectric(cos_i, ior);  // the sheet, entered from inside the ball
+#if defined(TRANSMISSION_FILTERED_EXIT)
+    // The split-sum kernels (which define TRANSMISSION_FILTERED_EXIT and scene_radiance_lobe)
+    // read the whole exit lobe instead of one sampled direction of it: through_sheet mirrors a
+    // reflection about the microfacet through the sheet's plane, so the lobe is exactly a GGX
+    // reflection lobe of the same roughness about d, which the prefiltered levels hold. Measured
+    // (docs/quality.md, glass): thin-walled r0.2 at preview 8.72 -> 4.66 under studio.
+    radiance += weight * (1.0 - f) * (alpha > 0.0 ? scene_radiance_lobe(q, d, sqrt(alpha))
+                                                  : scene_radiance(q, d));
+#else
     radiance += weight * (1.0 - f) * scene_radiance(q, through_sheet(d, mi, nq, alpha));
+#endif
 #endif
     weight *= f;
     vec3 r = reflect(d, mi);

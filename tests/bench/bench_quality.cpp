@@ -410,6 +410,8 @@ int main(int argc, char** argv) {
       if (key == "specular_levels") q.specular_levels = int(v);
       if (key == "prefilter_samples") q.prefilter_samples = int(v);
       if (key == "env_width") q.env_width = int(v);
+      if (key == "transmission_samples") q.transmission_samples = int(v);
+      if (key == "bounces") q.bounces = int(v);
     }
   }
   bool rings = false;

@@ -143,5 +143,42 @@ TEST(PreviewAccuracy, PreviewIsNearMonteCarloOnSmoothAndRoughMetalsUnderStudio) 
   }
 }
 
+// The split sum and Monte Carlo of `job` at 64 x 64 under studio, black around the sphere:
+// the 8-bit RMSE between them (Monte Carlo: 1024 samples, the final rung's integrator).
+double preview_vs_monte_carlo(const compute::SwatchJob& job, api::Model model) {
+  compute::RenderSettings s;
+  s.size = 64;
+  s.model = model;
+  s.background.kind = api::Background::Kind::Color;
+  s.background.srgb = {0, 0, 0};
+  s.want_linear = false;
+  s.quality = *api::quality_preset("preview");
+  const auto preview = render_or_die({job}, s);
+  s.quality = *api::quality_preset("final");
+  s.quality.samples = 1024;
+  s.quality.target_error = 0;
+  const auto mc = render_or_die({job}, s);
+  return rmse8(preview.display.at(0), mc.display.at(0));
+}
+
+// model=gltf has no multiple-scattering term to hide the rough levels' weighting: with N.L
+// weights (narrower than the lobe's G1) gold r1 came out 2.3/255 too dark at the centre and
+// 5.94 in all against the reference (docs/quality.md, "The rough levels"); this test measured
+// 5.18 with N.L weights and 2.83 with the D G1 sum.
+TEST(PreviewAccuracy, ARoughMetalUnderTheGltfModelIsNearMonteCarlo) {
+  api::Material gold_r1 = plain_material(1.0f, 1.0f, 1.0f);
+  gold_r1.base_color = {1.0f, 0.77f, 0.34f, 1.0f};
+  EXPECT_LT(preview_vs_monte_carlo({gold_r1, 1.5}, api::Model::Gltf), 4.0);
+}
+
+// A thin-walled rough sheet's exit lobe is a GGX reflection lobe mirrored through the sheet, so
+// the split sum reads it whole from the prefiltered levels (transmission.glsl) instead of the
+// 16 sampled directions it was noisy with: this test measured 8.13 before and 4.34 after.
+TEST(PreviewAccuracy, ThinWalledRoughGlassIsNearMonteCarlo) {
+  api::Material sheet = plain_material(1.0f, 0.0f, 0.2f);
+  sheet.transmission = 1.0f;
+  EXPECT_LT(preview_vs_monte_carlo({sheet, 1.5}, api::Model::Physical), 6.0);
+}
+
 }  // namespace
 }  // namespace swatchd::test
