@@ -412,6 +412,7 @@ int main(int argc, char** argv) {
       if (key == "env_width") q.env_width = int(v);
       if (key == "transmission_samples") q.transmission_samples = int(v);
       if (key == "bounces") q.bounces = int(v);
+      if (key == "irradiance_width") q.irradiance_width = int(v);
     }
   }
   bool rings = false;

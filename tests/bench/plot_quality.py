@@ -25,9 +25,15 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 groups = defaultdict(lambda: defaultdict(list))
 for r in rows:
     groups[(r["environment"], r["model"])][r["material"]].append(r)
-keys = sorted(groups)
-fig, axes = plt.subplots(1, len(keys), figsize=(6 * len(keys), 5.5), squeeze=False)
-for ax, key in zip(axes[0], keys):
+# One row per environment (in the CSV's order), one column per material model.
+envs = list(dict.fromkeys(r["environment"] for r in rows))
+models = list(dict.fromkeys(r["model"] for r in rows))
+fig, axes = plt.subplots(len(envs), len(models), figsize=(6.5 * len(models), 5 * len(envs)),
+                         squeeze=False)
+for ax, key in [(axes[i][j], (e, m)) for i, e in enumerate(envs) for j, m in enumerate(models)]:
+    if key not in groups:
+        ax.set_visible(False)
+        continue
     for material, pts in sorted(groups[key].items()):
         xs = [float(p["ms_per_swatch_batch"]) for p in pts]
         ys = [max(float(p["rmse_8bit"]), 1e-3) for p in pts]
