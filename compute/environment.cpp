@@ -117,6 +117,45 @@ double row_solid_angle(int y, int w, int h) {
   return (2.0 * kPi / w) * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
 }
 
+// For each texel of chain level `source`, what prefilter.comp's irradiance (mode 1) sums: per
+// colour channel the radiance-weighted vector solid angle of the level-0 texels inside it,
+// V_c = Sum L_c Int d dOmega, and the plain one, A = Sum Int d dOmega, as three texels
+// (V_r, A.x), (V_g, A.y), (V_b, A.z). Over a texel wholly above the horizon of n,
+// Int L max(0, n.d) dOmega is then exactly n.V for a map constant over each level-0 texel,
+// wherever a small sun lies inside the coarse texel: a sum with the cosine taken at the
+// coarse texel's centre converged only to first order in its size (docs/quality.md). The
+// integrals over a texel are in closed form: d = (sin t sin p, cos t, -sin t cos p),
+// dOmega = sin t dt dp.
+std::vector<float> irradiance_moments(const MipChain& chain, int source) {
+  const int w0 = chain.levels[0][1], h0 = chain.levels[0][2];
+  const int ws = chain.levels[source][1], hs = chain.levels[source][2];
+  std::vector<double> acc(std::size_t(ws) * hs * 12, 0.0);
+  std::vector<double> px(w0), pz(w0);  // Int sin p dp and -Int cos p dp over column x
+  for (int x = 0; x < w0; ++x) {
+    const double p0 = (double(x) / w0 - 0.5) * 2 * kPi, p1 = (double(x + 1) / w0 - 0.5) * 2 * kPi;
+    px[x] = std::cos(p0) - std::cos(p1);
+    pz[x] = -(std::sin(p1) - std::sin(p0));
+  }
+  const double dp = 2 * kPi / w0;
+  for (int y = 0; y < h0; ++y) {
+    const double t0 = kPi * y / h0, t1 = kPi * (y + 1) / h0;
+    const double i_ss = 0.5 * (t1 - t0) - 0.25 * (std::sin(2 * t1) - std::sin(2 * t0));  // sin^2
+    const double i_c = 0.5 * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0));
+    const int cy = std::min(hs - 1, y * hs / h0);
+    for (int x = 0; x < w0; ++x) {
+      const double a[3] = {i_ss * px[x], i_c * dp, i_ss * pz[x]};
+      const float* l =
+          &chain.texels[(std::size_t(chain.levels[0][0]) + std::size_t(y) * w0 + x) * 4];
+      double* o = &acc[(std::size_t(cy) * ws + std::min(ws - 1, x * ws / w0)) * 12];
+      for (int c = 0; c < 3; ++c) {
+        for (int k = 0; k < 3; ++k) o[c * 4 + k] += double(l[c]) * a[k];
+        o[c * 4 + 3] += a[c];
+      }
+    }
+  }
+  return std::vector<float>(acc.begin(), acc.end());
+}
+
 }  // namespace
 
 const std::vector<std::string>& builtin_environment_names() {
@@ -377,7 +416,7 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   auto kernel = device.kernel("prefilter.comp", {}, {kWorkgroup, sizeof(Push), {}});
   if (!kernel) return kernel.error();
   // prefilter.comp's source_layout texels, one buffer per dispatch: the source's level records,
-  // then the level's samples (prefilter_sample_table; none for the irradiance).
+  // then the level's samples (prefilter_sample_table), or the irradiance's texel moments.
   std::vector<float> level_records(std::size_t(4) * 16, 0.0f);
   for (std::size_t i = 0; i < chain.levels.size(); ++i)
     for (int c = 0; c < 4; ++c) level_records[i * 4 + c] = float(chain.levels[i][c]);
@@ -421,7 +460,10 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
                            prefilter_sample_table(chain, roughness, settings.samples), 0, 0.0f);
     if (!added) return added.error();
   }
-  auto added = add({layout.irradiance[0], iw, ih, 1}, no_samples, irr_source, 0.0f);
+  std::vector<float> moments = no_samples;
+  const std::vector<float> m = irradiance_moments(chain, irr_source);
+  moments.insert(moments.end(), m.begin(), m.end());
+  auto added = add({layout.irradiance[0], iw, ih, 1}, moments, irr_source, 0.0f);
   if (!added) return added.error();
   auto status = device.run(dispatches);
   if (!status) return status.error();

@@ -9,8 +9,12 @@
 //          between the two around its footprint), grouped by level; a texel turns each into its
 //          frame and reads one bilinear lookup there.
 //  mode 1, irradiance: cosine-weighted mean radiance (E / pi) by brute force over a small source
-//          level, weighted by each texel's exact solid angle. No spherical harmonics: a tiny bright
-//          sun cannot ring into negative values.
+//          level. Each source texel brings n.V per channel, V its radiance-weighted vector solid
+//          angle over the level-0 texels inside it (the host's irradiance_moments, after the
+//          info texel: (V_r, A.x), (V_g, A.y), (V_b, A.z)), clamped at 0; normalised by the same
+//          sum of n.A, A its plain vector solid angle, so that a uniform map is exact. Exact for
+//          the texels above n's horizon, wherever a sun lies inside them. No spherical
+//          harmonics: a tiny bright sun cannot ring into negative values.
 //  mode 2, a rough specular level: mode 0's lobe by brute force over a small source level, as
 //          mode 1: each texel weighted by what the lobe gives it at V = N, D(h) G1(L) / 4 (F left
 //          to the albedo), times its solid angle. Importance samples of so wide a lobe read
@@ -62,17 +66,12 @@ vec3 prefilter_irradiance(vec3 n) {
   ivec4 src = source_level(pc.source);
   vec3 sum = vec3(0.0);
   float weight = 0.0;
-  for (int y = 0; y < src.z; ++y) {
-    float theta0 = PI * float(y) / float(src.z);
-    float theta1 = PI * float(y + 1) / float(src.z);
-    float solid_angle = (TWO_PI / float(src.y)) * (cos(theta0) - cos(theta1));
-    for (int x = 0; x < src.y; ++x) {
-      vec3 dir = equirect_to_direction(vec2((float(x) + 0.5) / float(src.y),
-                                            (float(y) + 0.5) / float(src.z)));
-      float w = max(dot(n, dir), 0.0) * solid_angle;
-      sum += env_texel(src, x, y) * w;
-      weight += w;
-    }
+  for (int i = 0; i < src.y * src.z; ++i) {
+    vec4 r = texelFetch(source_layout, 17 + 3 * i);
+    vec4 g = texelFetch(source_layout, 18 + 3 * i);
+    vec4 b = texelFetch(source_layout, 19 + 3 * i);
+    sum += max(vec3(dot(n, r.xyz), dot(n, g.xyz), dot(n, b.xyz)), vec3(0.0));
+    weight += max(dot(n, vec3(r.w, g.w, b.w)), 0.0);
   }
   // Normalising by the summed weight (not by pi) makes a uniform environment exact.
   return weight > 0.0 ? sum / weight : vec3(0.0);

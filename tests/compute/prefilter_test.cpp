@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "compute/environment.hpp"
@@ -124,6 +125,57 @@ TEST(Prefilter, LevelsOfALinearMapMatchTheClosedForm) {
     // (which is 0 to 2).
     EXPECT_LT(worst, 0.01) << "level " << level << ", mu " << mu;
   }
+}
+
+// A sun of one texel of a 256 x 128 map, away from its coarse texel's centre: the irradiance
+// level (16 x 8 here, summed over the 16 x 8 mip, 22.5-degree texels) is (1/pi) L Omega
+// max(0, n.d) wherever the sun is well above n's horizon, exactly as the map holds it. The sum
+// with the cosine at the coarse texel's centre was first order in the texel (docs/quality.md:
+// 3.3/255 on every dielectric under qwantani): this test measured its worst at 7.5 % of the
+// largest value, and 1.5 % with the texels' vector solid angles.
+TEST(Prefilter, TheIrradianceOfASmallSunDoesNotDependOnTheMip) {
+  EnvironmentImage img;
+  img.width = 256;
+  img.height = 128;
+  img.key = "test:prefilter:sun";
+  img.rgb.assign(std::size_t(img.width) * img.height * 3, 0.0f);
+  const int sx = 181, sy = 37;  // inside coarse texel (11, 2), off its centre
+  const double radiance = 1000.0;
+  for (int c = 0; c < 3; ++c) img.rgb[(std::size_t(sy) * img.width + sx) * 3 + c] = float(radiance);
+  PrefilterSettings p;
+  p.max_base_width = 256;
+  p.specular_levels = 2;
+  p.samples = 16;
+  p.irradiance_width = 16;
+  auto env = prefilter_environment(probe_device(), img, p);
+  ASSERT_TRUE(env) << env.error().detail;
+  const auto l = env->layout->as<GpuEnvLayout>()->irradiance;
+  ASSERT_EQ(l[1], 16);
+  const float* texels = env->texels->as<float>();
+  auto direction = [](double u, double v) {
+    const double phi = (u - 0.5) * 2 * M_PI, theta = v * M_PI;
+    return std::array<double, 3>{std::sin(theta) * std::sin(phi), std::cos(theta),
+                                 -std::sin(theta) * std::cos(phi)};
+  };
+  const auto sun = direction((sx + 0.5) / img.width, (sy + 0.5) / img.height);
+  const double omega = (2 * M_PI / img.width) *
+                       (std::cos(M_PI * sy / img.height) - std::cos(M_PI * (sy + 1) / img.height));
+  double worst = 0, peak = 0;
+  int checked = 0;
+  for (int y = 0; y < l[2]; ++y)
+    for (int x = 0; x < l[1]; ++x) {
+      const auto n = direction((x + 0.5) / l[1], (y + 0.5) / l[2]);
+      const double cos_sun = n[0] * sun[0] + n[1] * sun[1] + n[2] * sun[2];
+      if (cos_sun < 0.3) continue;  // the sun's coarse texel wholly above n's horizon
+      const double want = radiance * omega * cos_sun / M_PI;
+      const double got = texels[(std::size_t(l[0]) + std::size_t(y) * l[1] + x) * 4];
+      worst = std::max(worst, std::abs(got - want));
+      peak = std::max(peak, want);
+      ++checked;
+    }
+  ASSERT_GT(checked, 20);
+  // What is left: the normalisation by the summed n.A, approximate over the horizon's texels.
+  EXPECT_LT(worst, 0.03 * peak) << "worst " << worst << " of " << peak;
 }
 
 }  // namespace
