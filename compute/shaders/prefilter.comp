@@ -15,9 +15,9 @@
 //          sum of n.A, A its plain vector solid angle, so that a uniform map is exact. Exact for
 //          the texels above n's horizon, wherever a sun lies inside them. No spherical
 //          harmonics: a tiny bright sun cannot ring into negative values.
-//  mode 2, a rough specular level: mode 0's lobe by brute force over a small source level, as
-//          mode 1: each texel weighted by what the lobe gives it at V = N, D(h) G1(L) / 4 (F left
-//          to the albedo), times its solid angle. Importance samples of so wide a lobe read
+//  mode 2, a rough specular level: mode 0's lobe by brute force over a small source level:
+//          each texel, at its centre, weighted by what the lobe gives it at V = N, D(h) G1(L) / 4
+//          (F left to the albedo), times its solid angle. Importance samples of so wide a lobe read
 //          coarse source levels at a few hundred fixed directions per texel, and a small bright
 //          sun fell between them (qwantani); and mode 0's N.L weight, narrower than G1(L), made
 //          such a lobe too dark where the map is brighter toward the horizon (docs/quality.md).
@@ -62,14 +62,16 @@ vec3 prefilter_specular(vec3 n) {
   return groups > 0 ? sum * info.z : env_bilinear(source_level(0), n);
 }
 
+const int FIRST_MOMENT = 17;  // mode 1: after the 16 level records and the info texel
+
 vec3 prefilter_irradiance(vec3 n) {
   ivec4 src = source_level(pc.source);
   vec3 sum = vec3(0.0);
   float weight = 0.0;
   for (int i = 0; i < src.y * src.z; ++i) {
-    vec4 r = texelFetch(source_layout, 17 + 3 * i);
-    vec4 g = texelFetch(source_layout, 18 + 3 * i);
-    vec4 b = texelFetch(source_layout, 19 + 3 * i);
+    vec4 r = texelFetch(source_layout, FIRST_MOMENT + 3 * i);
+    vec4 g = texelFetch(source_layout, FIRST_MOMENT + 3 * i + 1);
+    vec4 b = texelFetch(source_layout, FIRST_MOMENT + 3 * i + 2);
     sum += max(vec3(dot(n, r.xyz), dot(n, g.xyz), dot(n, b.xyz)), vec3(0.0));
     weight += max(dot(n, vec3(r.w, g.w, b.w)), 0.0);
   }
