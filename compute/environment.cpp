@@ -156,6 +156,13 @@ std::vector<float> irradiance_moments(const MipChain& chain, int source) {
   return std::vector<float>(acc.begin(), acc.end());
 }
 
+// The first level of the chain no wider than `width` texels (the last if none is).
+int first_level_no_wider(const MipChain& chain, int width) {
+  int i = 0;
+  while (i + 1 < int(chain.levels.size()) && chain.levels[i][1] > width) ++i;
+  return i;
+}
+
 }  // namespace
 
 const std::vector<std::string>& builtin_environment_names() {
@@ -364,9 +371,7 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   }
   // The irradiance source: the first mip no wider than the irradiance level.
   const int irr_width = std::clamp(settings.irradiance_width, 8, 256);
-  int irr_source = 0;
-  while (irr_source + 1 < int(chain.levels.size()) && chain.levels[irr_source][1] > irr_width)
-    ++irr_source;
+  const int irr_source = first_level_no_wider(chain, irr_width);
   const int iw = std::min(irr_width, chain.levels[0][1]), ih = std::max(1, iw / 2);
   layout.irradiance = {next, iw, ih, 0};
   next += iw * ih;
@@ -446,16 +451,15 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   for (int i = 1; i < levels; ++i) {
     auto t = layout.spec[i];
     const float roughness = float(i) / float(levels - 1);
-    // A rough level sums its lobe over every texel of the first mip no wider than twice the
-    // level (prefilter.comp mode 2): the lobe spans tens of that mip's texels, so the sum is
-    // exact to the map's resolution, at 1-17 M lobe terms for the six levels of 1024 x 512.
+    // A rough level sums its lobe over every texel of the first mip no wider than the level
+    // (prefilter.comp mode 2): the lobe spans tens of that mip's texels, so the sum is exact to
+    // the map's resolution, at about 4.7 M lobe terms for the six levels of 1024 x 512.
     // The smoother levels sample theirs (mode 0): a mip fine enough for them would cost 10x
     // more, and their weight (N.L) is the one the view's lobe and the level interpolation
     // were fitted on (docs/quality.md: D G1 there made gold r0.3 worse under every map).
-    int src = 0;
-    while (src + 1 < int(chain.levels.size()) && chain.levels[src][1] > t[1]) ++src;
     auto added = roughness > kExactPrefilterRoughness
-                     ? add({t[0], t[1], t[2], 2}, no_samples, src, roughness * roughness)
+                     ? add({t[0], t[1], t[2], 2}, no_samples, first_level_no_wider(chain, t[1]),
+                           roughness * roughness)
                      : add({t[0], t[1], t[2], 0},
                            prefilter_sample_table(chain, roughness, settings.samples), 0, 0.0f);
     if (!added) return added.error();

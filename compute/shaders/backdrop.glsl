@@ -17,12 +17,22 @@ vec3 backdrop(int background, vec3 o, vec3 d, float spread) {
   return vec3(0.0);
 }
 
+// Whether a ray leaving the sphere along d sees the backdrop plane (checker and pattern only).
+bool sees_backdrop_plane(int background, vec3 d) {
+  return (background == BACKGROUND_CHECKER || background == BACKGROUND_PATTERN) && d.z < -1e-6;
+}
+
 // Seen by a ray leaving the sphere (through it, after refraction): the backdrop plane where the
 // ray reaches it, the environment everywhere else (and always, for matte and environment).
 vec3 scene_radiance_for(int background, vec3 o, vec3 d) {
-  bool plane = (background == BACKGROUND_CHECKER || background == BACKGROUND_PATTERN) && d.z < -1e-6;
-  if (!plane) return env_radiance(d);
-  return background == BACKGROUND_CHECKER ? checker_backdrop(o, d, 0.0) : pattern_backdrop(o, d, 0.0);
+  return sees_backdrop_plane(background, d) ? backdrop(background, o, d, 0.0) : env_radiance(d);
+}
+
+// The same over a lobe about d as wide as a GGX reflection lobe of `roughness` (a rough exit):
+// the prefiltered environment, or the plane filtered over the lobe's full width at half maximum.
+vec3 scene_lobe_radiance_for(int background, vec3 o, vec3 d, float roughness) {
+  return sees_backdrop_plane(background, d) ? backdrop(background, o, d, 2.6 * roughness * roughness)
+                                            : env_specular(d, d, roughness, 0.0);
 }
 
 #endif

@@ -86,13 +86,8 @@ layout(push_constant) uniform Push {
 #include "layers.glsl"
 
 vec3 scene_radiance(vec3 o, vec3 d) { return scene_radiance_for(BACKGROUND, o, d); }
-// What a rough exit interface's lobe (as wide as a GGX reflection lobe of `roughness`) sees
-// about d: the prefiltered environment, or the backdrop filtered over the lobe's width.
 vec3 scene_radiance_lobe(vec3 o, vec3 d, float roughness) {
-  bool plane = (BACKGROUND == BACKGROUND_CHECKER || BACKGROUND == BACKGROUND_PATTERN) && d.z < -1e-6;
-  if (!plane) return env_specular(d, d, roughness, 0.0);
-  float spread = 2.6 * roughness * roughness;  // the lobe's full width at half maximum
-  return BACKGROUND == BACKGROUND_CHECKER ? checker_backdrop(o, d, spread) : pattern_backdrop(o, d, spread);
+  return scene_lobe_radiance_for(BACKGROUND, o, d, roughness);
 }
 #define TRANSMISSION_FILTERED_EXIT
 #include "transmission.glsl"

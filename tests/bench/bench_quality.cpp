@@ -314,7 +314,7 @@ std::string targets_report(const std::vector<api::Quality>& presets,
 }
 
 int main(int argc, char** argv) {
-  std::string shared = "../shared", out = "docs", cache, only;
+  std::string shared = "../shared", out = "docs", cache, only, panel_name = "opaque";
   std::vector<std::string> sets, env_names;
   int error_size = 96, runs = 3, time_size = 256;
   for (int i = 1; i + 1 < argc; ++i) {
@@ -332,6 +332,8 @@ int main(int argc, char** argv) {
       only = argv[++i];
     else if (!std::strcmp(argv[i], "--set"))
       sets.push_back(argv[++i]);
+    else if (!std::strcmp(argv[i], "--panel"))
+      panel_name = argv[++i];
     else if (!std::strcmp(argv[i], "--env"))
       env_names.push_back(argv[++i]);
   }
@@ -345,9 +347,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "no renderer: %s\n", renderer.error().detail.c_str());
     return 1;
   }
-  std::string panel_name = "opaque";
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--panel")) panel_name = argv[i + 1];
   if (panel_name != "opaque" && panel_name != "glass") {
     std::fprintf(stderr, "--panel: opaque or glass\n");
     return 2;
