@@ -31,6 +31,11 @@ const std::vector<Quality>& quality_presets() {
     // Four environment samples per path: under the warehouse map (64 x 64, physical) the worst
     // panel error fell from 11.45 to 6.54/255 for 1.5x the CPU time (docs/quality.md).
     balanced.light_samples = 4;
+    // Opaque variants by the texel quadrature instead (glass keeps the 64 samples above): worst
+    // panel error 1.16 / 4.48 / 1.93 against Monte Carlo's 2.13 / 6.54 / 2.58 under studio, the
+    // warehouse and qwantani, in about the same time (docs/quality.md, "The texel quadrature").
+    balanced.quadrature_tolerance = 0.03;
+    balanced.quadrature_rays = 16;
 
     Quality final_q;
     final_q.preset = "final";
@@ -81,6 +86,8 @@ nlohmann::json quality_json(const Quality& q) {
       {"light_samples", q.light_samples},
       {"filtered_samples", q.filtered_samples},
       {"filtered_rays", q.filtered_rays},
+      {"quadrature_tolerance", q.quadrature_tolerance},
+      {"quadrature_rays", q.quadrature_rays},
       {"bounces", q.bounces},
       {"transmission_samples", q.transmission_samples},
       {"seed", q.seed}};

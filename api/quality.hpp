@@ -52,6 +52,13 @@ struct Quality {
   // `filtered_rays` camera rays per pixel. The other variants keep Monte Carlo. 0 on `reference`.
   int filtered_samples = 0;
   int filtered_rays = 1;
+  // Monte Carlo: > 0 = the texel quadrature (swatch_mc.comp, shade_quadrature) of the variants it
+  // covers (filtered importance sampling's, and no iridescence), deterministic: the lobe summed
+  // over the map's texels, each refined until its estimated midpoint error is below this share
+  // of the lobe; one camera ray per pixel, up to `quadrature_rays` (a square) toward the
+  // silhouette. It takes precedence over filtered_samples. 0 on `reference`.
+  double quadrature_tolerance = 0;
+  int quadrature_rays = 16;
   // Monte Carlo sequences are seeded: deterministic output. No preset changes it.
   unsigned seed = static_cast<unsigned>(default_integer("seed"));
 };

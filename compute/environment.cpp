@@ -117,6 +117,31 @@ double row_solid_angle(int y, int w, int h) {
   return (2.0 * kPi / w) * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
 }
 
+// Int d dOmega over texel (x, y) of a w x h equirect level, in closed form:
+// d = (sin t sin p, cos t, -sin t cos p), dOmega = sin t dt dp.
+class TexelVectors {
+ public:
+  TexelVectors(int w, int h) : px_(w), pz_(w), ss_(h), c_(h), dp_(2 * kPi / w) {
+    for (int x = 0; x < w; ++x) {
+      const double p0 = (double(x) / w - 0.5) * 2 * kPi, p1 = (double(x + 1) / w - 0.5) * 2 * kPi;
+      px_[x] = std::cos(p0) - std::cos(p1);     // Int sin p dp
+      pz_[x] = -(std::sin(p1) - std::sin(p0));  // -Int cos p dp
+    }
+    for (int y = 0; y < h; ++y) {
+      const double t0 = kPi * y / h, t1 = kPi * (y + 1) / h;
+      ss_[y] = 0.5 * (t1 - t0) - 0.25 * (std::sin(2 * t1) - std::sin(2 * t0));    // Int sin^2 t dt
+      c_[y] = 0.5 * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0));  // Int cos t sin t
+    }
+  }
+  void at(int x, int y, double out[3]) const {
+    out[0] = ss_[y] * px_[x], out[1] = c_[y] * dp_, out[2] = ss_[y] * pz_[x];
+  }
+
+ private:
+  std::vector<double> px_, pz_, ss_, c_;
+  double dp_;
+};
+
 // For each texel of chain level `source`, what prefilter.comp's irradiance (mode 1) sums: per
 // colour channel the radiance-weighted vector solid angle of the level-0 texels inside it,
 // V_c = Sum L_c Int d dOmega, and the plain one, A = Sum Int d dOmega, as three texels
@@ -130,20 +155,12 @@ std::vector<float> irradiance_moments(const MipChain& chain, int source) {
   const int w0 = chain.levels[0][1], h0 = chain.levels[0][2];
   const int ws = chain.levels[source][1], hs = chain.levels[source][2];
   std::vector<double> acc(std::size_t(ws) * hs * 12, 0.0);
-  std::vector<double> px(w0), pz(w0);  // Int sin p dp and -Int cos p dp over column x
-  for (int x = 0; x < w0; ++x) {
-    const double p0 = (double(x) / w0 - 0.5) * 2 * kPi, p1 = (double(x + 1) / w0 - 0.5) * 2 * kPi;
-    px[x] = std::cos(p0) - std::cos(p1);
-    pz[x] = -(std::sin(p1) - std::sin(p0));
-  }
-  const double dp = 2 * kPi / w0;
+  const TexelVectors tv(w0, h0);
   for (int y = 0; y < h0; ++y) {
-    const double t0 = kPi * y / h0, t1 = kPi * (y + 1) / h0;
-    const double i_ss = 0.5 * (t1 - t0) - 0.25 * (std::sin(2 * t1) - std::sin(2 * t0));  // sin^2
-    const double i_c = 0.5 * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0));
     const int cy = std::min(hs - 1, y * hs / h0);
     for (int x = 0; x < w0; ++x) {
-      const double a[3] = {i_ss * px[x], i_c * dp, i_ss * pz[x]};
+      double a[3];
+      tv.at(x, y, a);
       const float* l =
           &chain.texels[(std::size_t(chain.levels[0][0]) + std::size_t(y) * w0 + x) * 4];
       double* o = &acc[(std::size_t(cy) * ws + std::min(ws - 1, x * ws / w0)) * 12];
@@ -154,6 +171,65 @@ std::vector<float> irradiance_moments(const MipChain& chain, int source) {
     }
   }
   return std::vector<float>(acc.begin(), acc.end());
+}
+
+// For each level of the chain, per texel (c, Omega): c the radiance-weighted (by
+// luminance) centroid direction of the level-0 texels inside it, normalised (the geometric one
+// where the texel is black), and Omega its solid angle: what the quadrature integrator reads
+// (swatch_mc.comp, shade_quadrature), which sums f(v, c) L Omega over texels. Where a small
+// sun lies inside a coarse texel, c is its direction: the sum is then exact to first order
+// wherever the lobe varies smoothly over the texel. Levels nest as build_mip_chain halves them
+// (fx = w / w', a leftover odd row or column dropped); the integrals over a level-0 texel are in
+// closed form as in irradiance_moments.
+std::vector<std::vector<float>> mip_centroids(const MipChain& chain) {
+  const int w0 = chain.levels[0][1], h0 = chain.levels[0][2];
+  // Per texel of the current level: luminance-weighted vector, geometric vector, solid angle.
+  struct Sums {
+    double lum[3] = {0, 0, 0}, geo[3] = {0, 0, 0}, omega = 0;
+  };
+  std::vector<Sums> cur(std::size_t(w0) * h0);
+  const TexelVectors tv(w0, h0);
+  for (int y = 0; y < h0; ++y) {
+    const double omega = row_solid_angle(y, w0, h0);
+    for (int x = 0; x < w0; ++x) {
+      const float* l =
+          &chain.texels[(std::size_t(chain.levels[0][0]) + std::size_t(y) * w0 + x) * 4];
+      const double lum = 0.2126 * l[0] + 0.7152 * l[1] + 0.0722 * l[2];
+      double a[3];
+      tv.at(x, y, a);
+      Sums& s = cur[std::size_t(y) * w0 + x];
+      for (int k = 0; k < 3; ++k) s.geo[k] = a[k], s.lum[k] = lum * a[k];
+      s.omega = omega;
+    }
+  }
+  std::vector<std::vector<float>> out(chain.levels.size());
+  int w = w0, h = h0;
+  for (std::size_t i = 0; i < chain.levels.size(); ++i) {
+    const int nw = chain.levels[i][1], nh = chain.levels[i][2];
+    const int fx = w / nw, fy = h / nh;
+    std::vector<Sums> next(std::size_t(nw) * nh);
+    for (int y = 0; y < nh * fy; ++y)
+      for (int x = 0; x < nw * fx; ++x) {
+        const Sums& s = cur[std::size_t(y) * w + x];
+        Sums& d = next[std::size_t(y / fy) * nw + x / fx];
+        for (int k = 0; k < 3; ++k) d.lum[k] += s.lum[k], d.geo[k] += s.geo[k];
+        d.omega += s.omega;
+      }
+    std::vector<float>& o = out[i];
+    o.resize(next.size() * 4);
+    for (std::size_t t = 0; t < next.size(); ++t) {
+      const Sums& s = next[t];
+      const double ll = std::sqrt(s.lum[0] * s.lum[0] + s.lum[1] * s.lum[1] + s.lum[2] * s.lum[2]);
+      const double lg = std::sqrt(s.geo[0] * s.geo[0] + s.geo[1] * s.geo[1] + s.geo[2] * s.geo[2]);
+      const double* v = ll > 1e-30 ? s.lum : s.geo;
+      const double len = ll > 1e-30 ? ll : std::max(lg, 1e-30);
+      for (int k = 0; k < 3; ++k) o[t * 4 + k] = float(v[k] / len);
+      o[t * 4 + 3] = float(s.omega);
+    }
+    cur = std::move(next);
+    w = nw, h = nh;
+  }
+  return out;
 }
 
 // The first level of the chain no wider than `width` texels (the last if none is).
@@ -378,10 +454,15 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   // The box-filtered pyramid of level 0 (filtered importance sampling reads it by footprint):
   // mip[0] is level 0 itself, the coarser levels follow the irradiance level.
   const int mips = std::min<int>(int(chain.levels.size()), int(layout.mip.size()));
+  // Each level's (centroid, solid angle) texels follow the coarser levels: mip[i].w is their
+  // first (level 0's after the irradiance).
   layout.mip[0] = layout.spec[0];
+  layout.mip[0][3] = next;
+  next += chain.levels[0][1] * chain.levels[0][2];
   for (int i = 1; i < mips; ++i) {
-    layout.mip[i] = {next, chain.levels[i][1], chain.levels[i][2], 0};
-    next += chain.levels[i][1] * chain.levels[i][2];
+    const int texels = chain.levels[i][1] * chain.levels[i][2];
+    layout.mip[i] = {next, chain.levels[i][1], chain.levels[i][2], next + texels};
+    next += 2 * texels;
   }
   layout.counts = {levels, mips, 0, 0};
   const int w0 = chain.levels[0][1], h0 = chain.levels[0][2];
@@ -406,10 +487,16 @@ api::Expected<PrefilteredEnvironment> prefilter_environment(Device& device,
   // Level 0 (roughness 0, a perfect mirror) is the source itself.
   std::memcpy(out.texels->data(), chain.texels.data(),
               std::size_t(chain.levels[0][1]) * chain.levels[0][2] * 16);
-  for (int i = 1; i < mips; ++i)
+  const std::vector<std::vector<float>> centroids = mip_centroids(chain);
+  std::memcpy(out.texels->as<float>() + std::size_t(layout.mip[0][3]) * 4, centroids[0].data(),
+              centroids[0].size() * sizeof(float));
+  for (int i = 1; i < mips; ++i) {
     std::memcpy(out.texels->as<float>() + std::size_t(layout.mip[i][0]) * 4,
                 chain.texels.data() + std::size_t(chain.levels[i][0]) * 4,
                 std::size_t(chain.levels[i][1]) * chain.levels[i][2] * 16);
+    std::memcpy(out.texels->as<float>() + std::size_t(layout.mip[i][3]) * 4, centroids[i].data(),
+                centroids[i].size() * sizeof(float));
+  }
 
   struct Push {
     std::array<int, 4> target;

@@ -22,10 +22,11 @@ struct MonteCarloPush {
   std::int32_t size, job_base, background;
   std::uint32_t seed, first_sample, sample_count, batch;
   std::int32_t bounces;
-  std::int32_t slot_base;          // the first job's slot in its chunk's buffers
-  std::int32_t light_samples;      // environment samples per path
-  std::int32_t filtered;           // > 0: filtered importance sampling, lobe samples per ray
-  float lod_bias;                  // filtered importance sampling: added to the pyramid level
+  std::int32_t slot_base;      // the first job's slot in its chunk's buffers
+  std::int32_t light_samples;  // environment samples per path
+  std::int32_t
+      filtered;    // > 0: filtered importance sampling, lobe samples per ray; < 0: quadrature
+  float lod_bias;  // filtered sampling: added to the pyramid level; quadrature: tolerance
   std::array<float, 4> env_frame;  // environment_frame(): world -> the map's frame
 };
 
@@ -98,6 +99,13 @@ bool filtered_variant(const Defines& d) {
          !d.count("FEATURE_ANISOTROPY");
 }
 
+// Camera rays per pixel of the deterministic pass: the quadrature's most (toward the silhouette),
+// or filtered sampling's.
+std::uint32_t deterministic_rays(const api::Quality& q) {
+  return std::uint32_t(q.quadrature_tolerance > 0 ? std::clamp(q.quadrature_rays, 1, 256)
+                                                  : std::clamp(q.filtered_rays, 1, 256));
+}
+
 // Per job of a chunk: the samples taken so far, and whether it still takes more.
 struct SlotState {
   std::uint32_t done = 0;
@@ -135,8 +143,11 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
                             const std::vector<bool>& filtered_chunk,
                             std::chrono::steady_clock::time_point deadline, RenderResult& result,
                             std::chrono::steady_clock::duration& slowest_round) {
-  const int filtered = std::clamp(s.quality.filtered_samples, 0, 1024);
-  const std::uint32_t rays = std::uint32_t(std::clamp(s.quality.filtered_rays, 1, 256));
+  const bool quadrature = s.quality.quadrature_tolerance > 0;
+  const int filtered = quadrature ? -1 : std::clamp(s.quality.filtered_samples, 0, 1024);
+  const float lod_bias =
+      quadrature ? float(std::clamp(s.quality.quadrature_tolerance, 1e-4, 1.0)) : kFilteredLodBias;
+  const std::uint32_t rays = deterministic_rays(s.quality);
   const std::uint64_t pixels = std::uint64_t(s.size) * s.size;
   std::uint64_t work = 0;  // lobe samples per ray over the covered chunks, in Monte Carlo samples
   for (std::size_t k = 0; k < chunks.size(); ++k)
@@ -144,7 +155,9 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
   if (work == 0) return api::ok_status();
   // A lobe sample costs about a fifth of a Monte Carlo sample (one BSDF and four environment
   // samples with their CDF searches).
-  work = std::max<std::uint64_t>(1, work * std::uint64_t(filtered + std::max(filtered / 4, 4)) / 5);
+  // A quadrature ray costs about what 300 lobe samples do (docs/quality.md).
+  const std::uint64_t per_ray = quadrature ? 300 : filtered + std::max(filtered / 4, 4);
+  work = std::max<std::uint64_t>(1, work * per_ray / 5);
   const std::uint32_t per_round =
       std::uint32_t(std::clamp<std::uint64_t>(kWorkPerDispatch / work, 1, rays));
   for (std::uint32_t first = 0; first < rays; first += per_round) {
@@ -164,7 +177,7 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
           {kernels[k], std::move(buffers),
            push_bytes(MonteCarloPush{s.size, int(c.span.first), background_code(s.background),
                                      s.quality.seed, first, std::min(per_round, rays - first), rays,
-                                     1, 0, 1, filtered, kFilteredLodBias, environment_frame(s)}),
+                                     1, 0, 1, filtered, lod_bias, environment_frame(s)}),
            groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
            std::uint32_t(c.span.count)});
     }
@@ -186,10 +199,13 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   const KernelSpec spec{kSwatchWorkgroup, sizeof(MonteCarloPush), lookup_table_sizes()};
   std::vector<const Kernel*> kernels;
   std::vector<bool> filtered_chunk;
-  const int filtered = fp64 ? 0 : std::clamp(s.quality.filtered_samples, 0, 1024);
+  const bool quadrature = s.quality.quadrature_tolerance > 0;
+  const bool deterministic = !fp64 && (quadrature || s.quality.filtered_samples > 0);
   for (const Chunk& c : chunks) {
     Defines defines = kernel_defines(s.model, c.span);
-    filtered_chunk.push_back(filtered > 0 && filtered_variant(defines));
+    // The quadrature's core is Schlick's A and B from the table: a film's Fresnel is not.
+    filtered_chunk.push_back(deterministic && filtered_variant(defines) &&
+                             !(quadrature && defines.count("FEATURE_IRIDESCENCE")));
     if (fp64) defines["PRECISION_FP64"] = "1";
     auto kernel = device.kernel("swatch_mc.comp", defines, spec);
     if (!kernel) return kernel.error();
@@ -222,7 +238,8 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
       for (SlotState& slot : slots[k]) {
         slot.filtered = true;
         slot.active = false;
-        slot.done = std::uint32_t(std::clamp(s.quality.filtered_rays, 1, 256) * filtered);
+        slot.done = deterministic_rays(s.quality) *
+                    std::uint32_t(quadrature ? 1 : std::clamp(s.quality.filtered_samples, 1, 1024));
       }
   // Each job stops on its own target: the jobs still taking samples are dispatched in runs of
   // consecutive slots (the samples of a job do not depend on which others run beside it).

@@ -19,13 +19,13 @@ SWATCHD_SERIALISED(api::TextureTransform, 28);
 SWATCHD_SERIALISED(api::TextureRef, 40);
 SWATCHD_SERIALISED(api::Warning, 96);
 SWATCHD_SERIALISED(api::Material, 928);
-SWATCHD_SERIALISED(api::Quality, 104);
+SWATCHD_SERIALISED(api::Quality, 120);
 SWATCHD_SERIALISED(api::Background, 16);
 SWATCHD_SERIALISED(compute::EnvironmentImage, 64);
 SWATCHD_SERIALISED(compute::TextureImage, 56);
 SWATCHD_SERIALISED(compute::SwatchJob, 936);
-SWATCHD_SERIALISED(compute::RenderSettings, 280);
-SWATCHD_SERIALISED(compute::RenderBatch, 336);
+SWATCHD_SERIALISED(compute::RenderSettings, 296);
+SWATCHD_SERIALISED(compute::RenderBatch, 352);
 SWATCHD_SERIALISED(compute::RenderResult, 272);  // all but queue_ms, the scheduler's (HTTP side)
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
 SWATCHD_SERIALISED(api::ApiError, 112);
@@ -200,6 +200,8 @@ void put(Writer& w, const api::Quality& q) {
   w.i32(q.light_samples);
   w.i32(q.filtered_samples);
   w.i32(q.filtered_rays);
+  w.f64(q.quadrature_tolerance);
+  w.i32(q.quadrature_rays);
   w.u32(q.seed);
 }
 void get(Reader& r, api::Quality& q) {
@@ -219,6 +221,8 @@ void get(Reader& r, api::Quality& q) {
   r.i32(q.light_samples);
   r.i32(q.filtered_samples);
   r.i32(q.filtered_rays);
+  r.f64(q.quadrature_tolerance);
+  r.i32(q.quadrature_rays);
   r.u32(q.seed);
 }
 

@@ -218,13 +218,16 @@ void write_cached(const std::string& path, const compute::LinearImage& lin,
   out.write(reinterpret_cast<const char*>(disp.rgba.data()), std::streamsize(disp.rgba.size()));
 }
 
-// The reference preset's parameters, for the cache key: without the filtered-sampling fields,
-// which the reference does not use (0), so that references cached before they existed stay valid,
-// nor the specular prefilter's samples (Monte Carlo reads level 0 and the irradiance only).
+// The reference preset's parameters, for the cache key: without the filtered-sampling and
+// quadrature fields, which the reference does not use (0), so that references cached before
+// they existed stay valid, nor the specular prefilter's samples (Monte Carlo reads level 0 and
+// the irradiance only).
 std::string reference_key(const api::Quality& q) {
   nlohmann::json j = api::quality_json(q);
   j.erase("filtered_samples");
   j.erase("filtered_rays");
+  j.erase("quadrature_tolerance");
+  j.erase("quadrature_rays");
   j.erase("prefilter_samples");
   return j.dump();
 }
@@ -406,6 +409,8 @@ int main(int argc, char** argv) {
       if (key == "light_samples") q.light_samples = int(v);
       if (key == "filtered_samples") q.filtered_samples = int(v);
       if (key == "filtered_rays") q.filtered_rays = int(v);
+      if (key == "quadrature_tolerance") q.quadrature_tolerance = v;
+      if (key == "quadrature_rays") q.quadrature_rays = int(v);
       if (key == "specular_levels") q.specular_levels = int(v);
       if (key == "prefilter_samples") q.prefilter_samples = int(v);
       if (key == "env_width") q.env_width = int(v);

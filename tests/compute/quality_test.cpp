@@ -62,6 +62,25 @@ double rmse(const compute::LinearImage& a, const compute::LinearImage& b, double
   return std::sqrt(s / n);
 }
 
+// The deterministic integrators' panel: gold r0.3 and r0, a black dielectric r0.05 at ior 2.42,
+// a grey one r1.
+std::vector<compute::SwatchJob> smooth_and_rough_lobes() {
+  return {{plain_material(1.0f, 1, 0.3f), 1.5},
+          {plain_material(1.0f, 1, 0.0f), 1.5},
+          {plain_material(0.02f, 0, 0.05f), 2.42},
+          {plain_material(0.8f, 0, 1.0f), 1.5}};
+}
+
+// Linear-only settings at `size` under "studio" or "sun" (test::sun_map).
+compute::RenderSettings lit_by(const std::string& env, int size) {
+  compute::RenderSettings s;
+  s.size = size;
+  s.want_display = false;
+  s.custom_environment = env == "sun" ? test::sun_map() : nullptr;
+  s.environment = s.custom_environment ? s.custom_environment->key : env;
+  return s;
+}
+
 }  // namespace
 
 TEST(QualityLadder, PresetsAreOrderedFastestFirstAndSelectable) {
@@ -268,11 +287,7 @@ TEST(QualityLadder, MoreLightSamplesKeepTheMeanAndLowerTheNoise) {
                                           {plain_material(0.02f, 0, 0.05f), 2.42},
                                           {plain_material(0.8f, 0, 1.0f), 1.5}};
   for (const char* env : {"studio", "sun"}) {
-    compute::RenderSettings s;
-    s.size = size;
-    s.want_display = false;
-    s.custom_environment = std::string(env) == "sun" ? test::sun_map() : nullptr;
-    s.environment = s.custom_environment ? s.custom_environment->key : env;
+    compute::RenderSettings s = lit_by(env, size);
     s.quality = monte_carlo(4096);
     s.quality.seed = 11;
     auto truth = render_or_die(jobs, s);
@@ -407,16 +422,9 @@ TEST(QualityLadder, FilteredSamplingFurnaceIsTheAlbedo) {
 // the peak at 32 x 16, 1.6 % at 8 x 4), where the pixel footprint meets a 3 x 3-texel source.
 TEST(QualityLadder, FilteredSamplingConvergesToMonteCarlo) {
   const int size = 24;
-  std::vector<compute::SwatchJob> jobs = {{plain_material(1.0f, 1, 0.3f), 1.5},
-                                          {plain_material(1.0f, 1, 0.0f), 1.5},
-                                          {plain_material(0.02f, 0, 0.05f), 2.42},
-                                          {plain_material(0.8f, 0, 1.0f), 1.5}};
+  const std::vector<compute::SwatchJob> jobs = smooth_and_rough_lobes();
   for (const char* env : {"studio", "sun"}) {
-    compute::RenderSettings s;
-    s.size = size;
-    s.want_display = false;
-    s.custom_environment = std::string(env) == "sun" ? test::sun_map() : nullptr;
-    s.environment = s.custom_environment ? s.custom_environment->key : env;
+    compute::RenderSettings s = lit_by(env, size);
     s.quality = monte_carlo(4096);
     auto truth = render_or_die(jobs, s);
     std::vector<double> coarse(jobs.size());
@@ -463,6 +471,47 @@ TEST(QualityLadder, FilteredSamplingKeepsMonteCarloForGlass) {
   auto alone = render_or_die({jobs[0]}, s);
   EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
                            r.linear[0].rgba.size() * sizeof(float)));
+}
+
+// The texel quadrature (quality.quadrature_tolerance > 0) against Monte Carlo (4096 paths, fp32:
+// an independent integrator, no pyramid, no table), under studio and a small bright sun, at
+// balanced's settings: deterministic (no error estimate, one pass), within a small fraction of
+// the image's peak for smooth and rough, dielectric and metal lobes, and closer than filtered
+// importance sampling at 32 x 16 on the smooth ones (the pixel footprint). Measured: studio
+// 0.14-0.46 % of the peak; the sun map 0.19-0.45 %, but 1.12 % on gold r0.3, whose 10-degree
+// lobe meets the 8-degree sun on a 128 x 64 map: the tree's finest texels are level 0's, 2.8
+// degrees, where a 1k map's are 0.7 (filtered sampling: 0.62 % there).
+TEST(QualityLadder, TexelQuadratureIsNearMonteCarlo) {
+  const int size = 24;
+  const std::vector<compute::SwatchJob> jobs = smooth_and_rough_lobes();
+  const api::Quality balanced = *api::quality_preset("balanced");
+  ASSERT_GT(balanced.quadrature_tolerance, 0.0);
+  for (const char* env : {"studio", "sun"}) {
+    compute::RenderSettings s = lit_by(env, size);
+    s.quality = monte_carlo(4096);
+    auto truth = render_or_die(jobs, s);
+    s.quality = balanced;
+    auto q = render_or_die(jobs, s);
+    s.quality = filtered(32, 16);
+    auto f = render_or_die(jobs, s);
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      EXPECT_EQ(q.job_std_error[j], 0.0);
+      EXPECT_EQ(q.job_samples[j], std::uint32_t(balanced.quadrature_rays));
+      double peak = 0;
+      for (float v : truth.linear[j].rgba) peak = std::max(peak, double(v));
+      const double e = rmse(q.linear[j], truth.linear[j]) / peak;
+      const double e_f = rmse(f.linear[j], truth.linear[j]) / peak;
+      std::printf(
+          "%s, material %zu: quadrature RMSE %.2f %% of the peak, filtered sampling %.2f %%; "
+          "Monte Carlo's estimated error %.2e\n",
+          env, j, 100 * e, 100 * e_f, truth.std_error_rms);
+      EXPECT_LT(e, std::string(env) == "sun" ? (j == 0 ? 0.015 : 0.006) : 0.006)
+          << env << " material " << j;
+      if (j == 1 || j == 2) {
+        EXPECT_LT(e, e_f) << env << " material " << j;
+      }
+    }
+  }
 }
 
 }  // namespace swatchd::test

@@ -90,6 +90,8 @@ compute::RenderBatch full_batch() {
   s.quality.light_samples = 3;
   s.quality.filtered_samples = 12;
   s.quality.filtered_rays = 6;
+  s.quality.quadrature_tolerance = 0.07;
+  s.quality.quadrature_rays = 9;
   s.quality.seed = 99;
   s.want_truncation = true;
   s.all_features = true;
@@ -219,6 +221,8 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.quality.light_samples, 3);
   EXPECT_EQ(s.quality.filtered_samples, 12);
   EXPECT_EQ(s.quality.filtered_rays, 6);
+  EXPECT_EQ(s.quality.quadrature_tolerance, 0.07);
+  EXPECT_EQ(s.quality.quadrature_rays, 9);
   EXPECT_EQ(s.quality.seed, 99u);
   EXPECT_TRUE(s.want_truncation);
   EXPECT_TRUE(s.all_features);
