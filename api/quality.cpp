@@ -32,10 +32,11 @@ const std::vector<Quality>& quality_presets() {
     // panel error fell from 11.45 to 6.54/255 for 1.5x the CPU time (docs/quality.md).
     balanced.light_samples = 4;
     // Opaque variants by the texel quadrature instead (glass keeps the 64 samples above): worst
-    // panel error 1.16 / 4.48 / 1.93 against Monte Carlo's 2.13 / 6.54 / 2.58 under studio, the
-    // warehouse and qwantani, in about the same time (docs/quality.md, "The texel quadrature").
+    // panel error 1.28 / 2.76 / 1.98 against Monte Carlo's 2.13 / 6.54 / 2.58 under studio, the
+    // warehouse and qwantani, in 1.3 s a swatch against 1.6 (docs/quality.md, "The texel
+    // quadrature"). 16 rays: 0.71 / 2.70 / 1.44 in 2.3 s.
     balanced.quadrature_tolerance = 0.03;
-    balanced.quadrature_rays = 16;
+    balanced.quadrature_rays = 4;
 
     Quality final_q;
     final_q.preset = "final";

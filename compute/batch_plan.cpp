@@ -91,7 +91,7 @@ SegmentPlan plan_segments(int size, int width, int per_group, bool classify) {
   // Squared distances from the image centre, compared with the squared bounds: the nearest
   // and farthest pixel centres of a segment are at its ends, or (nearest) in the column through
   // the centre.
-  const double outside = (silhouette + 0.51) * (silhouette + 0.51);
+  const double outside = (silhouette + 0.71) * (silhouette + 0.71);
   const double inside = silhouette > 1.0 ? (silhouette - 1.0) * (silhouette - 1.0) : -1.0;
   std::array<std::vector<std::uint32_t>, 3> classes;
   for (int y = 0; y < size; ++y) {

@@ -69,7 +69,8 @@ std::uint32_t round_samples(const SampleSchedule& s, std::uint32_t done, std::ui
 // kernel shades in classes (its SEGMENTS constant), so that a vector runs only the code its
 // pixels need (lavapipe runs both sides of a branch, masked). With analytic coverage
 // (`classify`), by the coverage the kernel computes at the pixel centres, with margins: Outside,
-// covered exactly 0 at every pixel (centre at least silhouette + 0.51 px from the image centre);
+// covered exactly 0 at every pixel (centre at least silhouette + 0.71 px from the image centre:
+// a pixel half a diagonal, 0.707, beyond the silhouette is still covered);
 // Inside, exactly 1 and the camera ray well inside the silhouette (at most silhouette - 1 px);
 // Edge, the rest. Without (supersampling), every segment is Edge.
 enum class SegmentClass : std::int32_t { Edge = 0, Outside = 1, Inside = 2 };

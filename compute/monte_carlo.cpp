@@ -145,8 +145,10 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
                             std::chrono::steady_clock::duration& slowest_round) {
   const bool quadrature = s.quality.quadrature_tolerance > 0;
   const int filtered = quadrature ? -1 : std::clamp(s.quality.filtered_samples, 0, 1024);
+  // The tolerance's floor keeps a ray's loop nest (the texels it refines) far below llvmpipe's
+  // 65,535 iterations (docs/rendering.md): about 3,000 for gold r0.3 at 0.003.
   const float lod_bias =
-      quadrature ? float(std::clamp(s.quality.quadrature_tolerance, 1e-4, 1.0)) : kFilteredLodBias;
+      quadrature ? float(std::clamp(s.quality.quadrature_tolerance, 0.003, 1.0)) : kFilteredLodBias;
   const std::uint32_t rays = deterministic_rays(s.quality);
   const std::uint64_t pixels = std::uint64_t(s.size) * s.size;
   std::uint64_t work = 0;  // lobe samples per ray over the covered chunks, in Monte Carlo samples

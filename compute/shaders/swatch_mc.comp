@@ -491,41 +491,41 @@ real3 shade_fis(GpuMaterial material, vec3 p, vec3 v_world, uint job, float foot
 
 // ---- texel quadrature ------------------------------------------------------------------------
 // Deterministic and noise-free (quality.quadrature_tolerance > 0; pc.filtered < 0, the tolerance
-// in pc.lod_bias): per camera ray the lobe is summed over the environment's texels,
-// f(v, c) L Omega per texel, c the texel's radiance-weighted centroid and Omega its solid angle
-// (compute/environment.cpp, mip_centroids), at the pixel's own view: no v = n assumption and no
-// prefiltered level. The texels form a tree of three levels of the box pyramid, each four times
-// finer than the last: the coarse level (32 x 16) everywhere, a texel replaced by its 4 x 4
-// children wherever its midpoint error, estimated from the lobe's width and the texel's distance
-// from the mirror direction (quad_refine), would exceed the tolerance, or where it reaches the
-// core. The core of a narrow lobe (finest texels within Q_CORE texels of the mirror direction,
-// fading to none for a lobe four finest texels wide) is not summed: its
-// share of the lobe's albedo is what the table's A and B leave after the rest of the sum (so the
-// lobe's mass is exact whatever the quadrature's error), lit by Q_SUB x Q_SUB sub-rays over the
-// ray's share of the pixel, each reading the box-filtered map along its own mirror direction
-// (the footprint of a smooth lobe, which dominates its error, integrated as a box). The
-// multiple-scattering and gltf residual lobes (eval_bsdf without the GGX lobe) are summed at the
-// same leaves, the diffuse base is the irradiance level as in shade_mc. Plain Schlick Fresnel
-// only (no iridescence: monte_carlo.cpp keeps Monte Carlo for it). Measured in docs/quality.md,
-// "The texel quadrature".
+// in pc.lod_bias): per camera ray the BSDF is summed over the environment's texels,
+// f(v, c) L Omega cos per texel, c the texel's radiance-weighted centroid and Omega its solid
+// angle (compute/environment.cpp, mip_centroids), at the pixel's own view: no v = n assumption,
+// no prefiltered level, no irradiance level. The texels form a tree of three levels of the box
+// pyramid, each four times finer than the last: the coarse level (32 x 16) everywhere, a texel
+// replaced by its 4 x 4 children wherever its midpoint error, estimated from the lobe's width and
+// the texel's distance from the mirror direction (quad_refine), would exceed the tolerance, or
+// where it reaches the core. The core of a narrow
+// lobe (finest texels within Q_CORE texels of the mirror direction, fading to none for a lobe
+// four finest texels wide) is not summed: its share of the lobe's albedo is what the table's A
+// and B leave after the rest of the sum (so the lobe's mass is exact whatever the quadrature's
+// error), lit by Q_SUB x Q_SUB sub-rays over the ray's share of the pixel, each reading the
+// box-filtered map along its own mirror direction over its spacing (the footprint of a smooth
+// lobe, which dominates its error, integrated as a box). The multiple-scattering and gltf
+// residual lobes (eval_bsdf without the GGX lobe) and the diffuse base are summed at the same
+// leaves. Plain Schlick Fresnel only (no iridescence: monte_carlo.cpp keeps Monte Carlo for it).
+// Measured in docs/quality.md, "The texel quadrature".
 
 const float Q_CORE = 2.0;      // the core's radius, in finest texels
-const int Q_SUB = 4;           // sub-rays per side of a ray's share of the pixel, for the core
-const float Q_SPACING = 0.25;  // a sub-ray reads over (Q_SPACING x its spacing)^2 more solid angle
+const int Q_SUB = 8;           // sub-rays per side of a ray's share of the pixel, for the core
+const float Q_SPACING = 1.0;   // a sub-ray reads over (Q_SPACING x its spacing)^2 more solid angle
 // Camera rays per pixel side: Q_RAY_K x how much faster than at the image's centre the pixel's
 // reflections turn radially (toward the silhouette), up to sqrt(quadrature_rays).
-const float Q_RAY_K = 0.3;
+const float Q_RAY_K = 0.6;
 
 // The ray being shaded, in the map's frame (set by shade_quadrature), and its sums.
 vec3 q_n, q_v, q_v_tangent, q_peak, q_tx, q_ty;
 ViewTerms q_t;
 GpuMaterial q_m;
 float q_base_scale, q_alpha, q_width, q_tolerance, q_core;
-vec3 q_sa, q_sb, q_rest;  // sum f L Omega: the GGX lobe's (1 - s) and s parts, the other lobes
+vec3 q_sa, q_sb, q_rest, q_diffuse;  // sum f L Omega: the GGX lobe's (1 - s) and s parts, the other lobes
 float q_ua, q_ub;         // the same with L = 1 (the summed part's albedo)
 
 // One leaf of the tree: a texel of direction `dir`, mean radiance and solid angle; a core texel
-// adds to the other lobes only.
+// adds to the other lobes and the diffuse base only.
 void quad_leaf(vec3 dir, vec3 radiance, float omega, bool core) {
   vec3 l = vec3(dot(dir, q_tx), dot(dir, q_ty), dot(dir, q_n));
   if (l.z <= 0.0) return;
@@ -533,6 +533,7 @@ void quad_leaf(vec3 dir, vec3 radiance, float omega, bool core) {
   vec3 h = normalize(v + l);
   float mu_v = max(v.z, 1e-4);
   vec3 phi = radiance * omega;
+  q_diffuse += (l.z * INV_PI) * phi;
   if (!core) {
     float dv = float(ggx_dv(mu_v, l.z, h.z, q_alpha)) * l.z;
     float s = float(schlick_w(clamp(dot(v, h), 0.0, 1.0)));
@@ -550,7 +551,8 @@ float quad_angle(vec3 dir) { return sqrt(max(2.0 - 2.0 * dot(dir, q_peak), 0.0))
 // Whether a texel `h` radians tall whose centroid is `theta` from the mirror direction is
 // refined: its nearest point is within reach of the core, or its midpoint error, (h / s)^2 / 6
 // relative to the lobe around it (s: the larger of the lobe's width and the distance) times
-// the share of the lobe that far out ((width / theta)^2 beyond the width), exceeds the tolerance.
+// the share of the lobe that far out ((width / theta)^2 beyond the width), exceeds the tolerance
+// (weighting it by the texel's radiance over the map's mean changed no panel error by 0.05).
 bool quad_refine(float theta, float h) {
   float t = max(theta - 0.75 * h, 0.0);
   if (t < q_core) return true;
@@ -560,7 +562,10 @@ bool quad_refine(float theta, float h) {
   return e > q_tolerance;
 }
 
-real3 shade_quadrature(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footprint, vec2 at, float share) {
+// The camera ray through image point `at` (pixels) hitting the sphere at p, which stands for a
+// square of `share` pixels a side (its sub-rays cover it).
+real3 shade_quadrature(GpuMaterial material, vec3 p, vec3 v_world, uint job, float footprint, vec2 at,
+                       float share) {
   Surface sf = surface_at(material, job, p, v_world, footprint);
   GpuMaterial m = sf.m;
   vec3 n = sf.n;
@@ -583,7 +588,7 @@ real3 shade_quadrature(GpuMaterial material, vec3 p, vec3 v_world, uint job, flo
   q_base_scale = base_scale;
   q_alpha = max(t.alpha, MIRROR_ALPHA);
   q_tolerance = pc.lod_bias;
-  q_sa = q_sb = q_rest = vec3(0.0);
+  q_sa = q_sb = q_rest = q_diffuse = vec3(0.0);
   q_ua = q_ub = 0.0;
 
   int kc = 1;
@@ -628,13 +633,14 @@ real3 shade_quadrature(GpuMaterial material, vec3 p, vec3 v_world, uint job, flo
   float f90e = mix(t.weight, 1.0, t.metallic) * base_scale;
   // The core: what the lobe's albedo leaves after the rest of the sum, lit by Q_SUB x Q_SUB
   // sub-rays over the ray's share of the pixel, each reading the box-filtered map along its own
-  // mirror direction over the core's solid angle and weighted by its own albedo.
+  // mirror direction and weighted by its own albedo.
   float lum_all = dot(f0e * t.lut.x + f90e * t.lut.y, vec3(0.2126, 0.7152, 0.0722));
   float lum_tail = dot(f0e * q_ua + f90e * q_ub, vec3(0.2126, 0.7152, 0.0722));
   float core_share = lum_all > 0.0 ? clamp(1.0 - lum_tail / lum_all, 0.0, 1.0) : 0.0;
   vec3 core = vec3(0.0);
   float hits = 0.0;
-  // Each sub-ray reads over the lobe's own core and its spacing in reflected angle.
+  // Each sub-ray reads over the lobe's half-mass disc (at most the core) and its spacing in
+  // reflected angle.
   float spacing = pixel_reflection_width(p, v_world, footprint) * share / float(Q_SUB);
   float omega_core = min(PI * 4.0 * q_alpha * q_alpha, PI * q_core * q_core) + Q_SPACING * spacing * spacing;
   vec3 n_shift = sf.n - normalize(p);
@@ -653,12 +659,13 @@ real3 shade_quadrature(GpuMaterial material, vec3 p, vec3 v_world, uint job, flo
     }
   }
   if (hits > 0.0) core *= core_share / hits;
-  vec3 result = f0e * q_sa + f90e * q_sb + core + q_rest + diffuse_albedo * env_irradiance(n);
+  vec3 result = f0e * q_sa + f90e * q_sb + core + q_rest + diffuse_albedo * q_diffuse;
   return real3(result * sf.occlusion + m.emissive.rgb);
 }
 
 // Camera rays first_sample .. first_sample + sample_count - 1 of `batch` per pixel, at Hammersley
-// points of the pixel: each adds its shade and 1 to batch_sum where it hits the sphere; the last
+// points of the pixel (the quadrature: its own count, at the centres of a square grid): each
+// adds its shade and 1 to batch_sum where it hits the sphere; the last
 // one resolves the pixel. The silhouette is covered analytically (coverage.glsl): the sphere's
 // part is the mean of the rays that hit (the covered centroid's ray when none did), the rest
 // is the backdrop along the uncovered centroid's ray.
@@ -670,13 +677,14 @@ void filtered_main(uvec3 id, uint index) {
   uint rays = max(pc.batch, 1u);
   uint pixel_rays = rays;
   if (pc.filtered < 0) {
-    // The quadrature: one ray where the pixel's reflections turn little, more toward the
-    // silhouette (the radial turn over the centre's, squared).
-    vec3 pc_;
+    // The quadrature: one ray where the pixel's reflections turn little, a square grid of them
+    // toward the silhouette (Q_RAY_K x the radial turn over the centre's a side), the most
+    // where the pixel's centre misses the sphere.
+    vec3 p0;
     vec3 d0 = camera_ray(vec2(id.xy) + 0.5, fsize);
     float radial = 1e9;
-    if (hit_unit_sphere(CAMERA_POS, d0, pc_)) {
-      float mu = max(dot(normalize(pc_), -d0), 1e-4);
+    if (hit_unit_sphere(CAMERA_POS, d0, p0)) {
+      float mu = max(dot(normalize(p0), -d0), 1e-4);
       radial = (2.0 * CAMERA_POS.z / mu - 1.0) / (2.0 * CAMERA_POS.z - 1.0);
     }
     float side = clamp(ceil(radial * Q_RAY_K), 1.0, floor(sqrt(float(rays))));
