@@ -46,6 +46,12 @@ const std::vector<Quality>& quality_presets() {
     // Each swatch stops once its RMS relative standard error is below 0.4 % (checked from 8
     // batches of 64 on), 1024 samples at most.
     final_q.target_error = 0.004;
+    // Materials at least 0.2 rough by the texel quadrature, tighter and with more rays than
+    // balanced's: more accurate than 1024 samples there (gold r0.3 under the warehouse 2.53 ->
+    // 1.6), less on the smoother ones, which keep Monte Carlo (docs/quality.md).
+    final_q.quadrature_tolerance = 0.01;
+    final_q.quadrature_rays = 16;
+    final_q.quadrature_min_roughness = 0.2;
 
     Quality reference;
     reference.preset = "reference";
@@ -89,6 +95,7 @@ nlohmann::json quality_json(const Quality& q) {
       {"filtered_rays", q.filtered_rays},
       {"quadrature_tolerance", q.quadrature_tolerance},
       {"quadrature_rays", q.quadrature_rays},
+      {"quadrature_min_roughness", q.quadrature_min_roughness},
       {"bounces", q.bounces},
       {"transmission_samples", q.transmission_samples},
       {"seed", q.seed}};

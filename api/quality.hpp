@@ -58,6 +58,9 @@ struct Quality {
   // of the lobe; one camera ray per pixel, up to `quadrature_rays` (a square) toward the
   // silhouette. It takes precedence over filtered_samples. 0 on `reference`.
   double quadrature_tolerance = 0;
+  // The quadrature takes the materials at least this rough (roughnessFactor); the smoother ones
+  // keep Monte Carlo. 0: every material it covers.
+  double quadrature_min_roughness = 0;
   int quadrature_rays = 16;
   // Monte Carlo sequences are seeded: deterministic output. No preset changes it.
   unsigned seed = static_cast<unsigned>(default_integer("seed"));

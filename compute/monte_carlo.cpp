@@ -135,12 +135,13 @@ void resolve(const RenderSettings& s, bool fp64, std::size_t pixels, std::uint32
   }
 }
 
-// The filtered pass: every camera ray of the chunks filtered importance sampling covers, in
-// rounds of bounded dispatches (a few rays each); the last ray of a pixel resolves it into the
-// accumulator (swatch_mc.comp, filtered_main).
+// The deterministic pass: every camera ray of the jobs filtered importance sampling or the
+// quadrature covers (`covered[k][j]`, job j of chunk k), in rounds of bounded dispatches (a few
+// rays each) over runs of consecutive covered jobs; the last ray of a pixel resolves it into
+// the accumulator (swatch_mc.comp, filtered_main).
 api::Status render_filtered(Device& device, const RenderSettings& s, const BatchTables& t,
                             std::vector<Chunk>& chunks, const std::vector<const Kernel*>& kernels,
-                            const std::vector<bool>& filtered_chunk,
+                            const std::vector<std::vector<bool>>& covered,
                             std::chrono::steady_clock::time_point deadline, RenderResult& result,
                             std::chrono::steady_clock::duration& slowest_round) {
   const bool quadrature = s.quality.quadrature_tolerance > 0;
@@ -153,7 +154,8 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
   const std::uint64_t pixels = std::uint64_t(s.size) * s.size;
   std::uint64_t work = 0;  // lobe samples per ray over the covered chunks, in Monte Carlo samples
   for (std::size_t k = 0; k < chunks.size(); ++k)
-    if (filtered_chunk[k]) work = std::max<std::uint64_t>(work, chunks[k].span.count * pixels);
+    work = std::max<std::uint64_t>(
+        work, std::uint64_t(std::count(covered[k].begin(), covered[k].end(), true)) * pixels);
   if (work == 0) return api::ok_status();
   // A lobe sample costs about a fifth of a Monte Carlo sample (one BSDF and four environment
   // samples with their CDF searches).
@@ -172,16 +174,23 @@ api::Status render_filtered(Device& device, const RenderSettings& s, const Batch
                                  "--render-deadline-ms)");
     std::vector<Dispatch> round;
     for (std::size_t k = 0; k < chunks.size(); ++k) {
-      if (!filtered_chunk[k]) continue;
       const Chunk& c = chunks[k];
-      std::vector<BufferBinding> buffers = chunk_bindings(t, c);
-      round.push_back(
-          {kernels[k], std::move(buffers),
-           push_bytes(MonteCarloPush{s.size, int(c.span.first), background_code(s.background),
-                                     s.quality.seed, first, std::min(per_round, rays - first), rays,
-                                     1, 0, 1, filtered, lod_bias, environment_frame(s)}),
-           groups_for(s.size, kSwatchWorkgroup.x), groups_for(s.size, kSwatchWorkgroup.y),
-           std::uint32_t(c.span.count)});
+      for (std::size_t j = 0; j < c.span.count;) {
+        if (!covered[k][j]) {
+          ++j;
+          continue;
+        }
+        std::size_t end = j;
+        while (end < c.span.count && covered[k][end]) ++end;
+        round.push_back({kernels[k], chunk_bindings(t, c),
+                         push_bytes(MonteCarloPush{
+                             s.size, int(c.span.first + j), background_code(s.background),
+                             s.quality.seed, first, std::min(per_round, rays - first), rays, 1,
+                             int(j), 1, filtered, lod_bias, environment_frame(s)}),
+                         groups_for(s.size, kSwatchWorkgroup.x),
+                         groups_for(s.size, kSwatchWorkgroup.y), std::uint32_t(end - j)});
+        j = end;
+      }
     }
     if (auto st = device.run(round); !st) return st;
     slowest_round = std::max(slowest_round, std::chrono::steady_clock::now() - round_start);
@@ -200,14 +209,22 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   const std::size_t pixels = std::size_t(s.size) * s.size;
   const KernelSpec spec{kSwatchWorkgroup, sizeof(MonteCarloPush), lookup_table_sizes()};
   std::vector<const Kernel*> kernels;
-  std::vector<bool> filtered_chunk;
+  std::vector<std::vector<bool>> covered;  // per chunk and job: resolved by the deterministic pass
   const bool quadrature = s.quality.quadrature_tolerance > 0;
   const bool deterministic = !fp64 && (quadrature || s.quality.filtered_samples > 0);
   for (const Chunk& c : chunks) {
     Defines defines = kernel_defines(s.model, c.span);
-    // The quadrature's core is Schlick's A and B from the table: a film's Fresnel is not.
-    filtered_chunk.push_back(deterministic && filtered_variant(defines) &&
-                             !(quadrature && defines.count("FEATURE_IRIDESCENCE")));
+    // The quadrature's core is Schlick's A and B from the table: a film's Fresnel is not. It
+    // takes the jobs at least quadrature_min_roughness rough (by the factor: GpuMaterial's
+    // params.y, in the jobs' sorted order).
+    const bool variant = deterministic && filtered_variant(defines) &&
+                         !(quadrature && defines.count("FEATURE_IRIDESCENCE"));
+    std::vector<bool>& jobs = covered.emplace_back(c.span.count, variant);
+    const GpuMaterial* materials = t.materials.as<GpuMaterial>();
+    if (quadrature)
+      for (std::size_t j = 0; j < c.span.count; ++j)
+        jobs[j] = variant && materials[c.span.first + j].params[1] >=
+                                 float(s.quality.quadrature_min_roughness);
     if (fp64) defines["PRECISION_FP64"] = "1";
     auto kernel = device.kernel("swatch_mc.comp", defines, spec);
     if (!kernel) return kernel.error();
@@ -231,13 +248,14 @@ api::Status render_monte_carlo(Device& device, const RenderSettings& s, const Ba
   }
   std::chrono::steady_clock::duration slowest_round{0};
   bool any_active = true;
-  if (auto st = render_filtered(device, s, t, chunks, kernels, filtered_chunk, deadline, result,
-                                slowest_round);
+  if (auto st =
+          render_filtered(device, s, t, chunks, kernels, covered, deadline, result, slowest_round);
       !st)
     return st;
   for (std::size_t k = 0; k < chunks.size(); ++k)
-    if (filtered_chunk[k])
-      for (SlotState& slot : slots[k]) {
+    for (std::size_t j = 0; j < chunks[k].span.count; ++j)
+      if (covered[k][j]) {
+        SlotState& slot = slots[k][j];
         slot.filtered = true;
         slot.active = false;
         slot.done = deterministic_rays(s.quality) *

@@ -19,13 +19,13 @@ SWATCHD_SERIALISED(api::TextureTransform, 28);
 SWATCHD_SERIALISED(api::TextureRef, 40);
 SWATCHD_SERIALISED(api::Warning, 96);
 SWATCHD_SERIALISED(api::Material, 928);
-SWATCHD_SERIALISED(api::Quality, 120);
+SWATCHD_SERIALISED(api::Quality, 128);
 SWATCHD_SERIALISED(api::Background, 16);
 SWATCHD_SERIALISED(compute::EnvironmentImage, 64);
 SWATCHD_SERIALISED(compute::TextureImage, 56);
 SWATCHD_SERIALISED(compute::SwatchJob, 936);
-SWATCHD_SERIALISED(compute::RenderSettings, 296);
-SWATCHD_SERIALISED(compute::RenderBatch, 352);
+SWATCHD_SERIALISED(compute::RenderSettings, 304);
+SWATCHD_SERIALISED(compute::RenderBatch, 360);
 SWATCHD_SERIALISED(compute::RenderResult, 272);  // all but queue_ms, the scheduler's (HTTP side)
 SWATCHD_SERIALISED(compute::DeviceInfo, 152);
 SWATCHD_SERIALISED(api::ApiError, 112);
@@ -202,6 +202,7 @@ void put(Writer& w, const api::Quality& q) {
   w.i32(q.filtered_rays);
   w.f64(q.quadrature_tolerance);
   w.i32(q.quadrature_rays);
+  w.f64(q.quadrature_min_roughness);
   w.u32(q.seed);
 }
 void get(Reader& r, api::Quality& q) {
@@ -223,6 +224,7 @@ void get(Reader& r, api::Quality& q) {
   r.i32(q.filtered_rays);
   r.f64(q.quadrature_tolerance);
   r.i32(q.quadrature_rays);
+  r.f64(q.quadrature_min_roughness);
   r.u32(q.seed);
 }
 

@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
 
   // Monte Carlo: per megapixel-sample, 2 swatches at 64^2, 64 samples.
   api::Quality mc = *api::quality_preset("final");
+  mc.quadrature_tolerance = 0;  // Monte Carlo for every material
   mc.samples = 64;
   mc.target_error = 0;
   const double mc_ms = time_ms(r, batch_of(plain(), 2, 64, mc), runs);

@@ -218,6 +218,22 @@ void write_cached(const std::string& path, const compute::LinearImage& lin,
   out.write(reinterpret_cast<const char*>(disp.rgba.data()), std::streamsize(disp.rgba.size()));
 }
 
+// What a preset's integrator is, in the generated table's words.
+std::string integrator_label(const api::Quality& q) {
+  if (q.integrator == api::Integrator::SplitSum) return "split sum";
+  if (q.quadrature_tolerance <= 0) return "Monte Carlo (RQMC, MIS)";
+  char b[160];
+  std::snprintf(
+      b, sizeof b,
+      "texel quadrature (tolerance %g, up to %d rays)%s, Monte Carlo (RQMC, MIS) for "
+      "the rest",
+      q.quadrature_tolerance, q.quadrature_rays,
+      q.quadrature_min_roughness > 0
+          ? (" at roughness >= " + std::to_string(q.quadrature_min_roughness).substr(0, 4)).c_str()
+          : "");
+  return b;
+}
+
 // The reference preset's parameters, for the cache key: without the filtered-sampling and
 // quadrature fields, which the reference does not use (0), so that references cached before
 // they existed stay valid, nor the specular prefilter's samples (Monte Carlo reads level 0 and
@@ -228,6 +244,7 @@ std::string reference_key(const api::Quality& q) {
   j.erase("filtered_rays");
   j.erase("quadrature_tolerance");
   j.erase("quadrature_rays");
+  j.erase("quadrature_min_roughness");
   j.erase("prefilter_samples");
   return j.dump();
 }
@@ -411,6 +428,7 @@ int main(int argc, char** argv) {
       if (key == "filtered_rays") q.filtered_rays = int(v);
       if (key == "quadrature_tolerance") q.quadrature_tolerance = v;
       if (key == "quadrature_rays") q.quadrature_rays = int(v);
+      if (key == "quadrature_min_roughness") q.quadrature_min_roughness = v;
       if (key == "specular_levels") q.specular_levels = int(v);
       if (key == "prefilter_samples") q.prefilter_samples = int(v);
       if (key == "env_width") q.env_width = int(v);
@@ -604,8 +622,7 @@ int main(int argc, char** argv) {
         "8-bit RMSE over the panel, per environment x model |\n"
      << "|---|---|---|---|---|---|\n";
   for (const auto& q : presets) {
-    md << "| " << q.preset << " | "
-       << (q.integrator == api::Integrator::SplitSum ? "split sum" : "Monte Carlo (RQMC, MIS)")
+    md << "| " << q.preset << " | " << integrator_label(q)
        << (q.precision == api::Precision::Fp64 ? ", fp64" : "") << " | " << timing[q.preset].samples
        << " | "
        << (q.preset == "reference" ? std::string("not measured")

@@ -27,6 +27,7 @@ api::Material brushed(float metallic, float roughness, float strength, float rot
 
 api::Quality monte_carlo(int samples) {
   api::Quality q = *api::quality_preset("final");
+  q.quadrature_tolerance = 0;  // Monte Carlo for every material (final takes the quadrature)
   q.samples = samples;
   q.target_error = 0;
   return q;

@@ -131,6 +131,7 @@ TEST(PreviewAccuracy, PreviewIsNearMonteCarloOnSmoothAndRoughMetalsUnderStudio) 
   s.quality = *api::quality_preset("preview");
   const auto preview = render_or_die(jobs, s);
   s.quality = *api::quality_preset("final");
+  s.quality.quadrature_tolerance = 0;  // Monte Carlo for every material
   s.quality.samples = 1024;
   s.quality.target_error = 0;
   const auto mc = render_or_die(jobs, s);
@@ -155,6 +156,7 @@ double preview_vs_monte_carlo(const compute::SwatchJob& job, api::Model model) {
   s.quality = *api::quality_preset("preview");
   const auto preview = render_or_die({job}, s);
   s.quality = *api::quality_preset("final");
+  s.quality.quadrature_tolerance = 0;  // Monte Carlo for every material
   s.quality.samples = 1024;
   s.quality.target_error = 0;
   const auto mc = render_or_die({job}, s);

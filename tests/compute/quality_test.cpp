@@ -15,6 +15,7 @@ namespace {
 
 api::Quality monte_carlo(int samples, api::Precision precision = api::Precision::Fp32) {
   api::Quality q = *api::quality_preset("final");
+  q.quadrature_tolerance = 0;  // Monte Carlo for every material (final takes the quadrature)
   q.samples = samples;
   q.target_error = 0;
   q.precision = precision;
@@ -512,6 +513,29 @@ TEST(QualityLadder, TexelQuadratureIsNearMonteCarlo) {
       }
     }
   }
+}
+
+// `final` takes the quadrature for the materials at least quadrature_min_roughness rough and
+// Monte Carlo for the smoother ones, in the same batch and the same variant: the rough ball is
+// one deterministic pass (its rays, no error estimate), the smooth one stops on its standard
+// error; and the rough one comes out the same alone.
+TEST(QualityLadder, FinalSplitsItsMaterialsByRoughness) {
+  compute::RenderSettings s;
+  s.size = 16;
+  s.want_display = false;
+  s.quality = *api::quality_preset("final");
+  ASSERT_GT(s.quality.quadrature_min_roughness, 0.05);
+  std::vector<compute::SwatchJob> jobs = {{plain_material(0.5f, 1, 0.3f), 1.5},
+                                          {plain_material(0.5f, 1, 0.05f), 1.5}};
+  auto r = render_or_die(jobs, s);
+  ASSERT_EQ(r.job_samples.size(), 2u);
+  EXPECT_EQ(r.job_samples[0], std::uint32_t(s.quality.quadrature_rays));
+  EXPECT_EQ(r.job_std_error[0], 0.0);
+  EXPECT_GE(r.job_samples[1], 64u);
+  EXPECT_GT(r.job_std_error[1], 0.0);
+  auto alone = render_or_die({jobs[0]}, s);
+  EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
+                           r.linear[0].rgba.size() * sizeof(float)));
 }
 
 }  // namespace swatchd::test

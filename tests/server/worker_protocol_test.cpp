@@ -92,6 +92,7 @@ compute::RenderBatch full_batch() {
   s.quality.filtered_rays = 6;
   s.quality.quadrature_tolerance = 0.07;
   s.quality.quadrature_rays = 9;
+  s.quality.quadrature_min_roughness = 0.35;
   s.quality.seed = 99;
   s.want_truncation = true;
   s.all_features = true;
@@ -223,6 +224,7 @@ TEST(WorkerProtocol, RoundTripsEveryFieldOfARenderBatch) {
   EXPECT_EQ(s.quality.filtered_rays, 6);
   EXPECT_EQ(s.quality.quadrature_tolerance, 0.07);
   EXPECT_EQ(s.quality.quadrature_rays, 9);
+  EXPECT_EQ(s.quality.quadrature_min_roughness, 0.35);
   EXPECT_EQ(s.quality.seed, 99u);
   EXPECT_TRUE(s.want_truncation);
   EXPECT_TRUE(s.all_features);
