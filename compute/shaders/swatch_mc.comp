@@ -591,7 +591,9 @@ real3 shade_quadrature(GpuMaterial material, vec3 p, vec3 v_world, uint job, flo
   q_sa = q_sb = q_rest = q_diffuse = vec3(0.0);
   q_ua = q_ub = 0.0;
 
-  int kc = 1;
+  // The coarse level: the first no wider than 32 (level 0 for a map that small; every level
+  // has its centroids).
+  int kc = 0;
   while (kc + 1 < env_layout.counts.y && env_layout.mip[kc].y > 32) ++kc;
   int km = max(kc - 2, 0), kf = max(kc - 4, 0);
   ivec4 lc = env_layout.mip[kc], lm = env_layout.mip[km], lf = env_layout.mip[kf];

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "api/quality.hpp"
 #include "tests/compute/literal_brdf.hpp"
@@ -21,6 +22,21 @@ api::Quality monte_carlo(int samples, api::Precision precision = api::Precision:
   q.precision = precision;
   q.light_samples = 1;  // one environment sample per path (more have their own test)
   return q;
+}
+
+// A furnace image's red channel over the pixels more than half covered (premultiplied: the
+// coverage divided out): its mean, and the largest distance from 1.
+std::pair<double, double> furnace_mean_and_worst(const compute::LinearImage& image, int size) {
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x)
+      if (const auto p = pixel(image, x, y); p.a > 0.5) {
+        sum += p.r / p.a;
+        worst = std::max(worst, std::abs(p.r / p.a - 1.0));
+        ++n;
+      }
+  return {n > 0 ? sum / n : 0.0, worst};
 }
 
 // Directional albedo of the literal lobe averaged over the pixel's footprint (4 x 4 points):
@@ -168,15 +184,7 @@ TEST(QualityLadder, MonteCarloPhysicalFurnaceReturnsOne) {
   settings.quality = monte_carlo(1024);
   auto r = render_or_die(jobs, settings);
   for (std::size_t j = 0; j < jobs.size(); ++j) {
-    double sum = 0;
-    int n = 0;
-    for (int y = 0; y < size; ++y)
-      for (int x = 0; x < size; ++x)
-        if (const auto p = pixel(r.linear[j], x, y); p.a > 0.5) {
-          sum += p.r / p.a;  // premultiplied: silhouette pixels are partly background
-          ++n;
-        }
-    EXPECT_NEAR(sum / n, 1.0, 2e-3)
+    EXPECT_NEAR(furnace_mean_and_worst(r.linear[j], size).first, 1.0, 2e-3)
         << "metallic " << jobs[j].material.metallic << " roughness " << jobs[j].material.roughness;
   }
 }
@@ -380,21 +388,13 @@ TEST(QualityLadder, FilteredSamplingFurnaceIsTheAlbedo) {
   settings.quality = filtered(32, 16);
   auto r = render_or_die(jobs, settings);
   for (std::size_t j = 0; j < jobs.size(); ++j) {
-    double sum = 0, worst = 0;
-    int n = 0;
-    for (int y = 0; y < size; ++y)
-      for (int x = 0; x < size; ++x)
-        if (const auto p = pixel(r.linear[j], x, y); p.a > 0.5) {
-          sum += p.r / p.a;
-          worst = std::max(worst, std::abs(p.r / p.a - 1.0));
-          ++n;
-        }
+    const auto [mean, worst] = furnace_mean_and_worst(r.linear[j], size);
     std::printf("physical, metallic %.0f roughness %.2f: mean %.5f, worst pixel off by %.2e\n",
-                jobs[j].material.metallic, jobs[j].material.roughness, sum / n, worst);
+                jobs[j].material.metallic, jobs[j].material.roughness, mean, worst);
     // The quadrature's own error (measured at 32 x 16: means within 1.1e-3, pixels within
     // 1.3e-2, the rough metals the worst): it falls as the samples grow, it is not noise.
-    EXPECT_NEAR(sum / n, 1.0, 2e-3)
-        << "metallic " << jobs[j].material.metallic << " roughness " << jobs[j].material.roughness;
+    EXPECT_NEAR(mean, 1.0, 2e-3) << "metallic " << jobs[j].material.metallic << " roughness "
+                                 << jobs[j].material.roughness;
     EXPECT_LT(worst, 2e-2);
   }
   EXPECT_EQ(r.job_samples[0], 16 * 32);
@@ -536,6 +536,30 @@ TEST(QualityLadder, FinalSplitsItsMaterialsByRoughness) {
   auto alone = render_or_die({jobs[0]}, s);
   EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
                            r.linear[0].rgba.size() * sizeof(float)));
+}
+
+// The quadrature in the furnace (the 16 x 8 `white` map, whose coarse level is its 8 x 4 mip):
+// the GGX lobe's albedo is exact by construction (the core takes what the table leaves), the
+// multiple-scattering lobe and the diffuse base are sums over 45-degree texels, so
+// model=physical returns 1 to within that quadrature's error, pixel by pixel (measured: means
+// within 1.9e-3, pixels within 2.8e-2, the white dielectric r0 the worst, at its rim).
+TEST(QualityLadder, TexelQuadratureFurnaceIsNearOne) {
+  const int size = 32;
+  std::vector<compute::SwatchJob> jobs;
+  for (float r : {0.0f, 0.3f, 1.0f}) {
+    jobs.push_back({plain_material(1, 0, r), 1.5});
+    jobs.push_back({plain_material(1, 1, r), 1.5});
+  }
+  auto settings = furnace_settings(size, api::Model::Physical);
+  settings.quality = *api::quality_preset("balanced");
+  auto r = render_or_die(jobs, settings);
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const auto [mean, worst] = furnace_mean_and_worst(r.linear[j], size);
+    std::printf("quadrature furnace, metallic %.0f roughness %.2f: mean %.5f, worst pixel %.2e\n",
+                jobs[j].material.metallic, jobs[j].material.roughness, mean, worst);
+    EXPECT_NEAR(mean, 1.0, 5e-3) << j;
+    EXPECT_LT(worst, 4e-2) << j;
+  }
 }
 
 }  // namespace swatchd::test
