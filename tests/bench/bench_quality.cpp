@@ -222,16 +222,15 @@ void write_cached(const std::string& path, const compute::LinearImage& lin,
 std::string integrator_label(const api::Quality& q) {
   if (q.integrator == api::Integrator::SplitSum) return "split sum";
   if (q.quadrature_tolerance <= 0) return "Monte Carlo (RQMC, MIS)";
-  char b[160];
-  std::snprintf(
-      b, sizeof b,
-      "texel quadrature (tolerance %g, up to %d rays)%s, Monte Carlo (RQMC, MIS) for "
-      "the rest",
-      q.quadrature_tolerance, q.quadrature_rays,
-      q.quadrature_min_roughness > 0
-          ? (" at roughness >= " + std::to_string(q.quadrature_min_roughness).substr(0, 4)).c_str()
-          : "");
-  return b;
+  char b[96];
+  std::snprintf(b, sizeof b, "texel quadrature (tolerance %g, up to %d rays)",
+                q.quadrature_tolerance, q.quadrature_rays);
+  std::string label = b;
+  if (q.quadrature_min_roughness > 0) {
+    std::snprintf(b, sizeof b, " at roughness >= %.2f", q.quadrature_min_roughness);
+    label += b;
+  }
+  return label + ", Monte Carlo (RQMC, MIS) for the rest";
 }
 
 // The reference preset's parameters, for the cache key: without the filtered-sampling and

@@ -452,6 +452,23 @@ TEST(QualityLadder, FilteredSamplingConvergesToMonteCarlo) {
   }
 }
 
+// Renders `jobs` (two) with `s` and checks that the first was resolved by the deterministic pass
+// (`rays` samples taken, no error estimate) and comes out the same alone; returns the render for
+// the caller's checks of the second, Monte Carlo's.
+compute::RenderResult one_pass_beside_monte_carlo(const std::vector<compute::SwatchJob>& jobs,
+                                                  const compute::RenderSettings& s,
+                                                  std::uint32_t rays) {
+  auto r = render_or_die(jobs, s);
+  EXPECT_EQ(r.job_samples.size(), 2u);
+  if (r.job_samples.size() != 2u) return r;
+  EXPECT_EQ(r.job_samples[0], rays);
+  EXPECT_EQ(r.job_std_error[0], 0.0);
+  auto alone = render_or_die({jobs[0]}, s);
+  EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
+                           r.linear[0].rgba.size() * sizeof(float)));
+  return r;
+}
+
 // A filtered render keeps Monte Carlo for the variants filtered importance sampling does not
 // cover (here a glass ball): it takes its Monte Carlo samples beside an opaque ball
 // resolved in one deterministic pass; and the opaque ball comes out the same alone.
@@ -463,15 +480,9 @@ TEST(QualityLadder, FilteredSamplingKeepsMonteCarloForGlass) {
   s.quality.samples = 64;
   api::Material glass = plain_material(1.0f, 0, 0.0f);
   glass.transmission = 1.0f;
-  std::vector<compute::SwatchJob> jobs = {{plain_material(0.5f, 1, 0.3f), 1.5}, {glass, 1.5}};
-  auto r = render_or_die(jobs, s);
-  ASSERT_EQ(r.job_samples.size(), 2u);
-  EXPECT_EQ(r.job_samples[0], 8 * 2);
-  EXPECT_EQ(r.job_std_error[0], 0.0);
+  const auto r =
+      one_pass_beside_monte_carlo({{plain_material(0.5f, 1, 0.3f), 1.5}, {glass, 1.5}}, s, 8 * 2);
   EXPECT_EQ(r.job_samples[1], 64);
-  auto alone = render_or_die({jobs[0]}, s);
-  EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
-                           r.linear[0].rgba.size() * sizeof(float)));
 }
 
 // The texel quadrature (quality.quadrature_tolerance > 0) against Monte Carlo (4096 paths, fp32:
@@ -525,17 +536,11 @@ TEST(QualityLadder, FinalSplitsItsMaterialsByRoughness) {
   s.want_display = false;
   s.quality = *api::quality_preset("final");
   ASSERT_GT(s.quality.quadrature_min_roughness, 0.05);
-  std::vector<compute::SwatchJob> jobs = {{plain_material(0.5f, 1, 0.3f), 1.5},
-                                          {plain_material(0.5f, 1, 0.05f), 1.5}};
-  auto r = render_or_die(jobs, s);
-  ASSERT_EQ(r.job_samples.size(), 2u);
-  EXPECT_EQ(r.job_samples[0], std::uint32_t(s.quality.quadrature_rays));
-  EXPECT_EQ(r.job_std_error[0], 0.0);
+  const auto r = one_pass_beside_monte_carlo(
+      {{plain_material(0.5f, 1, 0.3f), 1.5}, {plain_material(0.5f, 1, 0.05f), 1.5}}, s,
+      std::uint32_t(s.quality.quadrature_rays));
   EXPECT_GE(r.job_samples[1], 64u);
   EXPECT_GT(r.job_std_error[1], 0.0);
-  auto alone = render_or_die({jobs[0]}, s);
-  EXPECT_EQ(0, std::memcmp(alone.linear[0].rgba.data(), r.linear[0].rgba.data(),
-                           r.linear[0].rgba.size() * sizeof(float)));
 }
 
 // The quadrature in the furnace (the 16 x 8 `white` map, whose coarse level is its 8 x 4 mip):
